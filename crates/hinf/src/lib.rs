@@ -31,6 +31,7 @@
 pub mod balance;
 pub mod convert;
 pub mod error;
+pub mod freq;
 pub mod io;
 pub mod linalg;
 pub mod lyap;
@@ -45,6 +46,7 @@ pub use convert::{
     bilinear, c2d_tustin, c2d_zoh, d2c_tustin, unit_bilinear_c2d, unit_bilinear_d2c,
 };
 pub use error::HinfError;
+pub use freq::FreqResponse;
 pub use lyap::{dlyap, h2_covariance, lyap};
 pub use norm::hinf_norm;
 pub use riccati::{care, CareDiagnostics, CareOptions};

@@ -2,6 +2,7 @@
 
 use crate::convert::unit_bilinear_d2c;
 use crate::error::HinfError;
+use crate::freq::FreqResponse;
 use crate::linalg::{self, block, norm1, sigma_max, sigma_max_c};
 use crate::ss::StateSpace;
 use nalgebra::DMatrix;
@@ -24,7 +25,8 @@ use nalgebra::DMatrix;
 /// eigenvalues of
 /// `H(γ) = [A + B R⁻¹D'C, B R⁻¹B'; −C'(I + D R⁻¹D')C, −(A + B R⁻¹D'C)']`,
 /// `R = γ²I − D'D`, whose imaginary eigenvalues jω are exactly the frequencies where γ is a
-/// singular value of G(jω); evaluate σ̄ at the midpoints of consecutive such ω and update
+/// singular value of G(jω); evaluate σ̄ (through the Hessenberg form of A, see
+/// [`FreqResponse`]) at the midpoints of consecutive such ω and update
 /// the lower bound until no imaginary eigenvalue remains (or no midpoint improves). The
 /// imaginary-axis test is generous and relative (`|Re λ| ≤ 1e-7‖H‖₁` or `≤ 1e-6|λ|`):
 /// a false positive costs only an extra evaluation, a false negative would under-estimate.
@@ -66,8 +68,8 @@ pub fn hinf_norm(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
     }
 }
 
-fn sv_at(sys: &StateSpace, w: f64) -> Result<f64, HinfError> {
-    sigma_max_c(&sys.freqresp(w)?)
+fn sv_at(fr: &FreqResponse, w: f64) -> Result<f64, HinfError> {
+    sigma_max_c(&fr.freqresp(w)?)
 }
 
 fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
@@ -83,6 +85,7 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
             "hinf_norm: continuous system has a pole with Re = {amax:.3e} >= 0"
         )));
     }
+    let fr = FreqResponse::new(sys)?;
     // --- initial lower bound
     let mut lb = sd;
     let mut wpk = f64::INFINITY;
@@ -121,7 +124,7 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
         cands.push((l0 + (l1 - l0) * k as f64 / (ng - 1) as f64).exp());
     }
     for &w in &cands {
-        let s = sv_at(sys, w)?;
+        let s = sv_at(&fr, w)?;
         if s > lb {
             lb = s;
             wpk = w;
@@ -159,7 +162,7 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
         }
         let mut improved = false;
         for &w in &pts {
-            let s = sv_at(sys, w)?;
+            let s = sv_at(&fr, w)?;
             if s > lb * (1.0 + tol * 1e-3) {
                 improved = true;
             }

@@ -32,6 +32,11 @@ pub struct Options {
     pub gamma_max: f64,
     /// Relative tolerance of the rank / PBH / jω-zero tests (default 1e-9).
     pub rank_tol: f64,
+    /// An estimate of γ_opt (for instance from a neighbouring design: γ_opt grows almost in
+    /// proportion to a performance weight). The bracket then starts at the hint and widens
+    /// geometrically from a factor 1.01 (squared at each step) instead of doubling from 1;
+    /// a wrong hint costs a few extra tests, never a wrong result. Default `None`.
+    pub gamma_hint: Option<f64>,
 }
 
 impl Default for Options {
@@ -45,6 +50,7 @@ impl Default for Options {
             norm_tol: 1e-8,
             gamma_max: 1e12,
             rank_tol: 1e-9,
+            gamma_hint: None,
         }
     }
 }
@@ -652,7 +658,8 @@ pub fn synthesize_at(
 ///    exist (no jω Hamiltonian eigenvalues, relative test) and are stabilising, X ≥ 0,
 ///    Y ≥ 0 (relative PSD test), ρ(XY) < γ². Riccati equations by [`care`].
 /// 5. Bracket: start at max(2γ₀, 1) (γ₀ the D11 bound), double up / halve down to get an
-///    infeasible/feasible pair, then bisection until `(γ_hi − γ_lo) ≤ tol·γ_hi`.
+///    infeasible/feasible pair (or start at `opts.gamma_hint` and widen by 1.01, 1.01²,
+///    1.01⁴, …), then bisection until `(γ_hi − γ_lo) ≤ tol·γ_hi`.
 /// 6. Central controller (D11 ≠ 0 formulas, SB10RD) at `margin·γ_opt`, un-normalised,
 ///    `K = K0 (I + D22 K0)⁻¹`.
 /// 7. Verification: F_l(P, K) must be stable with `‖·‖∞ ≤ γ(1 + 1e-6)` (computed with
@@ -711,39 +718,80 @@ pub fn synthesize(
         ok
     };
     // bracket
-    let mut g = (2.0 * g0).max(1.0);
+    let infeasible_up_to_max = |iters: &Vec<IterRecord>| {
+        HinfError::Infeasible(format!(
+            "no feasible gamma up to {:.3e}; last reason: {}",
+            opts.gamma_max,
+            iters.last().map(|r| r.reason.clone()).unwrap_or_default()
+        ))
+    };
     let (mut lo, mut hi);
-    if test(g, &mut iters) {
-        hi = g;
-        lo = g0;
-        for _ in 0..200 {
-            let gn = 0.5 * hi;
-            if gn <= g0 * (1.0 + opts.tol) || gn < 1e-12 {
-                break;
-            }
-            if test(gn, &mut iters) {
+    let hint = opts
+        .gamma_hint
+        .filter(|h| h.is_finite() && *h > g0 * (1.0 + opts.tol) && *h <= opts.gamma_max);
+    if let Some(h) = hint {
+        // widen geometrically around the hint: factors 1.01, 1.01², 1.01⁴, ...
+        let mut f = 1.01_f64;
+        if test(h, &mut iters) {
+            hi = h;
+            loop {
+                let gn = hi / f;
+                if gn <= g0 * (1.0 + opts.tol) {
+                    lo = g0;
+                    break;
+                }
+                if !test(gn, &mut iters) {
+                    lo = gn;
+                    break;
+                }
                 hi = gn;
-            } else {
+                f *= f;
+            }
+        } else {
+            lo = h;
+            loop {
+                let gn = lo * f;
+                if gn > opts.gamma_max {
+                    return Err(infeasible_up_to_max(&iters));
+                }
+                if test(gn, &mut iters) {
+                    hi = gn;
+                    break;
+                }
                 lo = gn;
-                break;
+                f *= f;
             }
         }
     } else {
-        lo = g;
-        loop {
-            g *= 2.0;
-            if g > opts.gamma_max {
-                return Err(HinfError::Infeasible(format!(
-                    "no feasible gamma up to {:.3e}; last reason: {}",
-                    opts.gamma_max,
-                    iters.last().map(|r| r.reason.clone()).unwrap_or_default()
-                )));
+        let mut g = (2.0 * g0).max(1.0);
+        if test(g, &mut iters) {
+            hi = g;
+            lo = g0;
+            for _ in 0..200 {
+                let gn = 0.5 * hi;
+                if gn <= g0 * (1.0 + opts.tol) || gn < 1e-12 {
+                    break;
+                }
+                if test(gn, &mut iters) {
+                    hi = gn;
+                } else {
+                    lo = gn;
+                    break;
+                }
             }
-            if test(g, &mut iters) {
-                hi = g;
-                break;
-            }
+        } else {
             lo = g;
+            loop {
+                g *= 2.0;
+                if g > opts.gamma_max {
+                    return Err(infeasible_up_to_max(&iters));
+                }
+                if test(g, &mut iters) {
+                    hi = g;
+                    break;
+                }
+                lo = g;
+            }
         }
     }
     // bisection

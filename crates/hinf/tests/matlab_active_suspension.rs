@@ -191,3 +191,51 @@ fn badly_scaled_realisation_same_gamma() {
         Err(e) => println!("without balancing: {e}"),
     }
 }
+
+/// `Options::gamma_hint`: an accurate hint needs fewer γ tests, a wrong one (far too low,
+/// far too high, below the D11 bound, not finite) only costs tests; γ_opt agrees within
+/// the bisection tolerance in every case.
+#[test]
+fn gamma_hint_changes_cost_not_result() {
+    let p = qcaric(0.5);
+    let base = synthesize(&p, 2, 1, &Options::default()).unwrap();
+    let g = base.gamma_opt;
+    let mut counts = vec![];
+    for hint in [
+        g * 1.002,
+        g * 0.998,
+        g * 1e-3,
+        g * 1e3,
+        0.0,
+        f64::NAN,
+        1e300,
+    ] {
+        let o = Options {
+            gamma_hint: Some(hint),
+            ..Options::default()
+        };
+        let s = synthesize(&p, 2, 1, &o).unwrap();
+        assert!(
+            (s.gamma_opt - g).abs() <= 2e-4 * g,
+            "hint {hint}: gamma_opt {} vs {g}",
+            s.gamma_opt
+        );
+        assert!(s.closed_loop_norm <= s.gamma * (1.0 + 1e-6));
+        counts.push(s.iterations.len());
+    }
+    println!(
+        "tests without hint {}, with hints {counts:?}",
+        base.iterations.len()
+    );
+    assert!(counts[0] < base.iterations.len() && counts[1] < base.iterations.len());
+    // a hint far above gamma_max is ignored; an infeasible problem still reports Infeasible
+    let o = Options {
+        gamma_hint: Some(g * 0.5),
+        gamma_max: g * 0.9,
+        ..Options::default()
+    };
+    assert!(matches!(
+        synthesize(&p, 2, 1, &o),
+        Err(hinf::HinfError::Infeasible(_))
+    ));
+}
