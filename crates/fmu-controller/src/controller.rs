@@ -5,9 +5,11 @@ use fmi_cs::{ByteReader, ByteWrite, FmuModel, InstanceContext, Log, ModelSpec, S
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 use std::sync::Arc;
-use suspension_designs::design::{design_at, Kind};
+use suspension_designs::analysis::evaluation_system;
+use suspension_designs::design::{rms_force, synthesize_design, Kind};
 use suspension_designs::output::RESOURCE_FORMAT;
 use suspension_designs::{Design, Weights};
+use vehicle_model::PlantParams;
 
 // The step kernel (plain slices, AVX2 + FMA dispatched at run time), shared with the plant.
 #[path = "../../vehicle-model/src/integrate/kernel.rs"]
@@ -19,6 +21,8 @@ use kernel::Fused;
 pub struct Shipped {
     pub kw1: f64,
     pub gamma: f64,
+    /// γ_opt of the shipped synthesis (the γ hint of a re-synthesis at another period).
+    pub gamma_opt: Option<f64>,
     pub k: Matrices,
 }
 
@@ -112,7 +116,18 @@ impl Resources {
             }
             let kw1 = e["kw1"].as_f64().ok_or_else(|| what("kw1 missing"))?;
             let gamma = e["gamma"].as_f64().ok_or_else(|| what("gamma missing"))?;
-            designs.push((d, Shipped { kw1, gamma, k: m }));
+            let gamma_opt = e["gamma_opt"]
+                .as_f64()
+                .filter(|g| g.is_finite() && *g > 0.0);
+            designs.push((
+                d,
+                Shipped {
+                    kw1,
+                    gamma,
+                    gamma_opt,
+                    k: m,
+                },
+            ));
         }
         Ok(Resources {
             sample_period,
@@ -236,22 +251,32 @@ impl Controller {
             return Ok(shipped.k.clone());
         }
         let t0 = std::time::Instant::now();
-        let r =
-            design_at(d, Kind::Sampled { dt: t }, &self.res.weights, shipped.kw1).map_err(|e| {
-                format!(
-                    "synthesis of the {} controller at sample_period {t} s failed: {e}",
-                    d.fmu_name()
-                )
-            })?;
+        let failed = |e: hinf::HinfError| {
+            format!(
+                "synthesis of the {} controller at sample_period {t} s failed: {e}",
+                d.fmu_name()
+            )
+        };
+        let w = &self.res.weights;
+        let s = synthesize_design(
+            d,
+            Kind::Sampled { dt: t },
+            w,
+            shipped.kw1,
+            shipped.gamma_opt,
+        )
+        .map_err(failed)?;
+        let eval = evaluation_system(&PlantParams::default(), w, None).map_err(failed)?;
+        let f = rms_force(&s, &eval).map_err(failed)?;
         log.info(&format!(
             "{} controller synthesized for sample_period {t} s at K_w1 = {:.1}: gamma = {:.3}, RMS force {:.1} N, {:.2} s",
             d.fmu_name(),
             shipped.kw1,
-            r.gamma,
-            r.stats.rms_force_n,
+            s.solution.gamma,
+            f,
             t0.elapsed().as_secs_f64()
         ));
-        let k = r.controller;
+        let k = s.solution.controller;
         Ok(Matrices {
             a: k.a,
             b: k.b,

@@ -221,17 +221,29 @@ impl SampledLoop {
     /// S(f) = 2 dt Σ_i |c (zI − A)⁻¹ l_i|², z = e^{j2πf dt}, with L L' = Q (the sampled
     /// sequence's spectrum; its integral over 0..fs/2 is the variance).
     pub fn psd(&self, row: usize, f_hz: &[f64]) -> Result<Vec<f64>, HinfError> {
+        if row >= self.c_s.nrows() {
+            return Err(HinfError::InvalidArgument(format!(
+                "psd: signal row {row} of {}",
+                self.c_s.nrows()
+            )));
+        }
+        // The dual system (Aᵀ, cᵀ, Lᵀ): its transfer function is the transpose of
+        // c (zI − A)⁻¹ L, one input, so each point costs O(n²) in Hessenberg form.
         let l = cholesky_psd(&self.q);
-        let n = self.a.nrows();
-        let ac = hinf::linalg::to_c(&self.a);
-        let lc = hinf::linalg::to_c(&l);
-        let c = hinf::linalg::to_c(&self.c_s.rows(row, 1).into_owned());
+        let dual = StateSpace::new(
+            self.a.transpose(),
+            self.c_s.rows(row, 1).transpose(),
+            l.transpose(),
+            DMatrix::zeros(l.ncols(), 1),
+            Some(self.dt),
+        )?;
+        let fr = hinf::FreqResponse::new(&dual)?;
         let mut out = Vec::with_capacity(f_hz.len());
         for f in f_hz {
             let z = C64::from_polar(1.0, 2.0 * std::f64::consts::PI * f * self.dt);
-            let m = DMatrix::<C64>::identity(n, n) * z - &ac;
-            let x = hinf::linalg::solve_c(m, &lc, "zI - A (closed-loop pole on the unit circle)")?;
-            let h = &c * x;
+            let h = fr.eval(z).map_err(|_| {
+                HinfError::Singular("zI - A (closed-loop pole on the unit circle)".into())
+            })?;
             out.push(2.0 * self.dt * h.iter().map(|v| v.norm_sqr()).sum::<f64>());
         }
         Ok(out)
@@ -285,4 +297,45 @@ pub fn sampled_spectral_radius(
     dt: f64,
 ) -> Result<f64, HinfError> {
     SampledLoop::new(eval, k, dt)?.spectral_radius()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two independent AR(1) sequences x⁺ = a x + w (variance q) and a signal that sums
+    /// them: S(f) = 2 dt Σ q_i / |z − a_i|², and the PSD integrates to the variance.
+    #[test]
+    fn psd_of_ar1_sum() {
+        let dt = 0.01;
+        let (a1, a2, q1, q2) = (0.9, -0.5, 2.0, 0.5);
+        let lp = SampledLoop {
+            a: DMatrix::from_row_slice(2, 2, &[a1, 0.0, 0.0, a2]),
+            q: DMatrix::from_row_slice(2, 2, &[q1, 0.0, 0.0, q2]),
+            c_f: DMatrix::zeros(4, 2),
+            c_s: DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 0.0]),
+            dt,
+        };
+        let f: Vec<f64> = (0..=500).map(|i| i as f64 * 0.1).collect();
+        let s = lp.psd(0, &f).unwrap();
+        for (fi, si) in f.iter().zip(&s) {
+            let z = C64::from_polar(1.0, 2.0 * std::f64::consts::PI * fi * dt);
+            let exact = 2.0 * dt * (q1 / (z - a1).norm_sqr() + q2 / (z - a2).norm_sqr());
+            assert!(
+                (si - exact).abs() <= 1e-12 * exact,
+                "f {fi}: {si} vs {exact}"
+            );
+        }
+        // ∫₀^{fs/2} S df = variance = q1/(1−a1²) + q2/(1−a2²)
+        let var: f64 = s.windows(2).map(|w| 0.05 * (w[0] + w[1])).sum();
+        let exact = q1 / (1.0 - a1 * a1) + q2 / (1.0 - a2 * a2);
+        assert!((var - exact).abs() < 2e-3 * exact, "{var} vs {exact}");
+        let st = lp.stats(false).unwrap();
+        assert!((st.rms[0].powi(2) - exact).abs() < 1e-9 * exact);
+        assert!(lp.psd(2, &f).is_err());
+        // a pole on the unit circle is an error, not a number
+        let mut on = lp.clone();
+        on.a[(0, 0)] = 1.0;
+        assert!(on.psd(0, &[0.0]).is_err());
+    }
 }

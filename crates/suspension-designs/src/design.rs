@@ -65,6 +65,9 @@ pub struct DesignRecord {
     /// of Table 4 (nominal, subject1..3) [m/s²].
     pub robustness_head1_weighted_rms: Option<[f64; 4]>,
     pub synthesis_seconds: f64,
+    /// The syntheses of the K_w1 tuning that produced this design (empty for a design at a
+    /// fixed K_w1).
+    pub tuning: Vec<TuningStep>,
     #[serde(skip)]
     pub controller: StateSpace,
     #[serde(skip)]
@@ -89,15 +92,65 @@ pub fn generalized(
     Ok(balance_states(&p)?.0)
 }
 
-/// Synthesizes at a fixed K_w1 and evaluates the loop.
-pub fn design_at(
+/// A synthesized design before its evaluation: the generalized plant at K_w1 and the
+/// verified H∞ solution.
+#[derive(Debug, Clone)]
+pub struct Synthesized {
+    pub design: Design,
+    pub kind: Kind,
+    pub kw1: f64,
+    pub plant: StateSpace,
+    pub solution: HinfSolution,
+}
+
+/// Synthesizes the controller of `design` at a fixed K_w1 (γ-iteration, verified closed
+/// loop). `gamma_hint` is an estimate of γ_opt that shortens the γ bracket (see
+/// [`hinf::Options::gamma_hint`]); it never changes the result beyond the bisection
+/// tolerance.
+pub fn synthesize_design(
     design: Design,
     kind: Kind,
     w: &Weights,
     kw1: f64,
-) -> Result<DesignRecord, HinfError> {
+    gamma_hint: Option<f64>,
+) -> Result<Synthesized, HinfError> {
     let plant = generalized(design, kind, w, kw1)?;
-    let sol: HinfSolution = hinf::synthesize(&plant, 4, 4, &Options::default())?;
+    let opts = Options {
+        gamma_hint,
+        ..Options::default()
+    };
+    let solution = hinf::synthesize(&plant, 4, 4, &opts)?;
+    Ok(Synthesized {
+        design,
+        kind,
+        kw1,
+        plant,
+        solution,
+    })
+}
+
+/// The analytic RMS force [N] of a synthesized design on the evaluation road (the quantity
+/// K_w1 is tuned on). `eval` is [`evaluation_system`] without the Wk weighting (the force
+/// does not depend on it, and the system is half the size).
+pub fn rms_force(s: &Synthesized, eval: &StateSpace) -> Result<f64, HinfError> {
+    let k = &s.solution.controller;
+    Ok(match s.kind {
+        Kind::Continuous => continuous_stats(eval, k, false)?.rms_force_n,
+        Kind::Sampled { dt } => SampledLoop::new(eval, k, dt)?.stats(false)?.rms_force_n,
+    })
+}
+
+/// Evaluates a synthesized design: closed-loop poles, the co-simulated loop at 1 ms, the
+/// stationary statistics with ISO 2631-1 weighting, and (sampled loop) the head-1 PSD band
+/// mean and the subjects of Table 4.
+pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> {
+    let Synthesized {
+        design,
+        kind,
+        kw1,
+        plant,
+        solution: sol,
+    } = s;
     let eval = evaluation_system(&PlantParams::default(), w, Some(&wk()?))?;
     let cl = plant.lft(&sol.controller, 4, 4)?;
     let mut psd = None;
@@ -148,92 +201,187 @@ pub fn design_at(
         psd_head1_4_7hz: psd,
         robustness_head1_weighted_rms: robust,
         synthesis_seconds: sol.elapsed.as_secs_f64(),
+        tuning: vec![],
         controller: sol.controller,
         plant,
         iterations: sol.iterations,
     })
 }
 
-/// Tunes K_w1 so that the analytic RMS force is `target` [N] within `rel_tol`, by a secant
-/// iteration on log F(log K_w1) inside a bracket (F grows with K_w1). `progress` receives one
-/// line per synthesis.
+/// Synthesizes at a fixed K_w1 and evaluates the loop.
+pub fn design_at(
+    design: Design,
+    kind: Kind,
+    w: &Weights,
+    kw1: f64,
+) -> Result<DesignRecord, HinfError> {
+    evaluate(synthesize_design(design, kind, w, kw1, None)?, w)
+}
+
+/// One synthesis of a K_w1 tuning.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TuningStep {
+    pub kw1: f64,
+    pub gamma_opt: f64,
+    pub rms_force_n: f64,
+    /// Number of γ tests of this synthesis.
+    pub gamma_tests: usize,
+}
+
+/// Where a K_w1 tuning starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TuneStart {
+    /// First K_w1 tried.
+    pub kw1: f64,
+    /// Expected slope d ln F / d ln K_w1 for the first step (any positive value works; a
+    /// good one saves syntheses).
+    pub slope: f64,
+    /// Expected γ_opt / K_w1 for the first synthesis (γ bracket hint), if known.
+    pub gamma_per_kw1: Option<f64>,
+}
+
+impl TuneStart {
+    /// A start without prior knowledge: K_w1 = `kw1`, slope 0.3 (typical of these plants
+    /// near 1000 N; the log-log curve is flatter below and steeper above).
+    pub fn new(kw1: f64) -> Self {
+        TuneStart {
+            kw1,
+            slope: 0.3,
+            gamma_per_kw1: None,
+        }
+    }
+
+    /// Start at the K_w1 of a tuned record (for instance the continuous design, for the
+    /// sampled one), with the local slope and γ_opt/K_w1 ratio its tuning measured.
+    pub fn from_record(r: &DesignRecord) -> Self {
+        let mut st = TuneStart::new(r.kw1);
+        st.gamma_per_kw1 = Some(r.gamma_opt / r.kw1);
+        if let [.., p, q] = r.tuning.as_slice() {
+            let s = (q.rms_force_n / p.rms_force_n).ln() / (q.kw1 / p.kw1).ln();
+            if s.is_finite() && s > 0.0 {
+                st.slope = s;
+            }
+        }
+        st
+    }
+}
+
+/// Tunes K_w1 so that the analytic RMS force is `target` [N] within `rel_tol` (paper §4.3:
+/// equal actuator effort for every design).
+///
+/// # Method
+/// Root of f(x) = ln(F(e^x)/target), x = ln K_w1 (F grows with K_w1): secant steps on the
+/// two latest points (the first step with `start.slope`), each step limited to a factor 3
+/// in K_w1 and slopes clamped to [0.05, 3]; once the root is bracketed, a step that leaves
+/// the bracket is replaced by the regula falsi point of the bracket (bisection if that
+/// repeats). During the search only the RMS force is evaluated (the Wk-free evaluation
+/// system); the full evaluation ([`evaluate`]) runs once, on the accepted design. Each
+/// synthesis gets a γ hint from the previous γ_opt/K_w1 ratio. `progress` receives one line
+/// per synthesis.
+///
+/// # Errors
+/// [`HinfError::InvalidArgument`] if K_w1 leaves [1e-3·start, 1e6·start] without reaching
+/// the target or `target`/`rel_tol`/`start` are not positive and finite;
+/// [`HinfError::NoConvergence`] after 30 syntheses; synthesis errors.
 pub fn tune(
     design: Design,
     kind: Kind,
     w: &Weights,
     target: f64,
     rel_tol: f64,
-    kw1_start: f64,
+    start: TuneStart,
     progress: &mut dyn FnMut(&str),
 ) -> Result<DesignRecord, HinfError> {
-    let eval = |k: f64, progress: &mut dyn FnMut(&str)| -> Result<DesignRecord, HinfError> {
-        let r = design_at(design, kind, w, k)?;
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if !(positive(target) && positive(rel_tol) && positive(start.kw1) && positive(start.slope)) {
+        return Err(HinfError::InvalidArgument(format!(
+            "tune: target {target}, rel_tol {rel_tol}, start K_w1 {} and slope {} must be positive and finite",
+            start.kw1, start.slope
+        )));
+    }
+    let eval_sys = evaluation_system(&PlantParams::default(), w, None)?;
+    let mut ratio = start.gamma_per_kw1;
+    let mut steps: Vec<TuningStep> = vec![];
+    let mut run = |k: f64, ratio: Option<f64>, steps: &mut Vec<TuningStep>| {
+        let s = synthesize_design(design, kind, w, k, ratio.map(|r| r * k))?;
+        let f = rms_force(&s, &eval_sys)?;
         progress(&format!(
-            "  {:<12} {:<10} K_w1 = {:>10.3}  γ_opt = {:>9.3}  RMS force = {:>7.1} N",
+            "  {:<12} {:<10} K_w1 = {:>10.3}  γ_opt = {:>9.3}  RMS force = {:>7.1} N  ({} γ tests)",
             design.key(),
             kind.key(),
             k,
-            r.gamma_opt,
-            r.stats.rms_force_n
+            s.solution.gamma_opt,
+            f,
+            s.solution.iterations.len()
         ));
-        Ok(r)
+        steps.push(TuningStep {
+            kw1: k,
+            gamma_opt: s.solution.gamma_opt,
+            rms_force_n: f,
+            gamma_tests: s.solution.iterations.len(),
+        });
+        Ok::<_, HinfError>((s, (f / target).ln()))
     };
-    let f = |r: &DesignRecord| (r.stats.rms_force_n / target).ln();
-    let mut a = eval(kw1_start, progress)?;
-    if f(&a).abs() <= rel_tol {
-        return Ok(a);
-    }
-    // bracket by factors of 3
-    let up = f(&a) < 0.0;
-    let mut b;
-    let mut n = 0;
-    loop {
-        let k = if up { a.kw1 * 3.0 } else { a.kw1 / 3.0 };
-        b = eval(k, progress)?;
-        if f(&b).abs() <= rel_tol {
-            return Ok(b);
-        }
-        if (f(&b) < 0.0) != up {
-            break;
-        }
-        a = b;
-        n += 1;
-        if n > 12 {
-            return Err(HinfError::InvalidArgument(format!(
-                "cannot reach an RMS force of {target} N by K_w1"
-            )));
-        }
-    }
-    // a and b bracket the target; regula falsi (Illinois) in log-log coordinates
-    let (mut lo, mut hi) = if f(&a) < 0.0 { (a, b) } else { (b, a) };
-    let (mut flo, mut fhi) = (f(&lo), f(&hi));
-    let mut side = 0;
+    let (x_min, x_max) = ((start.kw1 * 1e-3).ln(), (start.kw1 * 1e6).ln());
+    let max_step = 3f64.ln();
+    // (x, f) of every synthesis; lo/hi: the bracket (largest x with f < 0, smallest with f > 0)
+    let mut pts: Vec<(f64, f64)> = vec![];
+    let mut x = start.kw1.ln();
+    let mut last_bracket_side = 0i32;
     for _ in 0..30 {
-        let (xl, xh) = (lo.kw1.ln(), hi.kw1.ln());
-        let x = xl - flo * (xh - xl) / (fhi - flo);
-        let r = eval(x.exp(), progress)?;
-        let fr = f(&r);
-        if fr.abs() <= rel_tol {
+        let (s, f) = run(x.exp(), ratio, &mut steps)?;
+        ratio = Some(s.solution.gamma_opt / s.kw1);
+        if f.abs() <= rel_tol {
+            let mut r = evaluate(s, w)?;
+            r.tuning = steps;
             return Ok(r);
         }
-        if fr < 0.0 {
-            lo = r;
-            flo = fr;
-            if side == -1 {
-                fhi *= 0.5;
-            }
-            side = -1;
+        pts.push((x, f));
+        let slope = match pts.as_slice() {
+            [.., (x0, f0), (x1, f1)] if x1 != x0 => (f1 - f0) / (x1 - x0),
+            _ => start.slope,
+        };
+        let slope = if slope.is_finite() {
+            slope.clamp(0.05, 3.0)
         } else {
-            hi = r;
-            fhi = fr;
-            if side == 1 {
-                flo *= 0.5;
+            start.slope
+        };
+        let mut xn = x - (f / slope).clamp(-max_step, max_step);
+        let lo = pts
+            .iter()
+            .filter(|p| p.1 < 0.0)
+            .max_by(|a, b| a.0.total_cmp(&b.0));
+        let hi = pts
+            .iter()
+            .filter(|p| p.1 > 0.0)
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if let (Some(&(xl, fl)), Some(&(xh, fh))) = (lo, hi) {
+            if xl < xh {
+                let margin = 0.02 * (xh - xl);
+                if !(xn > xl + margin && xn < xh - margin) {
+                    let side = if xn <= xl + margin { -1 } else { 1 };
+                    xn = if side == last_bracket_side {
+                        0.5 * (xl + xh)
+                    } else {
+                        xl - fl * (xh - xl) / (fh - fl)
+                    };
+                    last_bracket_side = side;
+                } else {
+                    last_bracket_side = 0;
+                }
             }
-            side = 1;
         }
+        if !(xn > x_min && xn < x_max) {
+            return Err(HinfError::InvalidArgument(format!(
+                "cannot reach an RMS force of {target} N by K_w1 (last K_w1 = {:.4e}, RMS force {:.1} N)",
+                x.exp(),
+                target * f.exp()
+            )));
+        }
+        x = xn;
     }
     Err(HinfError::NoConvergence(format!(
-        "K_w1 tuning to {target} N did not converge"
+        "K_w1 tuning to {target} N did not converge in 30 syntheses"
     )))
 }
 

@@ -6,7 +6,8 @@ use hinf::linalg::spectral_radius;
 use hinf::{hinf_norm, StateSpace};
 use std::sync::OnceLock;
 use suspension_designs::analysis::{evaluation_system, SampledLoop};
-use suspension_designs::design::{tune, wk, DesignRecord, Kind};
+use suspension_designs::design::{wk, DesignRecord};
+use suspension_designs::pipeline::tune_designs;
 use suspension_designs::{Design, Weights};
 use vehicle_model::PlantParams;
 
@@ -16,24 +17,7 @@ fn designs() -> &'static Vec<(DesignRecord, DesignRecord)> {
     static D: OnceLock<Vec<(DesignRecord, DesignRecord)>> = OnceLock::new();
     D.get_or_init(|| {
         let w = Weights::default();
-        Design::ALL
-            .iter()
-            .map(|d| {
-                let mut log = |s: &str| eprintln!("{s}");
-                let c = tune(*d, Kind::Continuous, &w, 1000.0, 0.005, 3000.0, &mut log).unwrap();
-                let s = tune(
-                    *d,
-                    Kind::Sampled { dt: DT },
-                    &w,
-                    1000.0,
-                    0.005,
-                    c.kw1,
-                    &mut log,
-                )
-                .unwrap();
-                (c, s)
-            })
-            .collect()
+        tune_designs(&Design::ALL, &w, DT, &|s| eprintln!("{s}")).unwrap()
     })
 }
 

@@ -1,14 +1,17 @@
-//! `suspension-designs [--dt SECONDS] [--resources DIR] [--designs DIR] [--only NAME]`
+//! `suspension-designs [--dt SECONDS] [--resources DIR] [--designs DIR] [--only NAME]
+//! [--threads N] [--fixed-kw1 K]`
 //!
 //! Builds the paper's three designs, continuous and for the sampled loop at `--dt`
 //! (default 0.001 s), each with K_w1 tuned to 1000 N RMS force on the ISO 8608 class C road,
-//! prints the tuning's progress and a summary table, and writes
+//! on `--threads` threads (default: all cores; the designs are independent), prints the tuning's progress and a summary
+//! table, and writes
 //! `DIR/controllers.json` (the controller FMU's resources) and `DIR/<design>.json` records.
 
 use std::process::ExitCode;
 use std::time::Instant;
-use suspension_designs::design::{design_at, passive, tune, DesignRecord, Kind};
+use suspension_designs::design::{design_at, passive, DesignRecord, Kind};
 use suspension_designs::output::{design_file, parse_design, resource_file};
+use suspension_designs::pipeline::{run_designs, tune_design, TARGET_RMS_FORCE_N};
 use suspension_designs::{Design, Weights};
 
 struct Args {
@@ -17,6 +20,7 @@ struct Args {
     designs: Option<String>,
     only: Option<Design>,
     fixed_kw1: Option<f64>,
+    threads: usize,
 }
 
 fn parse(args: &[String]) -> Result<Args, String> {
@@ -26,6 +30,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         designs: None,
         only: None,
         fixed_kw1: None,
+        threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let mut it = args.iter();
     while let Some(x) = it.next() {
@@ -42,8 +47,14 @@ fn parse(args: &[String]) -> Result<Args, String> {
                 let v = val()?;
                 a.only = Some(parse_design(&v).ok_or_else(|| format!("unknown design '{v}' (passenger, seat, cog)"))?);
             }
+            "--threads" => {
+                a.threads = val()?.parse().map_err(|e| format!("--threads: {e}"))?;
+                if a.threads == 0 {
+                    return Err("--threads must be at least 1".into());
+                }
+            }
             "--fixed-kw1" => a.fixed_kw1 = Some(val()?.parse().map_err(|e| format!("--fixed-kw1: {e}"))?),
-            "-h" | "--help" => return Err("usage: suspension-designs [--dt SECONDS] [--resources DIR] [--designs DIR] [--only passenger|seat|cog] [--fixed-kw1 K (no tuning; quick builds for development)]".into()),
+            "-h" | "--help" => return Err("usage: suspension-designs [--dt SECONDS] [--resources DIR] [--designs DIR] [--only passenger|seat|cog] [--threads N (default: all cores)] [--fixed-kw1 K (no tuning; quick builds for development)]".into()),
             _ => return Err(format!("unknown argument '{x}' (see --help)")),
         }
     }
@@ -71,38 +82,29 @@ fn run(a: Args) -> Result<(), String> {
         .into_iter()
         .filter(|d| a.only.is_none_or(|o| o == *d))
         .collect();
-    let mut results: Vec<(DesignRecord, DesignRecord)> = Vec::new();
-    for d in designs {
-        eprintln!(
-            "tuning K_w1 of the {} design to 1000 N RMS force:",
-            d.fmu_name()
-        );
-        let mut pr = |s: &str| eprintln!("{s}");
-        let (c, s) = match a.fixed_kw1 {
-            Some(k) => (
+    eprintln!(
+        "tuning K_w1 of {} to {TARGET_RMS_FORCE_N} N RMS force (continuous, then the sampled loop at {} s):",
+        designs
+            .iter()
+            .map(|d| d.fmu_name())
+            .collect::<Vec<_>>()
+            .join(", "),
+        a.dt
+    );
+    let pr = |s: &str| eprintln!("{s}");
+    let results: Vec<(DesignRecord, DesignRecord)> = match a.fixed_kw1 {
+        Some(k) => run_designs(&designs, a.threads, &pr, &|d, _| {
+            Ok((
                 design_at(d, Kind::Continuous, &w, k)
                     .map_err(|e| format!("{} continuous: {e}", d.key()))?,
                 design_at(d, Kind::Sampled { dt: a.dt }, &w, k)
                     .map_err(|e| format!("{} discrete: {e}", d.key()))?,
-            ),
-            None => {
-                let c = tune(d, Kind::Continuous, &w, 1000.0, 0.005, 3000.0, &mut pr)
-                    .map_err(|e| format!("{} continuous: {e}", d.key()))?;
-                let s = tune(
-                    d,
-                    Kind::Sampled { dt: a.dt },
-                    &w,
-                    1000.0,
-                    0.005,
-                    c.kw1,
-                    &mut pr,
-                )
-                .map_err(|e| format!("{} discrete: {e}", d.key()))?;
-                (c, s)
-            }
-        };
-        results.push((c, s));
-    }
+            ))
+        })?,
+        None => run_designs(&designs, a.threads, &pr, &|d, p| {
+            tune_design(d, &w, a.dt, p)
+        })?,
+    };
     println!(
         "{:<13} {:<10} {:>10} {:>10} {:>10} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9}",
         "design",
