@@ -28,13 +28,13 @@ def test_controller_fmu_validates(controller_fmu):
     assert deps == {"F1": [], "F2": [], "F3": [], "F4": []}
 
 
-def _monolithic(closed_loop_bin, tmp_path, controller_fmu, road, design):
+def _monolithic(closed_loop_bin, tmp_path, controller_fmu, road, design, **extra):
     import zipfile
     res = tmp_path / "res"
     with zipfile.ZipFile(controller_fmu) as z:
         z.extract("resources/controllers.json", res)
     (tmp_path / "in.json").write_text(json.dumps({"resources": str(res / "resources"), "design": design,
-                                                   "dt": 1e-3, "road": road.tolist()}))
+                                                   "dt": 1e-3, "road": road.tolist(), **extra}))
     subprocess.run([str(closed_loop_bin), str(tmp_path / "in.json"), str(tmp_path / "out.json")], check=True)
     ref = json.loads((tmp_path / "out.json").read_text())
     return ref["names"], np.array(ref["y"])
@@ -60,3 +60,40 @@ def test_gauss_seidel_exchange_closes_the_same_loop(plant_fmu, controller_fmu, r
     _, yj = run_loop(plant_fmu, controller_fmu, road[:3000], "Passenger", record=rec, order="jacobi")
     _, yg = run_loop(plant_fmu, controller_fmu, road[:3000], "Passenger", record=rec, order="gauss-seidel")
     assert np.array_equal(yj, yg)
+
+
+@pytest.mark.parametrize("design", DESIGNS)
+@pytest.mark.parametrize("limit", [1500.0, 500.0])
+def test_force_limit_with_anti_windup(plant_fmu, controller_fmu, closed_loop_bin, road, design, limit, tmp_path):
+    """force_limit on the class C road: every design runs the 10 s with fmi2OK, |F| <= limit,
+    bounded, head-1 Wk RMS below the passive car's, and the FMU equals the monolithic loop with
+    the same saturation and anti-windup (the open-loop unstable Passenger controller gets the
+    observer-form correction, the stable ones are clipped as they are)."""
+    from ridecomfort import iso2631
+    names_ref, yref = _monolithic(closed_loop_bin, tmp_path, controller_fmu, road, design, force_limit=limit)
+    rec = [n for n in names_ref if not n.startswith("F")]
+    names, y = run_loop(plant_fmu, controller_fmu, road, design, record=rec,
+                        controller_params={"force_limit": limit})
+    assert np.all(np.isfinite(y))
+    f = y[:, -4:]
+    assert np.abs(f).max() <= limit and np.abs(f).max() == limit, "saturation is active"
+    scale = np.max(np.abs(yref), axis=0)
+    act = scale > 0
+    rel = np.max(np.abs(y - yref), axis=0)[act] / scale[act]
+    assert rel.max() < 1e-9, sorted(zip(rel, np.array(names)[act]))[-3:]
+    _, ypas = _monolithic(closed_loop_bin, tmp_path, controller_fmu, road, None)
+    h = names.index("head1.az")
+    w_ctl = iso2631.weighted_rms(y[:, h], 1000.0, "Wk", discard=2.0)
+    w_pas = iso2631.weighted_rms(ypas[:, h], 1000.0, "Wk", discard=2.0)
+    print(f"\n{design} force_limit {limit:g} N: RMS F {np.sqrt(np.mean(f[2000:] ** 2)):.1f} N, "
+          f"head1 Wk {w_ctl:.3f} vs passive {w_pas:.3f} m/s2")
+    assert w_ctl < 0.95 * w_pas
+
+
+def test_passenger_winds_up_without_anti_windup(plant_fmu, controller_fmu, road):
+    """anti_windup = false: plain clipping of the open-loop unstable Passenger controller
+    (|z| = 1.88) winds up: its state leaves the floating-point range and the FMU refuses the
+    step (fmi2Discard, which fmpy raises), instead of returning non-finite forces with fmi2OK."""
+    with pytest.raises(Exception, match="(?i)discard|status"):
+        run_loop(plant_fmu, controller_fmu, road, "Passenger",
+                 record=["head1.az"], controller_params={"force_limit": 500.0, "anti_windup": False})

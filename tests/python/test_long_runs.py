@@ -7,7 +7,8 @@ which checks every status and every plant output and force on every step):
   tests/reproduce/sim.py matched_road): bounded, and its RMS force and head-1 Wk-weighted RMS
   within 1 % of the record's analytic stats.
 * extreme roads (class H) and force limits (500 N, 50 N) for every design, 10 s: finite
-  outputs on every fmi2OK step, or a clear fmi2Discard / fmi2Error, never NaN with fmi2OK.
+  outputs on every fmi2OK step, or a clear fmi2Discard / fmi2Error, never NaN with fmi2OK;
+  with a force limit (anti-windup on, the default) every design runs the whole 10 s.
   One of them also through fmpy (ctypes), checking every output after every call.
 """
 import json
@@ -102,6 +103,9 @@ def test_extreme_roads_and_force_limits(fmus, driver, design, cls, limit):
         assert info["after_get_status"] != (-1, -1) and info["after_nonfinite_ok"] == 0, info
     if limit > 0:
         assert np.abs(y[:, 1:]).max() <= limit * (1 + 1e-12)
+        # saturated loops stay bounded (the Passenger controller, open-loop unstable, through
+        # its anti-windup; before it, it was refused with fmi2Discard after ~1.1 s)
+        assert info["status"] == 0 and info["steps"] == n, info
 
 
 def test_extreme_run_through_fmpy_checks_every_call(plant_fmu, controller_fmu):

@@ -15,6 +15,7 @@ pub enum Binding {
     Design,
     SamplePeriod,
     ForceLimit,
+    AntiWindup,
 }
 
 /// Default sample period of the shipped controllers [s].
@@ -64,6 +65,16 @@ fn build() -> ModelSpec<Binding> {
         "Saturation of each commanded force to +-force_limit; 0 = no limit",
         Binding::ForceLimit,
     ));
+    v.push(Variable {
+        name: "anti_windup".into(),
+        description: "With force_limit > 0 and an open-loop unstable controller (the Passenger design): observer-form anti-windup, x+ = A x + B y + L (F - v) with v the unlimited command and L making A - L C stable (filter Riccati equation), so that the controller state follows the applied forces; stable controllers are clipped as they are. false = plain clipping for every design (an open-loop unstable controller then winds up)".into(),
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Boolean { start: Some(true) },
+        dependencies: None,
+        binding: Binding::AntiWindup,
+    });
     ModelSpec::new(
         "HinfController",
         "HinfController",

@@ -36,6 +36,7 @@ pub mod io;
 pub mod linalg;
 pub mod lyap;
 pub mod norm;
+pub mod observer;
 pub mod riccati;
 pub mod schur;
 pub mod ss;

@@ -5,12 +5,15 @@
 //!
 //! IN.json: `{"resources": DIR, "design": "Passenger"|null, "dt": 0.001,
 //! "road": [[zr1, zr2, zr3, zr4], ...], "occupied": [true, true, false, false],
-//! "passenger1_kp3": optional, "passenger1_cp3": optional, "force_limit": 0}`
+//! "passenger1_kp3": optional, "passenger1_cp3": optional, "force_limit": 0,
+//! "anti_windup": true}` (as the FMU: with force_limit > 0 and anti_windup, the controller
+//! state gets the observer-form correction L (sat(v) − v))
 //! (design null: passive car, F = 0). OUT.json: `{"names": [...], "y": [[...], ...]}`: at each
 //! communication point t_k (before the steps), every plant output as the mean of its values
 //! just before and just after the exchange, `sensor.a1..4`, then the forces F1..F4 applied from
 //! t_k.
 
+use fmu_controller::controller::anti_windup_gain;
 use fmu_controller::Resources;
 use nalgebra::DVector;
 use std::process::ExitCode;
@@ -59,6 +62,10 @@ fn run(args: &[String]) -> Result<(), String> {
         }
     };
     let lim = v["force_limit"].as_f64().unwrap_or(0.0);
+    let aw = match (&k, lim > 0.0 && v["anti_windup"].as_bool().unwrap_or(true)) {
+        (Some(k), true) => anti_windup_gain(k, dt)?,
+        _ => None,
+    };
     let road = v["road"].as_array().ok_or("road missing")?;
     let n = lin.a.nrows();
     let a_rows: Vec<usize> = (1..=4)
@@ -113,6 +120,14 @@ fn run(args: &[String]) -> Result<(), String> {
                 } else {
                     v[i]
                 };
+            }
+            if let Some(l) = &aw {
+                for i in 0..4 {
+                    let du = f[i] - v[i];
+                    if du != 0.0 {
+                        xk += l.column(i) * du;
+                    }
+                }
             }
         }
         rows.push(row);
