@@ -15,8 +15,10 @@ For every plant:
               relative on the plant with D22 = 0 (loop shifting: same closed loops, same γ_opt)
 Every γ is checked by recomputing ‖F_l(P, K)‖∞ of the returned controller with slycot.ab13dd
 (and the closed loop's stability). Then the design pipeline
-(`DIR/release/suspension-designs --resources /tmp/x --designs /tmp/y`, its own printed time) with
-its tuning iterations counted from its output, and a fit t ∝ n^k over the random plants.
+(`DIR/release/suspension-designs --resources /tmp/x --designs /tmp/y`, its own printed time, on
+all cores and with `--threads 1`, `--pipeline-reps` times interleaved, optionally against an older
+build given by `--pipeline-baseline EXE`) with its tuning syntheses and γ tests counted from its
+output, and a fit t ∝ n^k over the random plants. `--pipeline-only` reruns just the pipeline.
 
 Writes bench/synthesis.json and bench/SYNTHESIS.md, then re-renders bench/RESULTS.md (which
 includes SYNTHESIS.md as its section "Synthesis").
@@ -301,24 +303,55 @@ def one(name, p, binary, tmp, timeout, extra=None):
     return row
 
 
-def pipeline(target):
-    exe = target / "release" / "suspension-designs"
+def pipeline_once(exe, extra):
     with tempfile.TemporaryDirectory() as d:
         t0 = time.perf_counter()
-        r = subprocess.run([str(exe), "--resources", f"{d}/x", "--designs", f"{d}/y"],
+        r = subprocess.run([str(exe), "--resources", f"{d}/x", "--designs", f"{d}/y", *extra],
                            capture_output=True, text=True)
         wall = time.perf_counter() - t0
     text = r.stdout + r.stderr
     m = re.search(r"designs built in ([0-9.]+) s", text)
     iters = {}
+    tests = {}
     for line in text.splitlines():
         mm = re.match(r"\s*(\w+)\s+(continuous|discrete)\s+K_w1 =", line)
         if mm:
             key = f"{mm.group(1)}_{mm.group(2)}"
             iters[key] = iters.get(key, 0) + 1
+            mt = re.search(r"\((\d+) γ tests\)", line)
+            if mt:
+                tests[key] = tests.get(key, 0) + int(mt.group(1))
     return {"returncode": r.returncode, "wall_s": wall,
             "printed_s": float(m.group(1)) if m else None, "tuning_iterations": iters,
-            "output_tail": text.strip().splitlines()[-3:]}
+            "gamma_tests": tests, "output_tail": text.strip().splitlines()[-3:]}
+
+
+def pipeline(target, reps, baseline=None, label=None):
+    """The design pipeline `reps` times on all cores and on one thread (`--threads 1`), and
+    optionally a baseline binary (an older build), interleaved so that drift hits all alike."""
+    exe = target / "release" / "suspension-designs"
+    runs = {"all_cores": [], "one_thread": [], "baseline": []}
+    for _ in range(reps):
+        runs["all_cores"].append(pipeline_once(exe, []))
+        runs["one_thread"].append(pipeline_once(exe, ["--threads", "1"]))
+        if baseline:
+            runs["baseline"].append(pipeline_once(baseline, []))
+    out = {"reps": reps, "cores": os.cpu_count()}
+    for k, rs in runs.items():
+        if not rs:
+            continue
+        ts = [r["printed_s"] for r in rs if r["returncode"] == 0 and r["printed_s"] is not None]
+        out[k] = {"median_s": float(np.median(ts)) if ts else None, "runs_s": ts,
+                  "wall_s": [r["wall_s"] for r in rs], "returncodes": [r["returncode"] for r in rs],
+                  "tuning_iterations": rs[0]["tuning_iterations"], "gamma_tests": rs[0]["gamma_tests"],
+                  "output_tail": rs[0]["output_tail"]}
+    if baseline:
+        out["baseline"]["exe"] = str(baseline)
+        out["baseline"]["label"] = label or str(baseline)
+    # backwards-compatible keys (the breakdown below)
+    out["printed_s"] = out["all_cores"]["median_s"]
+    out["tuning_iterations"] = out["all_cores"]["tuning_iterations"]
+    return out
 
 
 def fit(ns, ts):
@@ -391,11 +424,30 @@ def render(doc):
     pl = doc.get("pipeline")
     if not pl:
         return "\n".join(L) + "\n"
-    w(f"Design pipeline (`suspension-designs --resources /tmp/x --designs /tmp/y`, all six "
-      f"designs with the K_w1 tuning): **{pl['printed_s']} s** printed by the binary "
-      f"({pl['wall_s']:.1f} s wall); target < 10 s: **{'yes' if (pl['printed_s'] or 1e9) < 10 else 'no'}**.")
-    w("")
-    if doc.get("pipeline_breakdown"):
+    if "all_cores" not in pl:
+        w(f"Design pipeline (`suspension-designs --resources /tmp/x --designs /tmp/y`, all six "
+          f"designs with the K_w1 tuning): **{pl['printed_s']} s** printed by the binary "
+          f"({pl['wall_s']:.1f} s wall); target < 10 s: **{'yes' if (pl['printed_s'] or 1e9) < 10 else 'no'}**.")
+        w("")
+    else:
+        ac, one = pl["all_cores"], pl["one_thread"]
+        w(f"Design pipeline (`suspension-designs --resources /tmp/x --designs /tmp/y`: the three "
+          f"designs, each tuned in continuous time and then for the 1 ms sampled loop, 1000 N ± 0.5 %), "
+          f"time printed by the binary, median of {pl['reps']} interleaved runs on this "
+          f"{pl['cores']}-core machine; target < 10 s:")
+        w("")
+        w("| build | threads | median [s] | runs [s] | syntheses | γ tests | target < 10 s |")
+        w("|---|---|---|---|---|---|---|")
+        rows = [("this commit", f"all ({pl['cores']})", ac), ("this commit", "1 (`--threads 1`)", one)]
+        if pl.get("baseline"):
+            rows.append((f"baseline: {pl['baseline'].get('label', pl['baseline'].get('exe'))}", "1", pl["baseline"]))
+        for name, th, r in rows:
+            med = r["median_s"]
+            w(f"| {name} | {th} | **{med}** | {', '.join(f'{t:.1f}' for t in r['runs_s'])} | "
+              f"{sum(r['tuning_iterations'].values())} | {sum(r['gamma_tests'].values()) or '–'} | "
+              f"{'yes' if med is not None and med < 10 else 'no'} |")
+        w("")
+    if doc.get("pipeline_breakdown") and "all_cores" not in pl:
         w("| design | tuning syntheses | one synthesis (this run, ours) [s] | syntheses × time [s] |")
         w("|---|---|---|---|")
         tot = 0.0
@@ -413,6 +465,13 @@ def main():
     ap.add_argument("--sizes", default="10,25,50,100,200")
     ap.add_argument("--timeout", type=float, default=300.0)
     ap.add_argument("--no-pipeline", action="store_true")
+    ap.add_argument("--pipeline-reps", type=int, default=3)
+    ap.add_argument("--pipeline-baseline", metavar="EXE",
+                    help="also time this suspension-designs binary (an older build) in the same run")
+    ap.add_argument("--pipeline-baseline-label", default=None,
+                    help="how the baseline is named in the table (default: its path)")
+    ap.add_argument("--pipeline-only", action="store_true",
+                    help="only rerun the design pipeline; keep the rest of bench/synthesis.json")
     ap.add_argument("--reuse-hinfsyn", metavar="JSON",
                     help="take the control.hinfsyn (SB10AD) results from an earlier synthesis.json "
                          "instead of rerunning them (they take minutes)")
@@ -422,6 +481,17 @@ def main():
         for r in json.loads(Path(a.reuse_hinfsyn).read_text())["rows"]:
             if "hinfsyn" in r:
                 REUSE[r["plant"]] = r["hinfsyn"]
+    if a.pipeline_only:
+        doc = json.loads((BENCH / "synthesis.json").read_text())
+        doc["pipeline"] = pipeline(target, a.pipeline_reps, a.pipeline_baseline,
+                                   a.pipeline_baseline_label)
+        doc["pipeline_date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+        doc.pop("pipeline_breakdown", None)
+        (BENCH / "synthesis.json").write_text(json.dumps(doc, indent=1, default=str) + "\n")
+        (BENCH / "SYNTHESIS.md").write_text(render(doc))
+        print(render(doc))
+        subprocess.run([sys.executable, str(BENCH / "run.py"), "--render-only"], cwd=ROOT, check=False)
+        return
     binary = target / "release" / "hinfsyn"
     if not binary.exists():
         sys.exit(f"{binary} missing: cargo build --release -p hinf --bin hinfsyn")
@@ -450,14 +520,15 @@ def main():
     doc["scaling"] = sc
     if not a.no_pipeline:
         print("[synthesis] design pipeline ...", file=sys.stderr, flush=True)
-        doc["pipeline"] = pipeline(target)
+        doc["pipeline"] = pipeline(target, a.pipeline_reps, a.pipeline_baseline,
+                                   a.pipeline_baseline_label)
         bd = []
         for r in doc["rows"]:
             it = doc["pipeline"]["tuning_iterations"].get(r["plant"])
             if it and "elapsed_s" in r["ours"]:
                 bd.append({"plant": r["plant"], "iterations": it, "one_s": r["ours"]["elapsed_s"],
                            "product_s": it * r["ours"]["elapsed_s"]})
-        doc["pipeline_breakdown"] = bd
+        doc["pipeline_breakdown"] = bd  # (rendered for the old single-run format only)
     doc["load_after"] = " ".join(f"{x:.2f}" for x in os.getloadavg())
     (BENCH / "synthesis.json").write_text(json.dumps(doc, indent=1, default=str) + "\n")
     (BENCH / "SYNTHESIS.md").write_text(render(doc))
