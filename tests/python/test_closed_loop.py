@@ -67,7 +67,7 @@ def test_gauss_seidel_exchange_closes_the_same_loop(plant_fmu, controller_fmu, r
 def test_force_limit_with_anti_windup(plant_fmu, controller_fmu, closed_loop_bin, road, design, limit, tmp_path):
     """force_limit on the class C road: every design runs the 10 s with fmi2OK, |F| <= limit,
     bounded, head-1 Wk RMS below the passive car's, and the FMU equals the monolithic loop with
-    the same saturation and anti-windup (the open-loop unstable Passenger controller gets the
+    the same saturation and anti-windup up to amplified rounding (the open-loop unstable Passenger controller gets the
     observer-form correction, the stable ones are clipped as they are)."""
     from ridecomfort import iso2631
     names_ref, yref = _monolithic(closed_loop_bin, tmp_path, controller_fmu, road, design, force_limit=limit)
@@ -80,7 +80,11 @@ def test_force_limit_with_anti_windup(plant_fmu, controller_fmu, closed_loop_bin
     scale = np.max(np.abs(yref), axis=0)
     act = scale > 0
     rel = np.max(np.abs(y - yref), axis=0)[act] / scale[act]
-    assert rel.max() < 1e-9, sorted(zip(rel, np.array(names)[act]))[-3:]
+    # The FMU runs the controller in real Schur coordinates, the monolithic loop in the shipped
+    # ones: ≈ 4e-12 of rounding per sample. Unsaturated loops keep it (< 1e-9 above); the
+    # saturated Passenger loop with anti-windup amplifies it while it settles (measured at
+    # 1500 N: 7e-12 after 1 s, 1.6e-9 after 5 s, 3.6e-8 after 10 s, still 3.6e-8 after 30 s).
+    assert rel.max() < 1e-7, sorted(zip(rel, np.array(names)[act]))[-3:]
     _, ypas = _monolithic(closed_loop_bin, tmp_path, controller_fmu, road, None)
     h = names.index("head1.az")
     w_ctl = iso2631.weighted_rms(y[:, h], 1000.0, "Wk", discard=2.0)

@@ -164,39 +164,85 @@ pub fn anti_windup_gain(k: &Matrices, dt: f64) -> Result<Option<DMatrix<f64>>, S
         .map_err(|e| e.to_string())
 }
 
+/// The controller in real Schur coordinates x̃ = Qᵀx: `(T, QᵀB, CQ, D)` with `T = QᵀAQ`
+/// quasi-upper-triangular (nalgebra's real Schur form; the entries below the first
+/// subdiagonal, rounding residue, must be below 1e-13·‖A‖_F and are set to zero), or `None`
+/// if the Schur iteration does not converge or the residue is larger.
+fn schur_coordinates(k: &Matrices) -> Option<(DMatrix<f64>, Matrices)> {
+    let n = k.a.nrows();
+    let (q, mut t) = nalgebra::linalg::Schur::try_new(k.a.clone(), f64::EPSILON, 10_000)?.unpack();
+    let tol = 1e-13 * k.a.norm();
+    for j in 0..n {
+        for i in j + 2..n {
+            if t[(i, j)].abs() > tol {
+                return None;
+            }
+            t[(i, j)] = 0.0;
+        }
+    }
+    if t.iter().chain(q.iter()).any(|v| !v.is_finite()) {
+        return None;
+    }
+    let m = Matrices {
+        a: t,
+        b: q.transpose() * &k.b,
+        c: &k.c * &q,
+        d: k.d.clone(),
+    };
+    Some((q, m))
+}
+
 /// Running controller: matrices, state and buffers (no allocation per sample).
 ///
-/// One sample is one matrix–vector product `[v; x⁺] = M [x; y]` with the fused column-major
-/// `M = [[C, D], [A, B]]` (the shipped matrices, in their own coordinates: an orthogonal
-/// change to real Schur coordinates would halve the multiply–adds but changes the forces by
-/// up to 3.5e-11 relative on the Passenger design, more than the 1e-12 the sample-by-sample
-/// test of the shipped controllers allows).
+/// One sample is one matrix–vector product `[v; x̃⁺] = M [x̃; y]` with the fused column-major
+/// `M = [[C̃, D], [T, B̃]]` of the controller in real Schur coordinates
+/// ([`schur_coordinates`]): column j of T has only j + 2 leading non-zeros, so the product
+/// touches 2455 instead of 4225 entries for the 61-state designs, and the controller's and
+/// the plant's matrices fit in a 48 KB L1 cache together. The orthogonal change of
+/// coordinates changes the forces by rounding only (≈ 4e-12 relative to their peak,
+/// `tests/abi.rs`, which allows 1e-11). If the Schur form is not available, the shipped
+/// coordinates are used as they are.
 #[derive(Debug, Clone)]
 struct Running {
-    /// The matrices as shipped or synthesized (the serialized state).
+    /// The matrices as shipped or synthesized (the serialized state; the Schur form is
+    /// recomputed from them, deterministically).
     k: Matrices,
     fused: Fused,
-    /// `[x; y; 0 padding]`: the state and the input.
+    /// `[x̃; y; 0 padding]`: the state (running coordinates) and the input.
     w: Vec<f64>,
-    /// `[v; x⁺]`.
+    /// `[v; x̃⁺]`.
     out: Vec<f64>,
-    /// Anti-windup gain L (n × 4, column-major) when force_limit > 0 and anti_windup is on.
+    /// Anti-windup gain in running coordinates (n × 4) when force_limit > 0 and anti_windup
+    /// is on.
     aw: Option<DMatrix<f64>>,
+    /// Q of the Schur coordinates (x = Q x̃), if used.
+    q: Option<DMatrix<f64>>,
 }
 
 impl Running {
     fn new(k: Matrices) -> Self {
         let n = k.a.nrows();
+        let (q, m) = match schur_coordinates(&k) {
+            Some((q, m)) => (Some(q), m),
+            None => (None, k.clone()),
+        };
+        let tri = q.is_some();
         let fused = Fused::new(
             4 + n,
             n + 4,
             |i, j| match (i < 4, j < n) {
-                (true, true) => k.c[(i, j)],
-                (true, false) => k.d[(i, j - n)],
-                (false, true) => k.a[(i - 4, j)],
-                (false, false) => k.b[(i - 4, j - n)],
+                (true, true) => m.c[(i, j)],
+                (true, false) => m.d[(i, j - n)],
+                (false, true) => m.a[(i - 4, j)],
+                (false, false) => m.b[(i - 4, j - n)],
             },
-            |_| 4 + n,
+            |j| {
+                if tri && j < n {
+                    4 + (j + 2).min(n)
+                } else {
+                    4 + n
+                }
+            },
         );
         let w = vec![0.0; fused.cols()];
         let out = vec![0.0; fused.rows()];
@@ -206,7 +252,16 @@ impl Running {
             w,
             out,
             aw: None,
+            q,
         }
+    }
+
+    /// Sets the anti-windup gain, given in the shipped coordinates.
+    fn set_anti_windup(&mut self, l: Option<DMatrix<f64>>) {
+        self.aw = l.map(|l| match &self.q {
+            Some(q) => q.transpose() * l,
+            None => l,
+        });
     }
 
     /// One sample: `[v; x⁺] = M [x; y]`, then (limit > 0) the anti-windup correction
@@ -458,7 +513,7 @@ impl FmuModel for Controller {
         };
         self.start(k);
         if let Some(run) = self.run.as_mut() {
-            run.aw = aw;
+            run.set_anti_windup(aw);
         }
         Ok(())
     }
@@ -605,7 +660,7 @@ mod tests {
     fn run(k: &Matrices, lim: f64, aw: bool, steps: usize) -> Vec<[f64; 4]> {
         let mut r = Running::new(k.clone());
         if aw {
-            r.aw = anti_windup_gain(k, 1e-3).unwrap();
+            r.set_anti_windup(anti_windup_gain(k, 1e-3).unwrap());
         }
         let n = r.n();
         let mut out = vec![];
@@ -651,7 +706,7 @@ mod tests {
         };
         let aw = {
             let mut r = Running::new(k.clone());
-            r.aw = anti_windup_gain(&k, 1e-3).unwrap();
+            r.set_anti_windup(anti_windup_gain(&k, 1e-3).unwrap());
             for _ in 0..2000 {
                 r.w[3..7].copy_from_slice(&[1.0, -1.0, 0.5, 0.2]);
                 assert!(r.sample(1.0));

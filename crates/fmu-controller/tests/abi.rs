@@ -138,17 +138,23 @@ fn shipped_controller_is_reproduced_sample_by_sample() {
         let got = run(c, 500, 1);
         let k = &shipped.k;
         let mut x = nalgebra::DVector::zeros(k.a.nrows());
+        // the FMU runs the controller in real Schur coordinates (an orthogonal similarity):
+        // equal up to rounding, measured against the peak command of the run
+        let (mut err, mut peak) = (0.0_f64, 0.0_f64);
         for (s, g) in got.iter().enumerate() {
             let y = nalgebra::DVector::from_row_slice(&y_at(s));
             let v = &k.c * &x + &k.d * &y;
             x = &k.a * &x + &k.b * &y;
             for i in 0..4 {
-                assert!(
-                    (v[i] - g[i]).abs() <= 1e-12 * v[i].abs().max(1.0),
-                    "{design:?} sample {s}"
-                );
+                err = err.max((v[i] - g[i]).abs());
+                peak = peak.max(v[i].abs());
             }
         }
+        println!(
+            "{design:?}: max |F - F_ref| / max |F_ref| = {:.2e}",
+            err / peak
+        );
+        assert!(err <= 1e-11 * peak, "{design:?}: {err:e} vs peak {peak:e}");
         assert!(
             got.iter().any(|f| f[0].abs() > 1.0),
             "{design:?}: the controller acts"
