@@ -272,6 +272,8 @@ def main():
     PROFILES = out_dir / "profiles"
     if a.render_only:
         doc = json.loads((out_dir / "results.json").read_text())
+        with_synthesis(doc)
+        (out_dir / "results.json").write_text(json.dumps(doc, indent=1) + "\n")
         (out_dir / "RESULTS.md").write_text(render(doc))
         return
     info = machine()
@@ -504,11 +506,21 @@ def main():
         "mac_counts": {"plant_exact": flops, "controller": flops_ctl},
         "profiles": prof, "kernel_prototype": proto, "raw": res, "raw_kernels": kdoc, "bench_wall_s": time.time() - t_start,
     }
+    with_synthesis(doc)
     (out_dir / "results.json").write_text(json.dumps(doc, indent=1) + "\n")
     (out_dir / "RESULTS.md").write_text(render(doc))
     shutil.rmtree(tmp, ignore_errors=True)
     print(f"[bench] wrote {out_dir / 'results.json'} and {out_dir / 'RESULTS.md'} "
           f"in {time.time() - t_start:.0f} s", file=sys.stderr)
+
+
+def with_synthesis(doc):
+    """Copies bench/synthesis.json (written by bench/synthesis.py: synthesis against SLICOT and
+    the design pipeline) into the results under "synthesis", so that results.json holds every
+    number of the benchmark."""
+    f = BENCH / "synthesis.json"
+    if f.exists():
+        doc["synthesis"] = json.loads(f.read_text())
 
 
 def fmt(x, nd=0):

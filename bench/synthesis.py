@@ -239,10 +239,11 @@ def sb10_bisect(p, g0, rtol=1e-4, budget_s=300.0):
     return hi, Khi, calls, time.perf_counter() - t0, false_ok
 
 
-def run_ours(binary, f, p, out):
+def run_ours(binary, f, p, out, hint=None):
     t0 = time.perf_counter()
+    extra = ["--gamma-hint", repr(float(hint))] if hint else []
     r = subprocess.run([str(binary), str(f), "--nmeas", str(p["nmeas"]), "--ncon", str(p["ncon"]),
-                        "-o", str(out)], capture_output=True, text=True)
+                        *extra, "-o", str(out)], capture_output=True, text=True)
     wall = time.perf_counter() - t0
     if r.returncode != 0:
         return {"error": r.stderr.strip()[-300:], "wall_s": wall}
@@ -300,6 +301,12 @@ def one(name, p, binary, tmp, timeout, extra=None):
         if K is not None:
             b["ab13dd_norm"], b["ab13dd_stable"] = hinf_norm(d22_zero(p), K)
         row["sb10_bisect"] = b
+        # ours with the same warm start as that bisection (its first test is at 1.1·g0)
+        print("[synthesis]   ours, warm start ...", file=sys.stderr, flush=True)
+        ow = run_ours(binary, f, p, tmp / f"{name}.warm.json", hint=1.1 * g0)
+        if "K" in ow:
+            ow["ab13dd_norm"], ow["ab13dd_stable"] = hinf_norm(p, ow.pop("K"))
+        row["ours_warm"] = ow
     return row
 
 
@@ -387,7 +394,8 @@ def render(doc):
       "as feasible only if the routine returns a controller, the closed loop is stable *and* "
       "‖F_l‖∞ ≤ γ(1+1e-6) by ab13dd (the routines also return destabilizing or norm-violating "
       "controllers, below γ_opt on the random plants, anywhere on the paper plants: column *false ok* "
-      "counts those calls). "
+      "counts those calls); it starts at ±10 % around our γ_opt, so *ours, same warm start* reruns ours "
+      "with `--gamma-hint 1.1·γ_opt` (the bisection's first test) for a like-for-like time. "
       "‖·‖ = ‖F_l(P, K)‖∞ of the returned controller recomputed with `slycot.ab13dd` "
       "(\\* = closed loop unstable).")
     if any(r.get("hinfsyn", {}).get("reused_from_earlier_run") for r in doc["rows"]):
@@ -396,10 +404,11 @@ def render(doc):
           "binaries and plants; `--reuse-hinfsyn`), because they take ~7 minutes; everything else "
           "is from this run.")
     w("")
-    w("| plant | n | ours [s] | γ tests | ours γ_opt | ours γ (K) | ‖F_l‖ ab13dd (ours) | SB10AD [s] | SB10AD γ | ‖F_l‖ ab13dd (SB10AD) | ours / SB10AD time | sb10 bisection [s] (calls, false ok) | sb10 γ_opt | ‖F_l‖ ab13dd (sb10) | γ_opt ours vs sb10 |")
-    w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    w("| plant | n | ours [s] | γ tests | ours γ_opt | ours γ (K) | ‖F_l‖ ab13dd (ours) | SB10AD [s] | SB10AD γ | ‖F_l‖ ab13dd (SB10AD) | ours / SB10AD time | sb10 bisection [s] (calls, false ok) | sb10 γ_opt | ‖F_l‖ ab13dd (sb10) | γ_opt ours vs sb10 | ours, same warm start [s] (γ tests) | ours warm / sb10 bisection time |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in doc["rows"]:
         o, h, b = r["ours"], r.get("hinfsyn", {}), r.get("sb10_bisect", {})
+        ow = r.get("ours_warm", {})
 
         def nrm(x):
             v = x.get("ab13dd_norm")
@@ -412,7 +421,9 @@ def render(doc):
           f"{o.get('gamma_tests', '–')} | {fmt_g(o.get('gamma_opt'))} | {fmt_g(o.get('gamma'))} | {nrm(o)} | "
           f"{format(h['t_s'], '.3f') if 't_s' in h else h.get('error', '–')} | {fmt_g(h.get('gamma'))} | {nrm(h)} | {ratio} | "
           f"{format(b['t_s'], '.2f') if 't_s' in b else '–'} ({b.get('calls', '–')}, {b.get('successes_with_unstable_loop', '–')}) | {fmt_g(b.get('gamma'))} | {nrm(b)} | "
-          f"{'–' if ro is None else format(ro, '.1e')} |")
+          f"{'–' if ro is None else format(ro, '.1e')} | "
+          f"{format(ow['elapsed_s'], '.3f') + ' (' + str(ow.get('gamma_tests')) + ')' if 'elapsed_s' in ow else '–'} | "
+          f"{format(ow['elapsed_s'] / b['t_s'], '.2f') + '×' if 'elapsed_s' in ow and 't_s' in b else '–'} |")
     w("")
     s = doc["scaling"]
     w(f"Scaling over the random plants (n = {', '.join(map(str, s['n']))}): fitted exponent of "

@@ -75,6 +75,35 @@ fn scalar_plant_and_static_plant() {
     assert!(v["controller"]["A"].is_array());
     assert!(v["iterations"].as_array().unwrap().len() > 5);
     assert!(v["elapsed_s"].as_f64().unwrap() >= 0.0);
+    let tests = v["iterations"].as_array().unwrap().len();
+    // the same with a gamma hint near the optimum: same gamma_opt, fewer tests
+    let o = bin()
+        .arg(&p)
+        .args([
+            "--nmeas",
+            "1",
+            "--ncon",
+            "1",
+            "--tol",
+            "1e-6",
+            "--gamma-hint",
+            "2.75",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let h: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((h["gamma_opt"].as_f64().unwrap() - g).abs() < 1e-5);
+    assert!(h["iterations"].as_array().unwrap().len() < tests);
+    for bad in ["0", "-1", "nan", "x"] {
+        let o = bin()
+            .arg(&p)
+            .args(["--nmeas", "1", "--ncon", "1", "--gamma-hint", bad])
+            .output()
+            .unwrap();
+        assert!(!o.status.success());
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--gamma-hint"));
+    }
     // static plant (no states, empty matrices): z = 0.5 w + u, y = w + 0.3 u
     let p = tmp(
         "static.json",

@@ -9,7 +9,7 @@ const HELP: &str = "\
 hinfsyn - H-infinity output-feedback synthesis (central controller, gamma-iteration)
 
 USAGE:
-    hinfsyn PLANT.json --nmeas P2 --ncon M2 [--tol T] [--margin R] [-o OUT.json]
+    hinfsyn PLANT.json --nmeas P2 --ncon M2 [--tol T] [--margin R] [--gamma-hint G] [-o OUT.json]
 
 PLANT.json holds {\"A\",\"B\",\"C\",\"D\"} as arrays of rows ([] for empty matrices) and
 optionally \"dt\" (seconds) for a discrete plant. The last P2 outputs are measurements,
@@ -20,6 +20,9 @@ OPTIONS:
     --ncon M2      number of controls (required)
     --tol T        relative tolerance of the gamma bisection (default 1e-4)
     --margin R     controller computed at R * gamma_opt (default 1.01)
+    --gamma-hint G an estimate of gamma_opt (e.g. from a neighbouring design): the
+                   bracket starts there and widens by 1.01, 1.01^2, ... (fewer gamma tests
+                   when close; a wrong hint costs tests, not accuracy)
     --no-balance   do not balance the plant states
     -o OUT.json    write the result there instead of stdout
     -h, --help     this help
@@ -78,6 +81,16 @@ fn run() -> Result<(), String> {
                 opts.margin = val(i, a)?
                     .parse::<f64>()
                     .map_err(|e| format!("--margin: {e}"))?;
+                i += 1;
+            }
+            "--gamma-hint" => {
+                let g = val(i, a)?
+                    .parse::<f64>()
+                    .map_err(|e| format!("--gamma-hint: {e}"))?;
+                if !(g.is_finite() && g > 0.0) {
+                    return Err(format!("--gamma-hint must be positive and finite, got {g}"));
+                }
+                opts.gamma_hint = Some(g);
                 i += 1;
             }
             "--no-balance" => opts.balance = false,
