@@ -8,6 +8,10 @@
 //! Timing: in `fmi2DoStep` from t_k with the measurement y_k set at t_k, the FMU computes
 //! v_k = C x_k + D y_k and x_{k+1} = A x_k + B y_k; its outputs F then hold v_k, which the
 //! master applies to the plant from t_{k+1} on — the one-sample delay the designs model.
+//! The recursion runs in real Schur coordinates of A (same input–output map, half the
+//! multiply–adds). With `force_limit > 0` the outputs are clipped, and an open-loop unstable
+//! controller (the Passenger design) gets the observer-form anti-windup
+//! x_{k+1} += L (sat(v_k) − v_k) unless `anti_windup` is false.
 
 pub mod controller;
 pub mod variables;
