@@ -72,6 +72,54 @@ fn band_pass(f_hz: f64, zeta: f64, k: f64) -> Result<StateSpace, HinfError> {
 }
 
 impl Weights {
+    /// Every field must be finite and positive (frequencies, dampings, gains, the sensor
+    /// noise, the speed and the road level).
+    pub fn validate(&self) -> Result<(), String> {
+        let v = serde_json::to_value(self).map_err(|e| e.to_string())?;
+        let Some(m) = v.as_object() else {
+            return Err("weights: not an object".into());
+        };
+        for (k, x) in m {
+            match x.as_f64() {
+                Some(f) if f.is_finite() && f > 0.0 => {}
+                _ => {
+                    return Err(format!(
+                        "weights: {k} must be a positive finite number, got {x}"
+                    ))
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The default weights with the fields of the JSON object `text` replacing theirs (for
+    /// instance `{"w1_zeta": 1.0, "w1_hz": 5.5}`). Unknown keys and invalid values are errors
+    /// that name them.
+    pub fn with_overrides(text: &str) -> Result<Weights, String> {
+        let over: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| format!("weights: {e}"))?;
+        let Some(over) = over.as_object() else {
+            return Err("weights: expected a JSON object of field: number".into());
+        };
+        let mut base = serde_json::to_value(Weights::default()).map_err(|e| e.to_string())?;
+        let Some(map) = base.as_object_mut() else {
+            return Err("weights: internal: not an object".into());
+        };
+        for (k, v) in over {
+            if !map.contains_key(k) {
+                let known: Vec<&str> = map.keys().map(|s| s.as_str()).collect();
+                return Err(format!(
+                    "weights: unknown field '{k}' (fields: {})",
+                    known.join(", ")
+                ));
+            }
+            map.insert(k.clone(), v.clone());
+        }
+        let w: Weights = serde_json::from_value(base).map_err(|e| format!("weights: {e}"))?;
+        w.validate()?;
+        Ok(w)
+    }
+
     /// K_w1 · W1(s) = K_w1 · 2ζω s / (s² + 2ζω s + ω²).
     pub fn w1(&self, kw1: f64) -> Result<StateSpace, HinfError> {
         band_pass(self.w1_hz, self.w1_zeta, kw1)
@@ -95,5 +143,29 @@ impl Weights {
     pub fn road_velocity_gain(&self) -> f64 {
         let n0 = 0.1;
         (2.0 * PI * PI * n0 * n0 * self.road_gd_n0 * self.speed).sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overrides_and_errors() {
+        let w = Weights::with_overrides(r#"{"w1_zeta": 1.0, "w1_hz": 5.5}"#).unwrap();
+        assert_eq!((w.w1_zeta, w.w1_hz), (1.0, 5.5));
+        assert_eq!(w.kw2, Weights::default().kw2);
+        assert!(Weights::default().validate().is_ok());
+        for (text, needle) in [
+            (r#"{"w1_zta": 1.0}"#, "unknown field 'w1_zta'"),
+            (r#"{"w1_zeta": -1.0}"#, "w1_zeta must be a positive"),
+            (r#"{"w1_zeta": 0}"#, "w1_zeta must be a positive"),
+            (r#"{"speed": "fast"}"#, "weights:"),
+            (r#"[1, 2]"#, "expected a JSON object"),
+            ("{", "weights:"),
+        ] {
+            let e = Weights::with_overrides(text).unwrap_err();
+            assert!(e.contains(needle), "{text}: {e}");
+        }
     }
 }

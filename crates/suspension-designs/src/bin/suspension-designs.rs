@@ -1,5 +1,5 @@
 //! `suspension-designs [--dt SECONDS] [--resources DIR] [--designs DIR] [--only NAME]
-//! [--threads N] [--fixed-kw1 K]`
+//! [--threads N] [--weights FILE.json] [--fixed-kw1 K]`
 //!
 //! Builds the paper's three designs, continuous and for the sampled loop at `--dt`
 //! (default 0.001 s), each with K_w1 tuned to 1000 N RMS force on the ISO 8608 class C road,
@@ -21,6 +21,7 @@ struct Args {
     only: Option<Design>,
     fixed_kw1: Option<f64>,
     threads: usize,
+    weights: Weights,
 }
 
 fn parse(args: &[String]) -> Result<Args, String> {
@@ -31,6 +32,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         only: None,
         fixed_kw1: None,
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        weights: Weights::default(),
     };
     let mut it = args.iter();
     while let Some(x) = it.next() {
@@ -47,6 +49,11 @@ fn parse(args: &[String]) -> Result<Args, String> {
                 let v = val()?;
                 a.only = Some(parse_design(&v).ok_or_else(|| format!("unknown design '{v}' (passenger, seat, cog)"))?);
             }
+            "--weights" => {
+                let f = val()?;
+                let text = std::fs::read_to_string(&f).map_err(|e| format!("--weights {f}: {e}"))?;
+                a.weights = Weights::with_overrides(&text).map_err(|e| format!("--weights {f}: {e}"))?;
+            }
             "--threads" => {
                 a.threads = val()?.parse().map_err(|e| format!("--threads: {e}"))?;
                 if a.threads == 0 {
@@ -54,7 +61,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
                 }
             }
             "--fixed-kw1" => a.fixed_kw1 = Some(val()?.parse().map_err(|e| format!("--fixed-kw1: {e}"))?),
-            "-h" | "--help" => return Err("usage: suspension-designs [--dt SECONDS] [--resources DIR] [--designs DIR] [--only passenger|seat|cog] [--threads N (default: all cores)] [--fixed-kw1 K (no tuning; quick builds for development)]".into()),
+            "-h" | "--help" => return Err("usage: suspension-designs [--dt SECONDS] [--resources DIR] [--designs DIR] [--only passenger|seat|cog] [--threads N (default: all cores)] [--weights FILE.json (fields replacing the default weights, e.g. {\"w1_zeta\": 1.0})] [--fixed-kw1 K (no tuning; quick builds for development)]".into()),
             _ => return Err(format!("unknown argument '{x}' (see --help)")),
         }
     }
@@ -76,7 +83,7 @@ fn write(path: &str, v: &serde_json::Value) -> Result<(), String> {
 }
 
 fn run(a: Args) -> Result<(), String> {
-    let w = Weights::default();
+    let w = a.weights;
     let t0 = Instant::now();
     let designs: Vec<Design> = Design::ALL
         .into_iter()
