@@ -267,9 +267,10 @@ WHY = {
     "a": "Our weights W1-W4 are our own (Fig. 7 is missing). At equal force the Seat Position design can beat the "
          "Passenger design on head 1 when W1 (a band-pass on the unweighted head acceleration) matches the ISO Wk "
          "weighting less well than the seat signal does: the seat-to-head path of the passenger model is passive, "
-         "so controlling the seat controls the head too. If the designs are not at equal force (see above), the "
-         "ordering also mixes in the effect of force.",
-    "b": "As (a); the 4-7 Hz band mean also depends on the W1 peak (6.4 Hz, ζ 0.5, ours) against the head resonance of our "
+         "so controlling the seat controls the head too; with our weights this happens for a narrow W1 (ζ = 0.5: "
+         "Seat 0.137 vs Passenger 0.186), not for one as wide as Wk (ζ = 1, the default; crates/suspension-designs/"
+         "README.md). If the designs are not at equal force (see above), the ordering also mixes in the effect of force.",
+    "b": "As (a); the 4-7 Hz band mean also depends on the W1 peak (6.4 Hz, ζ 1.0, ours) against the head resonance of our "
          "passenger model.",
     "c": "A design that uses mostly the left actuators for passenger 1 leaves passenger 2's seat to the passive "
          "suspension (the right seat barely responds to left forces, see (d)), while the Vehicle CoG design reduces "

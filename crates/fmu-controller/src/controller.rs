@@ -142,10 +142,13 @@ impl Resources {
 }
 
 /// Relative state weight q of the anti-windup observer gain ([`hinf::observer::observer_gain`]).
-/// Chosen from closed-loop runs of the Passenger design on ISO 8608 class C at 16.6 m/s with
-/// force limits 1500 / 500 / 50 N (head-1 Wk RMS 0.40 / 0.79 / 0.91 m/s², two seeds alike;
-/// q = 1e-6 gave 6.0 / 2.2 (a limit cycle), q = 1 gave 0.54 / 0.69, q = 1e3 0.60 / 0.57).
-pub const ANTI_WINDUP_Q: f64 = 1e-3;
+/// Chosen from closed-loop runs of the Passenger design (ISO 8608 class C at 16.6 m/s, 20 s,
+/// three seeds) with force limits 1500 / 500 / 50 N: head-1 Wk RMS 0.58–0.68 / 0.63–0.68 /
+/// 0.87–0.89 m/s² (passive 0.92; unlimited 0.14). Small q only mirrors the unstable pole and
+/// gives a limit cycle worse than the passive car (q = 1e-3: 2.45 at 1500 N; 1e-6: 6.2);
+/// q = 1e2…1e4 behaved alike, and q = 1e3 also suited session 1's design (W1 ζ = 0.5:
+/// 0.60 / 0.57 at 1500 / 500 N).
+pub const ANTI_WINDUP_Q: f64 = 1e3;
 
 /// The anti-windup gain L (n × 4) of a discrete controller at sample period `dt`, or `None`
 /// if the controller is open-loop stable (it cannot wind up without bound, and the observer

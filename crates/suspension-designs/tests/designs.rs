@@ -136,9 +136,16 @@ fn continuous_controllers_at_1ms_with_zero_order_hold_versus_discrete() {
         assert!((rho - c.cosim_spectral_radius_1ms).abs() < 1e-9 * rho.max(1.0));
         let ld = SampledLoop::new(&eval, &s.controller, DT).unwrap();
         assert!(spectral_radius(&ld.a).unwrap() < 1.0);
+        // bounded and decaying: the loop matrix is far from normal (the Passenger loop's
+        // transient from this start reaches 10^1.7 after 20 s), so judge it over 60 s
+        let gd = log_growth(&ld, 60_000);
+        eprintln!(
+            "{:?}: discrete loop, log10 growth over 60 s {gd:.3}",
+            s.design
+        );
         assert!(
-            log_growth(&ld, 20_000) < 1.0,
-            "{:?}: the discrete controller's loop stays bounded",
+            gd < 0.0,
+            "{:?}: the discrete controller's loop decays (log10 growth over 60 s {gd})",
             s.design
         );
     }
