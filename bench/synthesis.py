@@ -333,14 +333,19 @@ def pipeline_once(exe, extra):
             "gamma_tests": tests, "output_tail": text.strip().splitlines()[-3:]}
 
 
-def pipeline(target, reps, baseline=None, label=None):
+def pipeline(target, reps, baseline=None, label=None, weights=None):
     """The design pipeline `reps` times on all cores and on one thread (`--threads 1`), and
-    optionally a baseline binary (an older build), interleaved so that drift hits all alike."""
+    optionally a baseline binary (an older build) and this build with other weights
+    (`--weights FILE`, e.g. the baseline's), interleaved so that drift hits all alike."""
     exe = target / "release" / "suspension-designs"
-    runs = {"all_cores": [], "one_thread": [], "baseline": []}
+    runs = {"all_cores": [], "one_thread": [], "baseline": [], "weights_all_cores": [],
+            "weights_one_thread": []}
     for _ in range(reps):
         runs["all_cores"].append(pipeline_once(exe, []))
         runs["one_thread"].append(pipeline_once(exe, ["--threads", "1"]))
+        if weights:
+            runs["weights_all_cores"].append(pipeline_once(exe, ["--weights", str(weights)]))
+            runs["weights_one_thread"].append(pipeline_once(exe, ["--weights", str(weights), "--threads", "1"]))
         if baseline:
             runs["baseline"].append(pipeline_once(baseline, []))
     out = {"reps": reps, "cores": os.cpu_count()}
@@ -352,6 +357,9 @@ def pipeline(target, reps, baseline=None, label=None):
                   "wall_s": [r["wall_s"] for r in rs], "returncodes": [r["returncode"] for r in rs],
                   "tuning_iterations": rs[0]["tuning_iterations"], "gamma_tests": rs[0]["gamma_tests"],
                   "output_tail": rs[0]["output_tail"]}
+    if weights:
+        out["weights_file"] = str(weights)
+        out["weights"] = Path(weights).read_text().strip()
     if baseline:
         out["baseline"]["exe"] = str(baseline)
         out["baseline"]["label"] = label or str(baseline)
@@ -450,6 +458,9 @@ def render(doc):
         w("| build | threads | median [s] | runs [s] | syntheses | γ tests | target < 10 s |")
         w("|---|---|---|---|---|---|---|")
         rows = [("this commit", f"all ({pl['cores']})", ac), ("this commit", "1 (`--threads 1`)", one)]
+        if pl.get("weights_all_cores"):
+            wl = f"this commit, `--weights` `{pl.get('weights')}`"
+            rows += [(wl, f"all ({pl['cores']})", pl["weights_all_cores"]), (wl, "1", pl["weights_one_thread"])]
         if pl.get("baseline"):
             rows.append((f"baseline: {pl['baseline'].get('label', pl['baseline'].get('exe'))}", "1", pl["baseline"]))
         for name, th, r in rows:
@@ -481,6 +492,8 @@ def main():
                     help="also time this suspension-designs binary (an older build) in the same run")
     ap.add_argument("--pipeline-baseline-label", default=None,
                     help="how the baseline is named in the table (default: its path)")
+    ap.add_argument("--pipeline-weights", metavar="FILE",
+                    help="also time this build with these weights (e.g. the baseline's defaults)")
     ap.add_argument("--pipeline-only", action="store_true",
                     help="only rerun the design pipeline; keep the rest of bench/synthesis.json")
     ap.add_argument("--reuse-hinfsyn", metavar="JSON",
@@ -495,7 +508,7 @@ def main():
     if a.pipeline_only:
         doc = json.loads((BENCH / "synthesis.json").read_text())
         doc["pipeline"] = pipeline(target, a.pipeline_reps, a.pipeline_baseline,
-                                   a.pipeline_baseline_label)
+                                   a.pipeline_baseline_label, a.pipeline_weights)
         doc["pipeline_date"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
         doc.pop("pipeline_breakdown", None)
         (BENCH / "synthesis.json").write_text(json.dumps(doc, indent=1, default=str) + "\n")
@@ -532,7 +545,7 @@ def main():
     if not a.no_pipeline:
         print("[synthesis] design pipeline ...", file=sys.stderr, flush=True)
         doc["pipeline"] = pipeline(target, a.pipeline_reps, a.pipeline_baseline,
-                                   a.pipeline_baseline_label)
+                                   a.pipeline_baseline_label, a.pipeline_weights)
         bd = []
         for r in doc["rows"]:
             it = doc["pipeline"]["tuning_iterations"].get(r["plant"])
