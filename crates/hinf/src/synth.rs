@@ -725,72 +725,48 @@ pub fn synthesize(
             iters.last().map(|r| r.reason.clone()).unwrap_or_default()
         ))
     };
-    let (mut lo, mut hi);
     let hint = opts
         .gamma_hint
         .filter(|h| h.is_finite() && *h > g0 * (1.0 + opts.tol) && *h <= opts.gamma_max);
-    if let Some(h) = hint {
-        // widen geometrically around the hint: factors 1.01, 1.01², 1.01⁴, ...
-        let mut f = 1.01_f64;
-        if test(h, &mut iters) {
-            hi = h;
-            loop {
-                let gn = hi / f;
-                if gn <= g0 * (1.0 + opts.tol) {
-                    lo = g0;
-                    break;
-                }
-                if !test(gn, &mut iters) {
-                    lo = gn;
-                    break;
-                }
-                hi = gn;
-                f *= f;
+    // from the start, divide (feasible) or multiply (infeasible) by f until the feasibility
+    // changes: without a hint from max(2γ₀, 1) by 2, with one from the hint by 1.01, 1.01²,
+    // 1.01⁴, ... (f squared after every step)
+    let (start, mut f, square) = match hint {
+        Some(h) => (h, 1.01_f64, true),
+        None => ((2.0 * g0).max(1.0), 2.0, false),
+    };
+    let (mut lo, mut hi);
+    if test(start, &mut iters) {
+        hi = start;
+        lo = g0;
+        for _ in 0..200 {
+            let gn = hi / f;
+            if gn <= g0 * (1.0 + opts.tol) || gn < 1e-12 {
+                break;
             }
-        } else {
-            lo = h;
-            loop {
-                let gn = lo * f;
-                if gn > opts.gamma_max {
-                    return Err(infeasible_up_to_max(&iters));
-                }
-                if test(gn, &mut iters) {
-                    hi = gn;
-                    break;
-                }
+            if !test(gn, &mut iters) {
                 lo = gn;
+                break;
+            }
+            hi = gn;
+            if square {
                 f *= f;
             }
         }
     } else {
-        let mut g = (2.0 * g0).max(1.0);
-        if test(g, &mut iters) {
-            hi = g;
-            lo = g0;
-            for _ in 0..200 {
-                let gn = 0.5 * hi;
-                if gn <= g0 * (1.0 + opts.tol) || gn < 1e-12 {
-                    break;
-                }
-                if test(gn, &mut iters) {
-                    hi = gn;
-                } else {
-                    lo = gn;
-                    break;
-                }
+        lo = start;
+        loop {
+            let gn = lo * f;
+            if gn > opts.gamma_max {
+                return Err(infeasible_up_to_max(&iters));
             }
-        } else {
-            lo = g;
-            loop {
-                g *= 2.0;
-                if g > opts.gamma_max {
-                    return Err(infeasible_up_to_max(&iters));
-                }
-                if test(g, &mut iters) {
-                    hi = g;
-                    break;
-                }
-                lo = g;
+            if test(gn, &mut iters) {
+                hi = gn;
+                break;
+            }
+            lo = gn;
+            if square {
+                f *= f;
             }
         }
     }
