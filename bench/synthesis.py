@@ -60,7 +60,7 @@ print(json.dumps({"t": t, "gamma": float(gam), "Ak": np.atleast_2d(K.A).tolist()
 
 
 def random_plant(n):
-    """The generator of crates/hinf/examples/random_plants.rs (same LCG; 4 disturbances,
+    """The generator of hinf/examples/random_plants.rs (same LCG; 4 disturbances,
     4 errors, 2 controls, 2 measurements, D11 ≠ 0, D22 ≠ 0, a few unstable modes)."""
     seed = [1234 + n]
     M64 = (1 << 64) - 1

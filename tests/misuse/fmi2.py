@@ -10,7 +10,7 @@ The logger
 `fmi2CallbackLogger` is variadic:
 ``void logger(fmi2ComponentEnvironment, fmi2String instanceName, fmi2Status, fmi2String
 category, fmi2String message, ...)``. ctypes cannot define a variadic callback, but every FMU
-of our layer (crates/fmi-cs/src/log.rs) calls the logger with the format ``"%s"`` as
+of our layer (fmi-cs/src/log.rs) calls the logger with the format ``"%s"`` as
 ``message`` and the real message as the single variadic argument. On x86-64 (System V ABI)
 the first six integer/pointer arguments of a call are passed in registers rdi, rsi, rdx, rcx,
 r8, r9 whether or not the callee is variadic (a variadic call only additionally sets al to the
@@ -424,7 +424,7 @@ class Instance:
 
 
 # --------------------------------------------------------------------------------------------
-# The serialized-state format of crates/fmi-cs (see its lib.rs): helpers to craft buffers.
+# The serialized-state format of fmi-cs (see its lib.rs): helpers to craft buffers.
 
 def fnv1a(data: bytes) -> int:
     h = 0xcbf29ce484222325

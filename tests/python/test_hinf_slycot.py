@@ -1,4 +1,4 @@
-"""Cross-check of the Rust `hinfsyn` binary (crates/hinf) against SLICOT via slycot.
+"""Cross-check of the Rust `hinfsyn` binary (hinf) against SLICOT via slycot.
 
 For >= 50 random plants with D11 != 0 and D22 != 0 (fixed seeds):
 
@@ -270,7 +270,7 @@ def test_active_suspension_example(tmp_path):
 
 @pytest.mark.parametrize("size", ["29", "51"])
 def test_full_car_plant(tmp_path, size):
-    """29- and 51-state full-vehicle plants in SI units (crates/hinf/tests/full_car.rs),
+    """29- and 51-state full-vehicle plants in SI units (hinf/tests/full_car.rs),
     printed by the `full_car` example: gamma_opt vs slycot bisection and the closed-loop
     norm."""
     exe = binary().parent / "examples" / "full_car"

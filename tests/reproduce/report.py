@@ -238,7 +238,7 @@ def _force_spread(rb):
     txt = f"RMS force with the four passengers 1: {min(f):.1f}-{max(f):.1f} N (spread {spread:.1e})"
     if spread < 1e-6:
         txt += ("; the forces do not depend on passenger 1's k_p3/c_p3 at all: as in the paper, the passengers do not "
-                "load the vehicle (one-way coupling, crates/vehicle-model/MODEL.md), so the subjects change only the "
+                "load the vehicle (one-way coupling, vehicle-model/MODEL.md), so the subjects change only the "
                 "seat-to-head path under the same seat motion")
     return txt + "."
 
@@ -268,7 +268,7 @@ WHY = {
          "Passenger design on head 1 when W1 (a band-pass on the unweighted head acceleration) matches the ISO Wk "
          "weighting less well than the seat signal does: the seat-to-head path of the passenger model is passive, "
          "so controlling the seat controls the head too; with our weights this happens for a narrow W1 (ζ = 0.5: "
-         "Seat 0.137 vs Passenger 0.186), not for one as wide as Wk (ζ = 1, the default; crates/suspension-designs/"
+         "Seat 0.137 vs Passenger 0.186), not for one as wide as Wk (ζ = 1, the default; suspension-designs/"
          "README.md). If the designs are not at equal force (see above), the ordering also mixes in the effect of force.",
     "b": "As (a); the 4-7 Hz band mean also depends on the W1 peak (6.4 Hz, ζ 1.0, ours) against the head resonance of our "
          "passenger model.",

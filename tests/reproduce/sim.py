@@ -3,7 +3,7 @@
 Two engines drive the same discrete 1 ms loop (Jacobi exchange):
 * ``fmpy_run``: the two FMUs stepped through fmpy (tests/python/cosim.py), the product as a
   user runs it; used for the paper-length 10 s records.
-* ``binary_run``: ``target/release/closed-loop`` (crates/fmu-controller/src/bin/closed-loop.rs),
+* ``binary_run``: ``target/release/closed-loop`` (fmu-controller/src/bin/closed-loop.rs),
   the monolithic Rust simulation of the same loop, bit-compatible with fmpy to 1e-9 (see
   tests/python/test_closed_loop.py); used for long records, many seeds and impulse responses.
 """
@@ -102,7 +102,7 @@ def paper_road(duration, seed):
 def matched_road(duration, seed, cutoff_cycles_per_m, gd_n0=256e-6, speed=SPEED):
     """The road model of the analytic statistics of the design records: ISO 8608 white road
     velocity (G_d(n0) (n0/n)^2) through the design's first-order low-frequency cut-off,
-    G(n) = G_d(n0) n0^2 / (n^2 + n_c^2) (crates/suspension-designs, Road::Iso). Random phases,
+    G(n) = G_d(n0) n0^2 / (n^2 + n_c^2) (suspension-designs, Road::Iso). Random phases,
     exact amplitudes on the record's frequency grid (same generator as ``paper_road``, every
     bin above 0 kept, then the cut-off applied exactly in the frequency domain)."""
     cls = {16e-6 * 4 ** k: c for k, c in enumerate("ABCDEFGH")}.get(gd_n0)

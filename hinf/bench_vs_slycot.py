@@ -5,7 +5,7 @@ on the benchmark plants (10, 25, 50, 100 states) written by examples/random_plan
 Usage (from the repository root):
     CARGO_TARGET_DIR=/work/target-hinf cargo build -p hinf --release --bin hinfsyn --example random_plants
     /work/target-hinf/release/examples/random_plants /tmp/hinf-bench
-    .venv-hinf/bin/python crates/hinf/bench_vs_slycot.py /tmp/hinf-bench [HINFSYN_BIN] [TIMEOUT_S]
+    .venv-hinf/bin/python hinf/bench_vs_slycot.py /tmp/hinf-bench [HINFSYN_BIN] [TIMEOUT_S]
 
 Columns:
   ours [s]       in-process synthesis time reported by the binary (elapsed_s: gamma

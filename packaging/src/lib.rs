@@ -18,12 +18,12 @@ pub mod library;
 pub const FMU_CRATES: &[FmuCrate] = &[
     FmuCrate {
         name: "fmu-plant",
-        dir: "crates/fmu-plant",
+        dir: "fmu-plant",
         lib_file: "libfmu_plant.so",
     },
     FmuCrate {
         name: "fmu-controller",
-        dir: "crates/fmu-controller",
+        dir: "fmu-controller",
         lib_file: "libfmu_controller.so",
     },
 ];

@@ -1,6 +1,6 @@
 //! The fuzz drivers of the plant's C ABI, written once and used by both
 //! - the cargo-fuzz targets in `fuzz/fuzz_targets/*.rs` (`#[path = ...] mod driver;`), and
-//! - the replay test `crates/fmu-plant/tests/fuzz_replay.rs`, which runs every file of
+//! - the replay test `fmu-plant/tests/fuzz_replay.rs`, which runs every file of
 //!   `fuzz/corpus/<target>/` through the same function in the normal test suite.
 //!
 //! Both drivers call the exported `fmi2*` functions of `fmu_plant::__fmi2_exports` exactly as

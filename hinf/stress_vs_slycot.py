@@ -3,7 +3,7 @@
 n in {3, 6, 10, 15, 20, 30}, D11 != 0, D22 != 0, using the helpers of
 tests/python/test_hinf_slycot.py.
 
-    .venv-hinf/bin/python crates/hinf/stress_vs_slycot.py 150 [HINFSYN_BIN]
+    .venv-hinf/bin/python hinf/stress_vs_slycot.py 150 [HINFSYN_BIN]
 """
 import sys
 import tempfile

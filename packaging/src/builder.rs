@@ -262,8 +262,8 @@ mod tests {
     fn crates_absent_from_workspace_are_skipped_with_a_notice() {
         let ws = tempfile::tempdir().unwrap();
         std::fs::write(ws.path().join("Cargo.toml"), "[workspace]\nmembers = []\n").unwrap();
-        std::fs::create_dir_all(ws.path().join("crates/fmu-plant")).unwrap();
-        std::fs::write(ws.path().join("crates/fmu-plant/Cargo.toml"), "").unwrap();
+        std::fs::create_dir_all(ws.path().join("fmu-plant")).unwrap();
+        std::fs::write(ws.path().join("fmu-plant/Cargo.toml"), "").unwrap();
         let (sel, notices) = select_crates(ws.path(), None).unwrap();
         assert_eq!(sel.len(), 1);
         assert_eq!(sel[0].name, "fmu-plant");
@@ -276,15 +276,15 @@ mod tests {
         assert!(select_crates(ws.path(), Some("fmu-controller")).is_err());
         assert!(select_crates(ws.path(), Some("nope")).is_err());
 
-        let sub = ws.path().join("crates/fmu-plant");
+        let sub = ws.path().join("fmu-plant");
         assert_eq!(find_workspace_root(&sub).unwrap(), ws.path());
     }
 
     #[test]
     fn build_without_libraries_fails_cleanly() {
         let ws = tempfile::tempdir().unwrap();
-        std::fs::create_dir_all(ws.path().join("crates/fmu-plant")).unwrap();
-        std::fs::write(ws.path().join("crates/fmu-plant/Cargo.toml"), "").unwrap();
+        std::fs::create_dir_all(ws.path().join("fmu-plant")).unwrap();
+        std::fs::write(ws.path().join("fmu-plant/Cargo.toml"), "").unwrap();
         let mut opts = BuildOptions::for_workspace(ws.path());
         opts.target_dir = ws.path().join("target");
         opts.run_cargo = false;
