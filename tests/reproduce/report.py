@@ -9,13 +9,41 @@ from .sim import DESIGNS, LABEL, RUNS, SIGNALS, SUBJECTS
 
 EQUAL_FORCE_TOL = 0.05  # forces within +-5 % of each other count as "equal force"
 
+# Number formats of the human-readable tables and texts (results.json keeps full precision):
+# Wk-weighted RMS accelerations with 4 significant digits, ratios with 3 decimals, forces in
+# whole newtons, PSD band means in scientific notation with 3 significant digits.
+WRMS = "4s"
+PSD = ".2e"
+
+
+def _fmt1(x, fmt):
+    """One number; the format "Ns" means N significant digits, in fixed notation when the
+    number's magnitude is between 1e-3 and 1e6, else scientific."""
+    if fmt.endswith("s") and fmt[:-1].isdigit():
+        return _sig(x, int(fmt[:-1]))
+    return f"{x:{fmt}}"
+
+
+def _sig(x, n):
+    """x with n significant digits (fixed notation for 1e-3 <= |x| < 1e6, else scientific)."""
+    if x == 0 or not np.isfinite(x):
+        return f"{x:g}"
+    e = int(np.floor(np.log10(abs(x))))
+    if -3 <= e < 6:
+        return f"{x:.{max(n - 1 - e, 0)}f}"
+    return f"{x:.{n - 1}e}"
+
 
 def _f(x, fmt):
+    """A number, or a {"mean", "std"} pair written mean±std (the std with the mean's decimals)."""
     if x is None:
         return "-"
     if isinstance(x, dict) and "mean" in x:
-        return f"{x['mean']:{fmt}}±{x['std']:{fmt}}"
-    return f"{x:{fmt}}"
+        m = _fmt1(x["mean"], fmt)
+        if "e" in m or "." not in m:
+            return f"{m}±{_fmt1(x['std'], fmt)}"
+        return f"{m}±{x['std']:.{len(m.split('.')[1])}f}"
+    return _fmt1(x, fmt)
 
 
 class Table:
@@ -49,15 +77,15 @@ def tables(res):
     for key, _, lab in RUNS[1:]:
         for src, name in (("time_domain", "10 s fmpy"), ("analytic", "analytic")):
             m = d[key][src]
-            t.add(lab, name, *(f"{x:.1f}" for x in m["rms_force_per_wheel_N"]), f"{m['rms_force_N']:.1f}",
+            t.add(lab, name, *(f"{x:.0f}" for x in m["rms_force_per_wheel_N"]), f"{m['rms_force_N']:.0f}",
                   _f(m["corr_F1_F2"], "+.3f"), _f(m["corr_F3_F4"], "+.3f"))
         s = d[key]["seeds"]
         if s:
-            t.add(lab, f"{len(s['seeds'])} seeds x 10 s", *(_f(x, ".1f") for x in s["rms_force_per_wheel_N"]),
-                  _f(s["rms_force_N"], ".1f"), _f(s["corr_F1_F2"], "+.3f"), _f(s["corr_F3_F4"], "+.3f"))
+            t.add(lab, f"{len(s['seeds'])} seeds x 10 s", *(_f(x, ".0f") for x in s["rms_force_per_wheel_N"]),
+                  _f(s["rms_force_N"], ".0f"), _f(s["corr_F1_F2"], "+.3f"), _f(s["corr_F3_F4"], "+.3f"))
         lr = res["long_run"]["designs"][key]
-        t.add(lab, f"long {res['long_run']['duration_s']:g} s", *(f"{x:.1f}" for x in lr["rms_force_per_wheel_N"]),
-              f"{lr['rms_force_N']:.1f}", _f(lr["corr_F1_F2"], "+.3f"), "")
+        t.add(lab, f"long {res['long_run']['duration_s']:g} s", *(f"{x:.0f}" for x in lr["rms_force_per_wheel_N"]),
+              f"{lr['rms_force_N']:.0f}", _f(lr["corr_F1_F2"], "+.3f"), "")
     T.append(t)
 
     for src, name in (("time_domain", "10 s fmpy co-simulation"), ("analytic", "analytic stationary (discrete 1 ms loop)")):
@@ -65,17 +93,17 @@ def tables(res):
                   ["design", "F rms [N]"] + SIGNALS)
         for key, _, lab in RUNS:
             m = d[key][src]
-            t.add(lab, f"{m['rms_force_N']:.0f}", *(f"{m['weighted_rms'][s]:.4f}" for s in SIGNALS))
+            t.add(lab, f"{m['rms_force_N']:.0f}", *(_sig(m['weighted_rms'][s], 4) for s in SIGNALS))
         for key, _, lab in RUNS:
             m = d[key][src]
             t.add(f"  ratio {lab}", "", *(f"{m['ratio_to_cog'][s]:.3f}" for s in SIGNALS))
         T.append(t)
 
     dur = res["config"]["duration_s"]
-    for what, fmt, get in (("head-1 Wk-weighted RMS [m/s²]", ".4f", lambda m: m["weighted_rms"]["head1"]),
-                           ("head-2 Wk-weighted RMS [m/s²]", ".4f", lambda m: m["weighted_rms"]["head2"]),
-                           ("RMS force [N]", ".1f", lambda m: m["rms_force_N"]),
-                           ("RMS stroke zs1 [mm]", ".2f", lambda m: 1e3 * m["stroke_rms_m"]["zs1"])):
+    for what, fmt, get in (("head-1 Wk-weighted RMS [m/s²]", WRMS, lambda m: m["weighted_rms"]["head1"]),
+                           ("head-2 Wk-weighted RMS [m/s²]", WRMS, lambda m: m["weighted_rms"]["head2"]),
+                           ("RMS force [N]", ".0f", lambda m: m["rms_force_N"]),
+                           ("RMS stroke zs1 [mm]", "3s", lambda m: 1e3 * m["stroke_rms_m"]["zs1"])):
         t = Table(f"Statistics of the {what}: one {dur:g} s record, seeds, long run, stationary values",
                   ["design", f"{dur:g} s fmpy", f"seeds {dur:g} s mean±std", f"expected, paper road", "expected 1σ",
                    "long run", "analytic"])
@@ -91,8 +119,8 @@ def tables(res):
                 g = s["weighted_rms"]["head1"] if "head-1" in what else s["weighted_rms"]["head2"] if "head-2" in what \
                     else s["rms_force_N"] if "force" in what else s["stroke_rms_m"]["zs1"]
                 sm = g if "stroke" not in what else {"mean": 1e3 * g["mean"], "std": 1e3 * g["std"]}
-            t.add(lab, f"{get(m):{fmt}}", _f(sm, fmt), f"{get(d[key]['paper_road_expectation']):{fmt}}",
-                  "-" if sig is None else f"{100 * sig:.1f} %", f"{get(lr):{fmt}}", f"{get(a):{fmt}}")
+            t.add(lab, _f(get(m), fmt), _f(sm, fmt), _f(get(d[key]['paper_road_expectation']), fmt),
+                  "-" if sig is None else f"{100 * sig:.1f} %", _f(get(lr), fmt), _f(get(a), fmt))
         T.append(t)
 
     t = Table("Long run vs analytic: relative error [%] (long run = mean square over 4 track-sign patterns)",
@@ -108,8 +136,8 @@ def tables(res):
               ["design", "head1 10 s", "head1 analytic", "head2 10 s", "head2 analytic", "F1 10 s", "F2 10 s", "F3 10 s", "F4 10 s"])
     for key, _, lab in RUNS:
         m, a = d[key]["time_domain"], d[key]["analytic"]
-        t.add(lab, f"{m['psd_head1_4_7Hz']:.4f}", f"{a['psd_head1_4_7Hz']:.4f}", f"{m['psd_head2_4_7Hz']:.4f}",
-              f"{a['psd_head2_4_7Hz']:.4f}", *(f"{x:.1f}" for x in m["psd_force_4_7Hz_per_wheel"]))
+        t.add(lab, f"{m['psd_head1_4_7Hz']:{PSD}}", f"{a['psd_head1_4_7Hz']:{PSD}}", f"{m['psd_head2_4_7Hz']:{PSD}}",
+              f"{a['psd_head2_4_7Hz']:{PSD}}", *(_sig(x, 3) for x in m["psd_force_4_7Hz_per_wheel"]))
     T.append(t)
 
     t = Table("Suspension strokes and tire deformations, RMS [mm] (10 s fmpy / analytic)",
@@ -126,9 +154,9 @@ def tables(res):
     rb = res["robustness"]
     for s in SUBJECTS:
         r = rb[s]
-        t.add(s, f"{r['kp3']:.0f}", f"{r['cp3']:.0f}", f"{r['head1_weighted_rms']:.4f}", f"{r['head1_weighted_rms_analytic']:.4f}",
+        t.add(s, f"{r['kp3']:.0f}", f"{r['cp3']:.0f}", _sig(r['head1_weighted_rms'], 4), _sig(r['head1_weighted_rms_analytic'], 4),
               f"{100 * (r['head1_weighted_rms_analytic'] / rb['nominal']['head1_weighted_rms_analytic'] - 1):+.1f} %",
-              f"{r['psd_head1_4_7Hz']:.4f}", f"{r['psd_head1_4_7Hz_analytic']:.4f}", f"{r['rms_force_N']:.1f}")
+              f"{r['psd_head1_4_7Hz']:{PSD}}", f"{r['psd_head1_4_7Hz_analytic']:{PSD}}", f"{r['rms_force_N']:.0f}")
     T.append(t)
     return T
 
@@ -164,8 +192,8 @@ def claims(res):
         v = {k: metric_fn(d[k][src]) for k, _, _ in DESIGNS}
         return min(v, key=v.get) == "passenger", v
 
-    def fmt(v, f=".4f"):
-        return ", ".join(f"{LABEL[k]} {v[k]:{f}}" for k in v)
+    def fmt(v, f=WRMS):
+        return ", ".join(f"{LABEL[k]} {_fmt1(v[k], f)}" for k in v)
 
     # (a)
     ok_a, va = lowest(lambda m: m["weighted_rms"]["head1"], "analytic")
@@ -175,16 +203,16 @@ def claims(res):
                 "verdict": verdict, "holds_ordering": ok_a, "equal_force": eq,
                 "text": f"head-1 Wk-weighted RMS [m/s²], analytic: {fmt(va)}; 10 s run: {fmt(vt)} "
                         f"(lowest in the 10 s run: {'Passenger' if ok_t else LABEL[min(vt, key=vt.get)]}). "
-                        f"Passive car: {d['passive']['analytic']['weighted_rms']['head1']:.4f} (analytic). " + force_note})
+                        f"Passive car: {_sig(d['passive']['analytic']['weighted_rms']['head1'], 4)} (analytic). " + force_note})
     # (b)
     ok_a, va = lowest(lambda m: m["psd_head1_4_7Hz"], "analytic")
     ok_t, vt = lowest(lambda m: m["psd_head1_4_7Hz"], "time_domain")
     verdict = ("confirmed" if ok_a and eq else "holds, but not at equal force" if ok_a else "not confirmed")
     out.append({"id": "b", "claim": "The Passenger design gives the lowest head-1 PSD in 4-7 Hz",
                 "verdict": verdict, "holds_ordering": ok_a, "equal_force": eq,
-                "text": f"head-1 PSD band mean 4-7 Hz [(m/s²)²/Hz], analytic: {fmt(va)}; 10 s run (Welch): {fmt(vt)}. "
+                "text": f"head-1 PSD band mean 4-7 Hz [(m/s²)²/Hz], analytic: {fmt(va, PSD)}; 10 s run (Welch): {fmt(vt, PSD)}. "
                         f"Force PSD 4-7 Hz F1 [N²/Hz], 10 s: " +
-                        ", ".join(f"{LABEL[k]} {d[k]['time_domain']['psd_force_4_7Hz_per_wheel'][0]:.0f}" for k, _, _ in DESIGNS)
+                        ", ".join(f"{LABEL[k]} {_sig(d[k]['time_domain']['psd_force_4_7Hz_per_wheel'][0], 3)}" for k, _, _ in DESIGNS)
                         + ". " + force_note})
     # (c)
     ra = d["passenger"]["analytic"]["ratio_to_cog"]["head2"]
@@ -222,10 +250,10 @@ def claims(res):
                     f"{n} {'yes' if ok else 'no'}" for n, ok in parts)),
                 "holds_ordering": n_ok == 3, "parts": {n: ok for n, ok in parts},
                 "text": "head-1 weighted RMS [m/s²] (Passenger design), analytic: " +
-                        ", ".join(f"{s} {h[s]:.4f}" for s in SUBJECTS) + "; 10 s run: " +
-                        ", ".join(f"{s} {ht[s]:.4f}" for s in SUBJECTS) + ". Paper: above 7 Hz subject 1's head PSD "
+                        ", ".join(f"{s} {_sig(h[s], 4)}" for s in SUBJECTS) + "; 10 s run: " +
+                        ", ".join(f"{s} {_sig(ht[s], 4)}" for s in SUBJECTS) + ". Paper: above 7 Hz subject 1's head PSD "
                         "exceeds the nominal one; ours, PSD band mean 7-12 Hz (analytic) [(m/s²)²/Hz]: " +
-                        ", ".join(f"{s} {rb[s]['psd_head1_7_12Hz_analytic']:.4f}" for s in SUBJECTS) +
+                        ", ".join(f"{s} {rb[s]['psd_head1_7_12Hz_analytic']:{PSD}}" for s in SUBJECTS) +
                         (" (subject 1 above nominal: yes). " if rb["subject1"]["psd_head1_7_12Hz_analytic"] >
                          rb["nominal"]["psd_head1_7_12Hz_analytic"] else " (subject 1 above nominal: no). ") +
                         _force_spread(rb)})
@@ -235,7 +263,7 @@ def claims(res):
 def _force_spread(rb):
     f = [rb[s]["rms_force_N_analytic"] for s in SUBJECTS]
     spread = max(f) / min(f) - 1.0
-    txt = f"RMS force with the four passengers 1: {min(f):.1f}-{max(f):.1f} N (spread {spread:.1e})"
+    txt = f"RMS force with the four passengers 1: {min(f):.0f}-{max(f):.0f} N (spread {spread:.1e})"
     if spread < 1e-6:
         txt += ("; the forces do not depend on passenger 1's k_p3/c_p3 at all: as in the paper, the passengers do not "
                 "load the vehicle (one-way coupling, vehicle-model/MODEL.md), so the subjects change only the "
@@ -275,7 +303,7 @@ WHY = {
     "c": "A design that uses mostly the left actuators for passenger 1 leaves passenger 2's seat to the passive "
          "suspension (the right seat barely responds to left forces, see (d)), while the Vehicle CoG design reduces "
          "the heave that both seats share.",
-    "d": "NOTES: the front seats sit at p_y = ±0.4 m ≈ I_r/(M_b·T_f/2) = 0.41 m, so a force at the opposite front wheel "
+    "d": "The front seats sit at p_y = ±0.4 m ≈ I_r/(M_b·T_f/2) = 0.41 m, so a force at the opposite front wheel "
          "produces almost no vertical acceleration at a seat (the seat is near the centre of percussion of a roll+heave "
          "input at the other side). A design for passenger 1 therefore acts mostly with the left wheels (small F2, see "
          "RMS F2/F1); the little F2 it commands can follow the heave content it shares with F1 (in phase), "
@@ -287,7 +315,10 @@ WHY = {
 
 def _kw1_text(res):
     dr = res.get("design_records", {})
-    return ", ".join(f"{LABEL[k]} K_w1 = {dr[k]['discrete'].get('kw1')}, gamma = {dr[k]['discrete'].get('gamma', float('nan')):.3g}"
+    def kw1(x):
+        return "?" if x is None else f"{x:.0f}"
+    return ", ".join(f"{LABEL[k]} K_w1 = {kw1(dr[k]['discrete'].get('kw1'))}, "
+                     f"γ = {_sig(dr[k]['discrete'].get('gamma', float('nan')), 5)}"
                      for k, _, _ in DESIGNS if k in dr)
 
 
