@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The whole benchmark of issue 7: writes bench/results.json and bench/RESULTS.md.
+# The whole benchmark: writes bench/results.json and bench/RESULTS.md.
 #   1. bench/run.py: the FMUs through their C ABI (native dlopen harness), the closed loop,
 #      fmpy, callgrind profiles (a few minutes);
 #   2. bench/synthesis.py: our H-infinity synthesis against SLICOT on the paper's plants and on
