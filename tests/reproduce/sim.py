@@ -37,7 +37,7 @@ RUNS = [("passive", None, "Passive")] + DESIGNS
 LABEL = {k: lab for k, _, lab in RUNS}
 FMU_NAME = {k: n for k, n, _ in RUNS}
 
-#: Table 4 of the paper as corrected in NOTES.md (k_p3 [N/m], c_p3 [N s/m] of passenger 1).
+#: Table 4 of the paper as corrected in vehicle-model/MODEL.md (k_p3 [N/m], c_p3 [N s/m] of passenger 1).
 SUBJECTS = {"nominal": (96000.0, 1120.0), "subject1": (132000.0, 1150.0),
             "subject2": (57600.0, 960.0), "subject3": (96000.0, 2550.0)}
 
