@@ -2,7 +2,7 @@
  * The bare arithmetic of the FMU steps: dense matrix-vector products as straightforward C
  * loops (no BLAS). bench/run.py compiles this file several times with different flags, each
  * time with another SUFFIX, and links all variants into fmu_bench:
- *   _o2      gcc -O2                (the reference of issue 7)
+ *   _o2      gcc -O2                (the reference: plain C loops at -O2)
  *   _o3      gcc -O3                (auto-vectorized, baseline x86-64 = SSE2, the ISA the
  *                                    FMUs are compiled for)
  *   _native  gcc -O3 -march=native  (auto-vectorized for this CPU: AVX2/AVX-512, FMA)

@@ -1,5 +1,5 @@
 /*
- * Native benchmark harness for VehiclePassenger.fmu and HinfController.fmu (issue 7).
+ * Native benchmark harness for VehiclePassenger.fmu and HinfController.fmu.
  *
  * Like an importer it dlopens the extracted FMU shared libraries and resolves the FMI 2.0
  * functions by name (see tests/native/fmu_harness.c). It measures, in one process:
@@ -74,41 +74,21 @@ void *memalign(size_t al, size_t n) {
 }
 
 /* ---------------- FMI 2.0 types ---------------- */
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Integer;
-typedef int fmi2Boolean;
-typedef const char *fmi2String;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-enum { fmi2ModelExchange, fmi2CoSimulation };
+#include "../tests/include/fmi2.h" /* FMI 2.0 types and function types */
 
 typedef struct {
-    void (*logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
-
-typedef struct {
-    fmi2Component (*Instantiate)(fmi2String, int, fmi2String, fmi2String,
-                                 const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
-    void (*FreeInstance)(fmi2Component);
-    fmi2Status (*SetupExperiment)(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean,
-                                  fmi2Real);
-    fmi2Status (*EnterInitializationMode)(fmi2Component);
-    fmi2Status (*ExitInitializationMode)(fmi2Component);
-    fmi2Status (*Terminate)(fmi2Component);
-    fmi2Status (*Reset)(fmi2Component);
-    fmi2Status (*GetReal)(fmi2Component, const fmi2ValueReference[], size_t, fmi2Real[]);
-    fmi2Status (*SetReal)(fmi2Component, const fmi2ValueReference[], size_t, const fmi2Real[]);
-    fmi2Status (*SetInteger)(fmi2Component, const fmi2ValueReference[], size_t,
-                             const fmi2Integer[]);
-    fmi2Status (*SetBoolean)(fmi2Component, const fmi2ValueReference[], size_t,
-                             const fmi2Boolean[]);
-    fmi2Status (*DoStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
+    fmi2InstantiateTYPE *Instantiate;
+    fmi2FreeInstanceTYPE *FreeInstance;
+    fmi2SetupExperimentTYPE *SetupExperiment;
+    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
+    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
+    fmi2TerminateTYPE *Terminate;
+    fmi2ResetTYPE *Reset;
+    fmi2GetRealTYPE *GetReal;
+    fmi2SetRealTYPE *SetReal;
+    fmi2SetIntegerTYPE *SetInteger;
+    fmi2SetBooleanTYPE *SetBoolean;
+    fmi2DoStepTYPE *DoStep;
 } Api;
 
 static Api P, C; /* plant, controller */

@@ -1,5 +1,11 @@
 //! Little-endian byte encoding for FMU states (`fmi2SerializeFMUstate`).
 
+use crate::model::ModelError;
+
+fn invalid(reason: String) -> ModelError {
+    ModelError::InvalidState { reason }
+}
+
 /// Appends values to a byte buffer.
 pub trait ByteWrite {
     fn put_u8(&mut self, v: u8);
@@ -35,7 +41,8 @@ impl ByteWrite for Vec<u8> {
     }
 }
 
-/// Reads values written by [`ByteWrite`]; every read checks the remaining length.
+/// Reads values written by [`ByteWrite`]; every read checks the remaining length (errors are
+/// [`ModelError::InvalidState`]).
 #[derive(Debug)]
 pub struct ByteReader<'a> {
     data: &'a [u8],
@@ -51,58 +58,60 @@ impl<'a> ByteReader<'a> {
         self.data.len() - self.pos
     }
 
-    pub fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+    pub fn take(&mut self, n: usize) -> Result<&'a [u8], ModelError> {
         if n > self.remaining() {
-            return Err(format!(
+            return Err(invalid(format!(
                 "state buffer truncated: needed {n} more bytes at offset {}, {} left",
                 self.pos,
                 self.remaining()
-            ));
+            )));
         }
         let s = &self.data[self.pos..self.pos + n];
         self.pos += n;
         Ok(s)
     }
 
-    pub fn u8(&mut self) -> Result<u8, String> {
+    pub fn u8(&mut self) -> Result<u8, ModelError> {
         Ok(self.take(1)?[0])
     }
 
-    pub fn u32(&mut self) -> Result<u32, String> {
+    pub fn u32(&mut self) -> Result<u32, ModelError> {
         let mut b = [0u8; 4];
         b.copy_from_slice(self.take(4)?);
         Ok(u32::from_le_bytes(b))
     }
 
-    pub fn u64(&mut self) -> Result<u64, String> {
+    pub fn u64(&mut self) -> Result<u64, ModelError> {
         let mut b = [0u8; 8];
         b.copy_from_slice(self.take(8)?);
         Ok(u64::from_le_bytes(b))
     }
 
-    pub fn f64(&mut self) -> Result<f64, String> {
+    pub fn f64(&mut self) -> Result<f64, ModelError> {
         let mut b = [0u8; 8];
         b.copy_from_slice(self.take(8)?);
         Ok(f64::from_le_bytes(b))
     }
 
-    fn len(&mut self, elem: usize) -> Result<usize, String> {
+    fn len(&mut self, elem: usize) -> Result<usize, ModelError> {
         let n = self.u64()?;
-        let n = usize::try_from(n).map_err(|_| "state buffer: length out of range".to_string())?;
+        let n = usize::try_from(n).map_err(|_| invalid("state buffer: length out of range".into()))?;
         if n.checked_mul(elem).is_none_or(|b| b > self.remaining()) {
-            return Err(format!("state buffer: a length of {n} exceeds the buffer"));
+            return Err(invalid(format!(
+                "state buffer: a length of {n} exceeds the buffer"
+            )));
         }
         Ok(n)
     }
 
     /// Reads a vector of f64 written by `put_f64s`, checking it has `expected` elements.
-    pub fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), String> {
+    pub fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), ModelError> {
         let n = self.len(8)?;
         if n != out.len() {
-            return Err(format!(
+            return Err(invalid(format!(
                 "state buffer: expected {} values, found {n}",
                 out.len()
-            ));
+            )));
         }
         for x in out.iter_mut() {
             *x = self.f64()?;
@@ -111,15 +120,15 @@ impl<'a> ByteReader<'a> {
     }
 
     /// Reads a vector of f64 of any length.
-    pub fn f64s(&mut self) -> Result<Vec<f64>, String> {
+    pub fn f64s(&mut self) -> Result<Vec<f64>, ModelError> {
         let n = self.len(8)?;
         (0..n).map(|_| self.f64()).collect()
     }
 
-    pub fn str(&mut self) -> Result<String, String> {
+    pub fn str(&mut self) -> Result<String, ModelError> {
         let n = self.len(1)?;
         let b = self.take(n)?;
-        String::from_utf8(b.to_vec()).map_err(|_| "state buffer: invalid UTF-8".to_string())
+        String::from_utf8(b.to_vec()).map_err(|_| invalid("state buffer: invalid UTF-8".into()))
     }
 }
 
@@ -150,10 +159,16 @@ mod tests {
         assert_eq!(r.remaining(), 0);
         let mut r = ByteReader::new(&v[..10]);
         r.u32().unwrap();
-        assert!(r.f64s().is_err());
+        assert!(matches!(
+            r.f64s(),
+            Err(ModelError::InvalidState { reason }) if reason.contains("truncated")
+        ));
         // A huge length must not allocate or overflow.
         let mut w = Vec::new();
         w.put_u64(u64::MAX);
-        assert!(ByteReader::new(&w).f64s().is_err());
+        assert!(matches!(
+            ByteReader::new(&w).f64s(),
+            Err(ModelError::InvalidState { reason }) if reason.contains("exceeds the buffer")
+        ));
     }
 }

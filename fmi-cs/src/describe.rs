@@ -3,9 +3,75 @@
 //! The XML is built as a [`modeldescription::FmiModelDescription`] value from the variable
 //! table, validated, given a GUID derived from its content, and serialized. Value reference
 //! `vr` is the `vr`-th variable, so its ModelStructure index is `vr + 1`.
+//!
+//! A model's [`Described`] pairs its [`ModelSpec`] with the XML generated from it (once, on
+//! first use); [`crate::FmuModel::spec`] returns it. The dependency goes one way: this module
+//! reads the variable table, the table knows nothing of the XML.
 
 use crate::spec::{self, Kind, ModelSpec, LOG_CATEGORIES};
 use modeldescription as md;
+use std::ffi::{CStr, CString};
+use std::sync::OnceLock;
+
+/// A variable table with its generated modelDescription.xml and GUID (computed on first use,
+/// then cached). Dereferences to the [`ModelSpec`].
+#[derive(Debug)]
+pub struct Described<B> {
+    spec: ModelSpec<B>,
+    generated: OnceLock<Result<Generated, String>>,
+}
+
+/// The generated description.
+#[derive(Debug)]
+struct Generated {
+    xml: String,
+    guid: String,
+    xml_c: CString,
+}
+
+impl<B> Described<B> {
+    /// Wraps `spec`; the XML is generated on the first call that needs it.
+    pub fn new(spec: ModelSpec<B>) -> Self {
+        Described {
+            spec,
+            generated: OnceLock::new(),
+        }
+    }
+
+    /// The variable table.
+    pub fn spec(&self) -> &ModelSpec<B> {
+        &self.spec
+    }
+
+    fn generated(&self) -> &Result<Generated, String> {
+        self.generated.get_or_init(|| {
+            let (xml, guid) = generate_xml(&self.spec)?;
+            let xml_c =
+                CString::new(xml.clone()).map_err(|_| "the XML contains a NUL byte".to_string())?;
+            Ok(Generated { xml, guid, xml_c })
+        })
+    }
+
+    /// The generated modelDescription.xml and its GUID.
+    pub fn xml_and_guid(&self) -> Result<(&str, &str), String> {
+        match self.generated() {
+            Ok(g) => Ok((&g.xml, &g.guid)),
+            Err(e) => Err(e.clone()),
+        }
+    }
+
+    /// The XML as a NUL-terminated C string (for the `fmi2csModelDescription` export).
+    pub fn xml_c(&self) -> Option<&CStr> {
+        self.generated().as_ref().ok().map(|g| g.xml_c.as_c_str())
+    }
+}
+
+impl<B> std::ops::Deref for Described<B> {
+    type Target = ModelSpec<B>;
+    fn deref(&self) -> &ModelSpec<B> {
+        &self.spec
+    }
+}
 
 fn causality(c: spec::Causality) -> md::Causality {
     match c {

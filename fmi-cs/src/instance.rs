@@ -10,7 +10,7 @@
 use crate::bytes::{fnv1a, ByteReader, ByteWrite};
 use crate::ffi::fmi2Status;
 use crate::log::Log;
-use crate::model::{Experiment, FmuModel, InstanceContext, StepError};
+use crate::model::{Experiment, FmuModel, InstanceContext, ModelError, StepError};
 use crate::spec::{BaseType, Causality, Initial, Variability, Variable};
 use std::ffi::CString;
 
@@ -96,8 +96,14 @@ fn err<T>(msg: impl Into<String>) -> Res<T> {
 }
 
 /// A model's error about variable `v`, prefixed with its name.
-fn named<B>(v: &Variable<B>, m: String) -> Failure {
+fn named<B>(v: &Variable<B>, m: ModelError) -> Failure {
     Failure::Error(format!("'{}': {m}", v.name))
+}
+
+impl From<ModelError> for Failure {
+    fn from(e: ModelError) -> Self {
+        Failure::Error(e.to_string())
+    }
 }
 
 const STATE_MAGIC: &[u8; 8] = b"FMI2CSst";
@@ -116,7 +122,7 @@ pub struct Instance<M: FmuModel + Clone> {
 
 impl<M: FmuModel + Clone> Instance<M> {
     /// `fmi2Instantiate` after the C arguments were checked.
-    pub fn new(ctx: InstanceContext, log: Log) -> Result<Self, String> {
+    pub fn new(ctx: InstanceContext, log: Log) -> Result<Self, ModelError> {
         let model = M::instantiate(&ctx, &log)?;
         Ok(Instance {
             log,
@@ -281,17 +287,14 @@ impl<M: FmuModel + Clone> Instance<M> {
         self.require(&[Instantiated])?;
         self.time = self.experiment.start_time;
         self.model
-            .enter_initialization(&self.experiment, &self.log)
-            .map_err(Failure::Error)?;
+            .enter_initialization(&self.experiment, &self.log)?;
         self.state = InitializationMode;
         Ok(fmi2Status::fmi2OK)
     }
 
     pub fn exit_initialization_mode(&mut self) -> Res<fmi2Status> {
         self.require(&[InitializationMode])?;
-        self.model
-            .exit_initialization(&self.log)
-            .map_err(Failure::Error)?;
+        self.model.exit_initialization(&self.log)?;
         self.state = StepComplete;
         Ok(fmi2Status::fmi2OK)
     }
@@ -305,7 +308,7 @@ impl<M: FmuModel + Clone> Instance<M> {
     /// `fmi2Reset`: back to the state after `fmi2Instantiate`, all values at their starts.
     pub fn reset(&mut self) -> Res<fmi2Status> {
         self.require(LIVE_STATES)?;
-        self.model = M::instantiate(&self.ctx, &self.log).map_err(Failure::Error)?;
+        self.model = M::instantiate(&self.ctx, &self.log)?;
         self.state = Instantiated;
         self.time = 0.0;
         self.experiment = Experiment {
@@ -322,7 +325,7 @@ impl<M: FmuModel + Clone> Instance<M> {
         vrs: &[u32],
         out: &mut [T],
         ty: BaseType,
-        get: fn(&mut M, M::Binding) -> Result<T, String>,
+        get: fn(&mut M, M::Binding) -> Result<T, ModelError>,
     ) -> Res<fmi2Status> {
         self.require(GET_STATES)?;
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
@@ -340,7 +343,7 @@ impl<M: FmuModel + Clone> Instance<M> {
         vals: &[T],
         ty: BaseType,
         check: impl Fn(&Variable<M::Binding>, T) -> Res,
-        set: fn(&mut M, M::Binding, T) -> Result<(), String>,
+        set: fn(&mut M, M::Binding, T) -> Result<(), ModelError>,
     ) -> Res<fmi2Status> {
         self.require(SET_STATES)?;
         for (vr, x) in vrs.iter().zip(vals) {
@@ -408,7 +411,7 @@ impl<M: FmuModel + Clone> Instance<M> {
             let s = self
                 .model
                 .get_string(v.binding)
-                .map_err(|m| Failure::Error(format!("'{}': {m}", v.name)))?
+                .map_err(|m| named(v, m))?
                 .replace('\0', "?");
             self.strings.push(CString::new(s).unwrap_or_default());
         }
@@ -422,7 +425,7 @@ impl<M: FmuModel + Clone> Instance<M> {
             self.check_settable(v)?;
             self.model
                 .set_string(v.binding, x)
-                .map_err(|m| Failure::Error(format!("'{}': {m}", v.name)))?;
+                .map_err(|m| named(v, m))?;
         }
         Ok(fmi2Status::fmi2OK)
     }
@@ -455,8 +458,8 @@ impl<M: FmuModel + Clone> Instance<M> {
                 self.time = t + h;
                 Ok(fmi2Status::fmi2OK)
             }
-            Err(StepError::Discard(m)) => Err(Failure::Discard(m)),
-            Err(StepError::Error(m)) => err(m),
+            Err(StepError::Discard(m)) => Err(Failure::Discard(m.to_string())),
+            Err(StepError::Error(m)) => Err(m.into()),
         }
     }
 
@@ -519,51 +522,54 @@ impl<M: FmuModel + Clone> Instance<M> {
     }
 
     /// Parses a state buffer and applies it to a copy of the model; nothing changes on error.
-    fn parse_state(&self, bytes: &[u8]) -> Result<(M, State, f64, Experiment), String> {
+    fn parse_state(&self, bytes: &[u8]) -> Result<(M, State, f64, Experiment), ModelError> {
         let spec = M::spec();
-        let (_, guid) = spec.xml_and_guid()?;
+        let bad = |reason: String| ModelError::InvalidState { reason };
+        let (_, guid) = spec.xml_and_guid().map_err(|e| ModelError::InvalidState {
+            reason: format!("cannot generate the model description: {e}"),
+        })?;
         if bytes.len() < STATE_MAGIC.len() + 8 || &bytes[..8] != STATE_MAGIC {
-            return Err("not an FMU state of this FMI layer (bad magic)".into());
+            return Err(bad("not an FMU state of this FMI layer (bad magic)".into()));
         }
         let (body, sum) = bytes.split_at(bytes.len() - 8);
         let mut sb = [0u8; 8];
         sb.copy_from_slice(sum);
         if fnv1a(body) != u64::from_le_bytes(sb) {
-            return Err("FMU state checksum mismatch (truncated or corrupted buffer)".into());
+            return Err(bad("FMU state checksum mismatch (truncated or corrupted buffer)".into()));
         }
         let mut r = ByteReader::new(&body[8..]);
         let fmt = r.u32()?;
         if fmt != STATE_FORMAT {
-            return Err(format!(
+            return Err(bad(format!(
                 "FMU state format {fmt} is not supported (expected {STATE_FORMAT})"
-            ));
+            )));
         }
         let id = r.str()?;
         if id != spec.model_identifier {
-            return Err(format!(
+            return Err(bad(format!(
                 "FMU state belongs to FMU '{id}', not '{}'",
                 spec.model_identifier
-            ));
+            )));
         }
         let g = r.str()?;
         if g != guid {
-            return Err(format!(
+            return Err(bad(format!(
                 "FMU state was written by another version of '{id}' (guid {g}, expected {guid})"
-            ));
+            )));
         }
         let ver = r.u32()?;
         if ver != M::STATE_VERSION {
-            return Err(format!(
+            return Err(bad(format!(
                 "FMU state version {ver} is not supported (expected {})",
                 M::STATE_VERSION
-            ));
+            )));
         }
         // Only states in which a state can be saved: a buffer claiming 'fatal' would leave an
         // instance that not even fmi2Reset can recover.
         let code = r.u8()?;
         let st = State::from_code(code)
             .filter(|s| LIVE_STATES.contains(s))
-            .ok_or_else(|| format!("FMU state: invalid machine state {code}"))?;
+            .ok_or_else(|| bad(format!("FMU state: invalid machine state {code}")))?;
         let time = r.f64()?;
         let start = r.f64()?;
         let stop = r.f64()?;
@@ -571,26 +577,26 @@ impl<M: FmuModel + Clone> Instance<M> {
         // The checksum only detects accidents: check what the state machine relies on (a NaN
         // time would pass every "does not continue the FMU's time" comparison of fmi2DoStep).
         if !time.is_finite() || !start.is_finite() {
-            return Err(format!(
+            return Err(bad(format!(
                 "FMU state: time {time} or start time {start} is not finite"
-            ));
+            )));
         }
         if !(stop.is_nan() || stop.is_finite()) || !(tol.is_nan() || (tol.is_finite() && tol > 0.0))
         {
-            return Err(format!(
+            return Err(bad(format!(
                 "FMU state: stop time {stop} or tolerance {tol} is invalid"
-            ));
+            )));
         }
         let n = r.u64()? as usize;
         let payload = r.take(n)?;
         if r.remaining() != 0 {
-            return Err("FMU state: trailing bytes".into());
+            return Err(bad("FMU state: trailing bytes".into()));
         }
         let mut model = self.model.clone();
         let mut pr = ByteReader::new(payload);
         model.load_state(&mut pr)?;
         if pr.remaining() != 0 {
-            return Err("FMU state: trailing bytes in the model payload".into());
+            return Err(bad("FMU state: trailing bytes in the model payload".into()));
         }
         let exp = Experiment {
             tolerance: (!tol.is_nan()).then_some(tol),
@@ -603,13 +609,13 @@ impl<M: FmuModel + Clone> Instance<M> {
     /// Checks a state buffer without applying it (`fmi2DeSerializeFMUstate`).
     pub fn check_state(&self, bytes: &[u8]) -> Res {
         self.require(LIVE_STATES)?;
-        self.parse_state(bytes).map(|_| ()).map_err(Failure::Error)
+        self.parse_state(bytes).map(|_| ()).map_err(Failure::from)
     }
 
     /// `fmi2SetFMUstate`.
     pub fn restore_state(&mut self, bytes: &[u8]) -> Res<fmi2Status> {
         self.require(LIVE_STATES)?;
-        let (model, st, time, exp) = self.parse_state(bytes).map_err(Failure::Error)?;
+        let (model, st, time, exp) = self.parse_state(bytes)?;
         self.model = model;
         self.state = st;
         self.time = time;

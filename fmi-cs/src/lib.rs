@@ -36,8 +36,9 @@ pub mod spec;
 pub mod uri;
 
 pub use bytes::{ByteReader, ByteWrite};
+pub use describe::Described;
 pub use log::Log;
-pub use model::{Experiment, FmuModel, InstanceContext, StepError};
+pub use model::{Experiment, FmuModel, InstanceContext, ModelError, StepError};
 pub use spec::{
     Capabilities, Causality, DefaultExperiment, EnumType, Initial, Kind, ModelSpec, UnitDef,
     Variability, Variable,

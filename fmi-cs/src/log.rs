@@ -9,10 +9,6 @@ use crate::ffi::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
 use crate::spec::LOG_CATEGORIES;
 use std::cell::Cell;
 use std::ffi::CString;
-use std::sync::Arc;
-
-/// A Rust receiver of log messages (status, category, message), for tests and Rust hosts.
-pub type LogSink = Arc<dyn Fn(fmi2Status, &str, &str) + Send + Sync>;
 
 /// The logging context of one instance.
 pub struct Log {
@@ -21,7 +17,6 @@ pub struct Log {
     instance_name: CString,
     /// Per category of [`LOG_CATEGORIES`]: debug logging enabled.
     enabled: [Cell<bool>; LOG_CATEGORIES.len()],
-    sink: Option<LogSink>,
 }
 
 impl std::fmt::Debug for Log {
@@ -55,7 +50,6 @@ impl Log {
             env,
             instance_name: c_string(instance_name),
             enabled: Default::default(),
-            sink: None,
         };
         log.set_all(debug);
         log
@@ -64,13 +58,6 @@ impl Log {
     /// A logger that discards everything (for tests and tools).
     pub fn silent() -> Self {
         Self::new(None, std::ptr::null_mut(), "", false)
-    }
-
-    /// A logger that passes every message to a Rust closure.
-    pub fn with_sink(sink: LogSink, debug: bool) -> Self {
-        let mut log = Self::new(None, std::ptr::null_mut(), "", debug);
-        log.sink = Some(sink);
-        log
     }
 
     pub(crate) fn set_all(&self, on: bool) {
@@ -94,9 +81,6 @@ impl Log {
     }
 
     fn emit(&self, status: fmi2Status, category: usize, message: &str) {
-        if let Some(s) = &self.sink {
-            s(status, LOG_CATEGORIES[category].0, message);
-        }
         let Some(f) = self.logger else { return };
         let cat = c_string(LOG_CATEGORIES[category].0);
         let msg = c_string(message);
@@ -144,7 +128,7 @@ impl Log {
 
     /// Whether call tracing (`logCalls`) is on; check before formatting a trace message.
     pub fn calls_enabled(&self) -> bool {
-        (self.logger.is_some() || self.sink.is_some()) && self.enabled[CAT_CALLS].get()
+        self.logger.is_some() && self.enabled[CAT_CALLS].get()
     }
 
     /// A call trace (category `logCalls`).

@@ -7,7 +7,8 @@
 
 use crate::bytes::ByteReader;
 use crate::log::Log;
-use crate::spec::ModelSpec;
+use crate::describe::Described;
+use crate::spec::BaseType;
 use std::path::PathBuf;
 
 /// What the importer told `fmi2Instantiate` (FMI 2.0 section 2.1.5).
@@ -27,20 +28,116 @@ pub struct Experiment {
     pub stop_time: Option<f64>,
 }
 
+/// Why a model rejected a call. The layer logs it (category `logStatusError` or, for a
+/// discarded step, `logStatusWarning`) after the name of the FMI function and, for value
+/// access, the name of the variable; its `Display` text is the message.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelError {
+    /// A value given to a parameter (or a real input) is outside what it accepts; rejected
+    /// when it is set. Message: `"{name} {requirement}, got {value}"`.
+    InvalidValue {
+        name: String,
+        value: f64,
+        /// What the value must satisfy, e.g. "must be > 0".
+        requirement: String,
+    },
+    /// The parameters do not form a valid model; found when the model is built.
+    /// Message: `"invalid parameter {name} = {value}: {reason}"`.
+    InvalidParameter {
+        name: String,
+        value: f64,
+        reason: String,
+    },
+    /// A structural parameter was set after initialization.
+    ChangeAfterInitialization,
+    /// The variable is not of the base type of the access (the layer checks this first).
+    WrongType { expected: BaseType },
+    /// The variable cannot be set (the layer checks causality first).
+    NotSettable,
+    /// A directional derivative the model does not define.
+    NoDerivative { reason: &'static str },
+    /// A communication step size the model cannot take.
+    InvalidStepSize { h: f64, reason: String },
+    /// A state or output is no longer finite after a step (`fmi2Discard`).
+    NotFinite { what: &'static str },
+    /// The FMU's resources/ folder cannot be used (from `fmuResourceLocation`).
+    ResourceLocation { reason: String },
+    /// A resource file cannot be read or is invalid.
+    Resource { path: PathBuf, reason: String },
+    /// A controller synthesis at initialization failed.
+    Synthesis {
+        design: String,
+        sample_period: f64,
+        reason: String,
+    },
+    /// A numerical computation failed (discretization, anti-windup gain, ...).
+    Numerical { reason: String },
+    /// A serialized FMU state is truncated, corrupt or of another model.
+    InvalidState { reason: String },
+    /// An internal inconsistency (a bug of the model).
+    Internal(&'static str),
+}
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ModelError::InvalidValue {
+                name,
+                value,
+                requirement,
+            } => write!(f, "{name} {requirement}, got {value}"),
+            ModelError::InvalidParameter {
+                name,
+                value,
+                reason,
+            } => write!(f, "invalid parameter {name} = {value}: {reason}"),
+            ModelError::ChangeAfterInitialization => {
+                write!(f, "the model structure cannot change after initialization")
+            }
+            ModelError::WrongType { expected } => write!(f, "not a {expected:?} variable"),
+            ModelError::NotSettable => write!(f, "this variable cannot be set"),
+            ModelError::NoDerivative { reason } => write!(f, "{reason}"),
+            ModelError::InvalidStepSize { h, reason } => {
+                write!(f, "communicationStepSize {h} s {reason}")
+            }
+            ModelError::NotFinite { what } => {
+                write!(f, "{what} is no longer finite (inputs too large?)")
+            }
+            ModelError::ResourceLocation { reason } => {
+                write!(f, "the model reads its resources/ folder, but {reason}")
+            }
+            ModelError::Resource { path, reason } => write!(f, "{}: {reason}", path.display()),
+            ModelError::Synthesis {
+                design,
+                sample_period,
+                reason,
+            } => write!(
+                f,
+                "synthesis of the {design} controller at sample_period {sample_period} s failed: {reason}"
+            ),
+            ModelError::Numerical { reason } => write!(f, "{reason}"),
+            ModelError::InvalidState { reason } => write!(f, "{reason}"),
+            ModelError::Internal(what) => write!(f, "internal: {what}"),
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
 /// The outcome of a failed `doStep`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StepError {
     /// `fmi2Discard`: the step could not be completed (e.g. a result would not be finite);
     /// the instance goes to the *stepFailed* state.
-    Discard(String),
+    Discard(ModelError),
     /// `fmi2Error`: the call was invalid (e.g. a step that is not a multiple of a period).
-    Error(String),
+    Error(ModelError),
 }
 
 /// A model served through the FMI 2.0 co-simulation interface.
 ///
-/// Errors are `String`s: the layer logs them (category `logStatusError`) with the name of the
-/// function and returns `fmi2Error`.
+/// Errors are [`ModelError`]s: the layer logs them (category `logStatusError`) with the name
+/// of the function and returns `fmi2Error`.
 pub trait FmuModel: Sized + Send + 'static {
     /// Per-variable data the model uses to dispatch a value reference.
     type Binding: Copy + Send + Sync + 'static;
@@ -48,44 +145,56 @@ pub trait FmuModel: Sized + Send + 'static {
     /// Version of the model's serialized state; a buffer of another version is rejected.
     const STATE_VERSION: u32;
 
-    /// The variable table (built once per process; immutable).
-    fn spec() -> &'static ModelSpec<Self::Binding>;
+    /// The variable table with its generated XML (built once per process; immutable).
+    fn spec() -> &'static Described<Self::Binding>;
 
     /// Creates an instance with all variables at their start values (`fmi2Instantiate`; also
     /// used by `fmi2Reset`).
-    fn instantiate(ctx: &InstanceContext, log: &Log) -> Result<Self, String>;
+    fn instantiate(ctx: &InstanceContext, log: &Log) -> Result<Self, ModelError>;
 
     /// Reads a real; an `Err` (e.g. outputs before the parameters form a valid model) is
     /// reported as `fmi2Error`.
-    fn get_real(&mut self, b: Self::Binding) -> Result<f64, String>;
-    fn set_real(&mut self, b: Self::Binding, value: f64) -> Result<(), String>;
+    fn get_real(&mut self, b: Self::Binding) -> Result<f64, ModelError>;
+    fn set_real(&mut self, b: Self::Binding, value: f64) -> Result<(), ModelError>;
 
-    fn get_integer(&mut self, _b: Self::Binding) -> Result<i32, String> {
-        Err("the model has no integer variables".into())
+    fn get_integer(&mut self, _b: Self::Binding) -> Result<i32, ModelError> {
+        Err(ModelError::WrongType {
+            expected: BaseType::Integer,
+        })
     }
-    fn set_integer(&mut self, _b: Self::Binding, _value: i32) -> Result<(), String> {
-        Err("the model has no integer variables".into())
+    fn set_integer(&mut self, _b: Self::Binding, _value: i32) -> Result<(), ModelError> {
+        Err(ModelError::WrongType {
+            expected: BaseType::Integer,
+        })
     }
-    fn get_boolean(&mut self, _b: Self::Binding) -> Result<bool, String> {
-        Err("the model has no boolean variables".into())
+    fn get_boolean(&mut self, _b: Self::Binding) -> Result<bool, ModelError> {
+        Err(ModelError::WrongType {
+            expected: BaseType::Boolean,
+        })
     }
-    fn set_boolean(&mut self, _b: Self::Binding, _value: bool) -> Result<(), String> {
-        Err("the model has no boolean variables".into())
+    fn set_boolean(&mut self, _b: Self::Binding, _value: bool) -> Result<(), ModelError> {
+        Err(ModelError::WrongType {
+            expected: BaseType::Boolean,
+        })
     }
-    fn get_string(&mut self, _b: Self::Binding) -> Result<String, String> {
-        Err("the model has no string variables".into())
+    fn get_string(&mut self, _b: Self::Binding) -> Result<String, ModelError> {
+        Err(ModelError::WrongType {
+            expected: BaseType::String,
+        })
     }
-    fn set_string(&mut self, _b: Self::Binding, _value: &str) -> Result<(), String> {
-        Err("the model has no string variables".into())
+    fn set_string(&mut self, _b: Self::Binding, _value: &str) -> Result<(), ModelError> {
+        Err(ModelError::WrongType {
+            expected: BaseType::String,
+        })
     }
 
     /// `fmi2EnterInitializationMode`.
-    fn enter_initialization(&mut self, _exp: &Experiment, _log: &Log) -> Result<(), String> {
+    fn enter_initialization(&mut self, _exp: &Experiment, _log: &Log) -> Result<(), ModelError> {
         Ok(())
     }
 
     /// `fmi2ExitInitializationMode`: validate the parameters and prepare the simulation.
-    fn exit_initialization(&mut self, log: &Log) -> Result<(), String>;
+    fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError>;
 
     /// `fmi2DoStep` from `t` to `t + h` (`h > 0`, finite, checked by the layer).
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), StepError>;
@@ -95,13 +204,15 @@ pub trait FmuModel: Sized + Send + 'static {
         &mut self,
         _unknown: Self::Binding,
         _known: Self::Binding,
-    ) -> Result<f64, String> {
-        Err("directional derivatives are not provided".into())
+    ) -> Result<f64, ModelError> {
+        Err(ModelError::NoDerivative {
+            reason: "directional derivatives are not provided",
+        })
     }
 
     /// Appends the complete model state (parameters, inputs, states) to `out`.
     fn save_state(&self, out: &mut Vec<u8>);
 
     /// Restores a state written by [`FmuModel::save_state`] of the same `STATE_VERSION`.
-    fn load_state(&mut self, input: &mut ByteReader<'_>) -> Result<(), String>;
+    fn load_state(&mut self, input: &mut ByteReader<'_>) -> Result<(), ModelError>;
 }

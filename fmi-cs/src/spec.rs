@@ -6,8 +6,8 @@
 //! model which field a value reference means. Value references are assigned in table order
 //! (0, 1, 2, …), so the dispatch is an index into the table and the XML lists exactly the
 //! variables the binary serves (FMI 2.0 section 2.2.7).
-
-use std::sync::OnceLock;
+//!
+//! The table is plain data: [`crate::describe`] turns it into the XML.
 
 /// `causality` of a ScalarVariable (FMI 2.0 section 2.2.7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -186,22 +186,6 @@ impl<B> Variable<B> {
             binding,
         }
     }
-
-    /// Sets `min`/`max` of an Integer or Real variable (builder style).
-    pub fn with_range(mut self, lo: f64, hi: f64) -> Self {
-        match &mut self.kind {
-            Kind::Real { min, max, .. } => {
-                *min = Some(lo);
-                *max = Some(hi);
-            }
-            Kind::Integer { min, max, .. } => {
-                *min = Some(lo as i32);
-                *max = Some(hi as i32);
-            }
-            _ => {}
-        }
-        self
-    }
 }
 
 /// A unit of `UnitDefinitions`: its name and SI base-unit exponents
@@ -259,16 +243,7 @@ pub struct ModelSpec<B> {
     pub units: Vec<UnitDef>,
     pub enum_types: Vec<EnumType>,
     pub variables: Vec<Variable<B>>,
-    xml: OnceLock<Result<Generated, String>>,
     magic: u64,
-}
-
-/// The generated description, cached by the spec.
-#[derive(Debug)]
-struct Generated {
-    xml: String,
-    guid: String,
-    xml_c: std::ffi::CString,
 }
 
 /// The log categories every FMU of this layer declares (FMI 2.0 section 2.2.4).
@@ -313,7 +288,6 @@ impl<B> ModelSpec<B> {
             units,
             enum_types,
             variables,
-            xml: OnceLock::new(),
             magic: crate::bytes::fnv1a(model_identifier.as_bytes()) ^ 0x464d_4932_4353_0001,
         }
     }
@@ -335,27 +309,5 @@ impl<B> ModelSpec<B> {
     /// A number identifying objects (components, FMU states) created for this model.
     pub fn magic(&self) -> u64 {
         self.magic
-    }
-
-    fn generated(&self) -> &Result<Generated, String> {
-        self.xml.get_or_init(|| {
-            let (xml, guid) = crate::describe::generate_xml(self)?;
-            let xml_c = std::ffi::CString::new(xml.clone())
-                .map_err(|_| "the XML contains a NUL byte".to_string())?;
-            Ok(Generated { xml, guid, xml_c })
-        })
-    }
-
-    /// The generated modelDescription.xml and its GUID (computed once, then cached).
-    pub fn xml_and_guid(&self) -> Result<(&str, &str), String> {
-        match self.generated() {
-            Ok(g) => Ok((&g.xml, &g.guid)),
-            Err(e) => Err(e.clone()),
-        }
-    }
-
-    /// The XML as a NUL-terminated C string (for the `fmi2csModelDescription` export).
-    pub fn xml_c(&self) -> Option<&std::ffi::CStr> {
-        self.generated().as_ref().ok().map(|g| g.xml_c.as_c_str())
     }
 }

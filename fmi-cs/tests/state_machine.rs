@@ -29,12 +29,12 @@ struct Lag {
 impl FmuModel for Lag {
     type Binding = B;
     const STATE_VERSION: u32 = 1;
-    fn spec() -> &'static ModelSpec<B> {
-        static S: OnceLock<ModelSpec<B>> = OnceLock::new();
+    fn spec() -> &'static Described<B> {
+        static S: OnceLock<Described<B>> = OnceLock::new();
         S.get_or_init(|| {
             let mut gain = Variable::real_parameter("gain", "", 1.0, "tunable gain", B::Gain);
             gain.variability = Variability::Tunable;
-            ModelSpec::new(
+            Described::new(ModelSpec::new(
                 "Lag",
                 "Lag",
                 "first-order lag",
@@ -54,10 +54,10 @@ impl FmuModel for Lag {
                     Variable::real_parameter("tau", "s", 0.5, "time constant", B::Tau),
                     gain,
                 ],
-            )
+            ))
         })
     }
-    fn instantiate(_: &InstanceContext, _: &Log) -> Result<Self, String> {
+    fn instantiate(_: &InstanceContext, _: &Log) -> Result<Self, ModelError> {
         Ok(Lag {
             u: 0.0,
             y: 0.0,
@@ -65,7 +65,7 @@ impl FmuModel for Lag {
             gain: 1.0,
         })
     }
-    fn get_real(&mut self, b: B) -> Result<f64, String> {
+    fn get_real(&mut self, b: B) -> Result<f64, ModelError> {
         Ok(match b {
             B::U => self.u,
             B::Y => self.y,
@@ -73,25 +73,29 @@ impl FmuModel for Lag {
             B::Gain => self.gain,
         })
     }
-    fn set_real(&mut self, b: B, v: f64) -> Result<(), String> {
+    fn set_real(&mut self, b: B, v: f64) -> Result<(), ModelError> {
         match b {
             B::U => self.u = v,
             B::Tau => self.tau = v,
             B::Gain => self.gain = v,
-            B::Y => return Err("output".into()),
+            B::Y => return Err(ModelError::NotSettable),
         }
         Ok(())
     }
-    fn exit_initialization(&mut self, _: &Log) -> Result<(), String> {
+    fn exit_initialization(&mut self, _: &Log) -> Result<(), ModelError> {
         if self.tau > 0.0 {
             Ok(())
         } else {
-            Err(format!("tau must be > 0, got {}", self.tau))
+            Err(ModelError::InvalidParameter {
+                name: "tau".into(),
+                value: self.tau,
+                reason: "must be > 0".into(),
+            })
         }
     }
     fn do_step(&mut self, _t: f64, h: f64, _: &Log) -> Result<(), StepError> {
         if self.u.abs() > 1e300 {
-            return Err(StepError::Discard("input too large".into()));
+            return Err(StepError::Discard(ModelError::NotFinite { what: "y" }));
         }
         let a = (-h / self.tau).exp();
         self.y = a * self.y + (1.0 - a) * self.gain * self.u;
@@ -100,7 +104,7 @@ impl FmuModel for Lag {
     fn save_state(&self, out: &mut Vec<u8>) {
         out.put_f64s(&[self.u, self.y, self.tau, self.gain]);
     }
-    fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), String> {
+    fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), ModelError> {
         let mut v = [0.0; 4];
         r.f64s_into(&mut v)?;
         [self.u, self.y, self.tau, self.gain] = v;
@@ -428,8 +432,8 @@ fn deserialize(c: fmi2Component, buf: &[i8]) -> fmi2Status {
 
 #[test]
 fn a_state_buffer_cannot_claim_the_fatal_state() {
-    // Regression: a checksum-valid buffer with machine state 'fatal' (6) was accepted, and
-    // fmi2SetFMUstate left an instance that even fmi2Reset refused.
+    // A checksum-valid buffer with machine state 'fatal' (6) must be rejected: applied, it would
+    // leave an instance that even fmi2Reset refuses.
     let fatal = crafted_state(|b, at| b[at] = 6);
     let c = new();
     assert_eq!(deserialize(c, &fatal), fmi2Error);
@@ -444,7 +448,7 @@ fn a_state_buffer_cannot_claim_the_fatal_state() {
 
 #[test]
 fn a_state_buffer_with_a_non_finite_time_is_rejected() {
-    // Regression: a NaN time was accepted and then every currentCommunicationPoint passed the
+    // A NaN time must be rejected: with it every currentCommunicationPoint would pass the
     // "continues the FMU's time" check of fmi2DoStep (NaN comparisons are false).
     let c = new();
     init(c);
@@ -461,4 +465,40 @@ fn a_state_buffer_with_a_non_finite_time_is_rejected() {
     let buf = crafted_state(|b, at| b[at + 25..at + 33].copy_from_slice(&(-1.0f64).to_le_bytes()));
     assert_eq!(deserialize(c, &buf), fmi2Error);
     unsafe { f::fmi2FreeInstance(c) };
+}
+
+/// The model's typed errors reach the layer's messages: the failing function, the variable
+/// and the model's `Display` text, with the status and state FMI 2.0 prescribes.
+#[test]
+fn model_errors_become_the_logged_messages() {
+    use fmi_cs::instance::{Failure, Instance, State};
+    let ctx = InstanceContext {
+        instance_name: "lag".into(),
+        resource_dir: Err("none".into()),
+        visible: false,
+    };
+    let mut i = Instance::<Lag>::new(ctx, Log::silent()).unwrap();
+    i.setup_experiment(None, 0.0, None).unwrap();
+    i.enter_initialization_mode().unwrap();
+    let tau = Lag::spec().vr("tau").unwrap();
+    i.set_real(&[tau], &[-1.0]).unwrap();
+    match i.exit_initialization_mode() {
+        Err(Failure::Error(m)) => assert_eq!(m, "invalid parameter tau = -1: must be > 0"),
+        other => panic!("{other:?}"),
+    }
+    i.reset().unwrap();
+    i.setup_experiment(None, 0.0, None).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    let u = Lag::spec().vr("u").unwrap();
+    i.set_real(&[u], &[1e301]).unwrap();
+    let r = i.do_step(0.0, 0.1);
+    match &r {
+        Err(Failure::Discard(m)) => {
+            assert_eq!(m, "y is no longer finite (inputs too large?)")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(i.finish("fmi2DoStep", r), fmi2Discard);
+    assert_eq!(i.state(), State::StepFailed);
 }

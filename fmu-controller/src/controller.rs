@@ -1,7 +1,10 @@
 //! The `HinfController` model: a discrete state-space controller run at its sample period.
 
 use crate::variables::{design_of, spec, Binding, DEFAULT_SAMPLE_PERIOD};
-use fmi_cs::{ByteReader, ByteWrite, FmuModel, InstanceContext, Log, ModelSpec, StepError};
+use fmi_cs::spec::BaseType;
+use fmi_cs::{
+    ByteReader, ByteWrite, Described, FmuModel, InstanceContext, Log, ModelError, StepError,
+};
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 use std::sync::Arc;
@@ -9,12 +12,9 @@ use suspension_designs::analysis::evaluation_system;
 use suspension_designs::design::{rms_force, synthesize_design, Kind};
 use suspension_designs::output::RESOURCE_FORMAT;
 use suspension_designs::{Design, Weights};
+// the step kernel (plain slices, AVX2 + FMA dispatched at run time), shared with the plant
+use vehicle_model::kernel::Fused;
 use vehicle_model::PlantParams;
-
-// The step kernel (plain slices, AVX2 + FMA dispatched at run time), shared with the plant.
-#[path = "../../vehicle-model/src/integrate/kernel.rs"]
-mod kernel;
-use kernel::Fused;
 
 /// One shipped controller.
 #[derive(Debug, Clone)]
@@ -43,79 +43,55 @@ pub struct Resources {
     pub designs: Vec<(Design, Shipped)>,
 }
 
-fn mat(v: &serde_json::Value, what: &str) -> Result<DMatrix<f64>, String> {
-    let rows = v
-        .as_array()
-        .ok_or_else(|| format!("{what} is not an array of rows"))?;
-    let nr = rows.len();
-    let nc = rows
-        .first()
-        .and_then(|r| r.as_array())
-        .map_or(0, |r| r.len());
-    let mut m = DMatrix::zeros(nr, nc);
-    for (i, r) in rows.iter().enumerate() {
-        let r = r
-            .as_array()
-            .filter(|r| r.len() == nc)
-            .ok_or_else(|| format!("{what}: row {i} is malformed"))?;
-        for (j, x) in r.iter().enumerate() {
-            m[(i, j)] = x
-                .as_f64()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| format!("{what}[{i}][{j}] is not a finite number"))?;
-        }
-    }
-    Ok(m)
-}
-
 impl Resources {
-    /// Reads and checks `controllers.json`.
-    pub fn load(dir: &Path) -> Result<Self, String> {
+    /// Reads and checks `controllers.json` (written by
+    /// `suspension_designs::output::resource_file`; each controller in the state-space JSON
+    /// form read by [`hinf::io::plant_from_json`]).
+    pub fn load(dir: &Path) -> Result<Self, ModelError> {
         let path = dir.join("controllers.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            format!(
-                "cannot read the controller resource {}: {e}",
-                path.display()
-            )
-        })?;
+        let bad = |reason: String| ModelError::Resource {
+            path: path.clone(),
+            reason,
+        };
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| bad(format!("cannot read the controller resource: {e}")))?;
         let v: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| format!("corrupt controller resource {}: {e}", path.display()))?;
+            .map_err(|e| bad(format!("corrupt controller resource: {e}")))?;
         if v["format"] != RESOURCE_FORMAT {
-            return Err(format!(
-                "{} is not a '{RESOURCE_FORMAT}' file",
-                path.display()
-            ));
+            return Err(bad(format!("not a '{RESOURCE_FORMAT}' file")));
         }
         let sample_period = v["sample_period"]
             .as_f64()
             .filter(|t| *t > 0.0)
-            .ok_or("controllers.json: sample_period missing")?;
+            .ok_or_else(|| bad("sample_period missing".into()))?;
         let weights: Weights = serde_json::from_value(v["weights"].clone())
-            .map_err(|e| format!("controllers.json: weights: {e}"))?;
+            .map_err(|e| bad(format!("weights: {e}")))?;
         let mut designs = Vec::new();
         for d in Design::ALL {
-            let e = &v["designs"][d.fmu_name()];
-            let what = |m: &str| format!("controllers.json: {}.{m}", d.fmu_name());
-            let k = &e["controller"];
-            let m = Matrices {
-                a: mat(&k["A"], &what("A"))?,
-                b: mat(&k["B"], &what("B"))?,
-                c: mat(&k["C"], &what("C"))?,
-                d: mat(&k["D"], &what("D"))?,
-            };
-            let n = m.a.nrows();
-            if m.a.ncols() != n
-                || m.b.shape() != (n, 4)
-                || m.c.shape() != (4, n)
-                || m.d.shape() != (4, 4)
-            {
-                return Err(format!(
-                    "controllers.json: {} has inconsistent dimensions",
-                    d.fmu_name()
-                ));
+            let name = d.fmu_name();
+            let e = &v["designs"][name];
+            let k = hinf::io::plant_from_json(&e["controller"])
+                .map_err(|e| bad(format!("{name}.controller: {e}")))?;
+            if k.b.ncols() != 4 || k.c.nrows() != 4 {
+                return Err(bad(format!(
+                    "{name}.controller has {} inputs and {} outputs, expected 4 and 4",
+                    k.b.ncols(),
+                    k.c.nrows()
+                )));
             }
-            let kw1 = e["kw1"].as_f64().ok_or_else(|| what("kw1 missing"))?;
-            let gamma = e["gamma"].as_f64().ok_or_else(|| what("gamma missing"))?;
+            let m = Matrices {
+                a: k.a,
+                b: k.b,
+                c: k.c,
+                d: k.d,
+            };
+            let number = |key: &str| {
+                e[key]
+                    .as_f64()
+                    .ok_or_else(|| bad(format!("{name}.{key} missing")))
+            };
+            let kw1 = number("kw1")?;
+            let gamma = number("gamma")?;
             let gamma_opt = e["gamma_opt"]
                 .as_f64()
                 .filter(|g| g.is_finite() && *g > 0.0);
@@ -146,8 +122,8 @@ impl Resources {
 /// three seeds) with force limits 1500 / 500 / 50 N: head-1 Wk RMS 0.58–0.68 / 0.63–0.68 /
 /// 0.87–0.89 m/s² (passive 0.92; unlimited 0.14). Small q only mirrors the unstable pole and
 /// gives a limit cycle worse than the passive car (q = 1e-3: 2.45 at 1500 N; 1e-6: 6.2);
-/// q = 1e2…1e4 behaved alike, and q = 1e3 also suited session 1's design (W1 ζ = 0.5:
-/// 0.60 / 0.57 at 1500 / 500 N).
+/// q = 1e2…1e4 behaved alike, and q = 1e3 also suits the design with W1 ζ = 0.5 (0.60 / 0.57
+/// at 1500 / 500 N).
 pub const ANTI_WINDUP_Q: f64 = 1e3;
 
 /// The anti-windup gain L (n × 4) of a discrete controller at sample period `dt`, or `None`
@@ -155,16 +131,13 @@ pub const ANTI_WINDUP_Q: f64 = 1e3;
 /// correction made the saturated loops of the stable Seat and CoG designs worse: head-1 Wk
 /// RMS 0.78 and 1.41 instead of 0.29 and 0.66 at 1500 N). With the unlimited command v and
 /// the applied u = sat(v): `x⁺ = A x + B y + L (u − v)`; `A − L C` is Schur stable.
-pub fn anti_windup_gain(k: &Matrices, dt: f64) -> Result<Option<DMatrix<f64>>, String> {
-    let rho = hinf::linalg::spectral_radius(&k.a).map_err(|e| e.to_string())?;
+pub fn anti_windup_gain(k: &Matrices, dt: f64) -> Result<Option<DMatrix<f64>>, hinf::HinfError> {
+    let rho = hinf::linalg::spectral_radius(&k.a)?;
     if rho < 1.0 {
         return Ok(None);
     }
-    let sys = hinf::StateSpace::new(k.a.clone(), k.b.clone(), k.c.clone(), k.d.clone(), Some(dt))
-        .map_err(|e| e.to_string())?;
-    hinf::observer::observer_gain(&sys, ANTI_WINDUP_Q)
-        .map(Some)
-        .map_err(|e| e.to_string())
+    let sys = hinf::StateSpace::new(k.a.clone(), k.b.clone(), k.c.clone(), k.d.clone(), Some(dt))?;
+    hinf::observer::observer_gain(&sys, ANTI_WINDUP_Q).map(Some)
 }
 
 /// The controller in real Schur coordinates x̃ = Qᵀx: `(T, QᵀB, CQ, D)` with `T = QᵀAQ`
@@ -338,22 +311,25 @@ impl Controller {
         }
     }
 
-    fn check_not_running(&self) -> Result<(), String> {
+    fn check_not_running(&self) -> Result<(), ModelError> {
         if self.run.is_some() {
-            Err("cannot change after initialization".into())
+            Err(ModelError::ChangeAfterInitialization)
         } else {
             Ok(())
         }
     }
 
     /// The controller matrices for the current parameters: shipped, or synthesized.
-    fn matrices(&self, log: &Log) -> Result<Matrices, String> {
-        let d = design_of(self.design)
-            .ok_or_else(|| format!("design {} is not one of 1..3", self.design))?;
+    fn matrices(&self, log: &Log) -> Result<Matrices, ModelError> {
+        let d = design_of(self.design).ok_or_else(|| ModelError::InvalidValue {
+            name: "design".into(),
+            value: self.design.into(),
+            requirement: "must be one of 1..3".into(),
+        })?;
         let shipped = self
             .res
             .get(d)
-            .ok_or_else(|| format!("no shipped controller for {}", d.fmu_name()))?;
+            .ok_or(ModelError::Internal("no shipped controller for the design"))?;
         let t = self.sample_period;
         if (t - self.res.sample_period).abs() <= 1e-12 * t {
             log.info(&format!(
@@ -365,11 +341,10 @@ impl Controller {
             return Ok(shipped.k.clone());
         }
         let t0 = std::time::Instant::now();
-        let failed = |e: hinf::HinfError| {
-            format!(
-                "synthesis of the {} controller at sample_period {t} s failed: {e}",
-                d.fmu_name()
-            )
+        let failed = |e: hinf::HinfError| ModelError::Synthesis {
+            design: d.fmu_name().into(),
+            sample_period: t,
+            reason: e.to_string(),
         };
         let w = &self.res.weights;
         let s = synthesize_design(
@@ -409,29 +384,31 @@ impl FmuModel for Controller {
     type Binding = Binding;
     const STATE_VERSION: u32 = 2;
 
-    fn spec() -> &'static ModelSpec<Binding> {
+    fn spec() -> &'static Described<Binding> {
         spec()
     }
 
-    fn instantiate(ctx: &InstanceContext, _log: &Log) -> Result<Self, String> {
+    fn instantiate(ctx: &InstanceContext, _log: &Log) -> Result<Self, ModelError> {
         let dir = ctx
             .resource_dir
             .as_ref()
-            .map_err(|e| format!("the controllers are shipped in resources/, but {e}"))?;
+            .map_err(|e| ModelError::ResourceLocation { reason: e.clone() })?;
         Ok(Controller::with_resources(Arc::new(Resources::load(dir)?)))
     }
 
-    fn get_real(&mut self, b: Binding) -> Result<f64, String> {
+    fn get_real(&mut self, b: Binding) -> Result<f64, ModelError> {
         match b {
             Binding::Input(i) => Ok(self.y[i]),
             Binding::Output(i) => Ok(self.f[i]),
             Binding::SamplePeriod => Ok(self.sample_period),
             Binding::ForceLimit => Ok(self.force_limit),
-            Binding::Design | Binding::AntiWindup => Err("not a real".into()),
+            Binding::Design | Binding::AntiWindup => Err(ModelError::WrongType {
+                expected: BaseType::Real,
+            }),
         }
     }
 
-    fn set_real(&mut self, b: Binding, v: f64) -> Result<(), String> {
+    fn set_real(&mut self, b: Binding, v: f64) -> Result<(), ModelError> {
         match b {
             Binding::Input(i) => {
                 self.y[i] = v;
@@ -440,7 +417,11 @@ impl FmuModel for Controller {
             Binding::SamplePeriod => {
                 self.check_not_running()?;
                 if v <= 0.0 {
-                    return Err(format!("sample_period must be > 0, got {v}"));
+                    return Err(ModelError::InvalidValue {
+                        name: "sample_period".into(),
+                        value: v,
+                        requirement: "must be > 0".into(),
+                    });
                 }
                 self.sample_period = v;
                 Ok(())
@@ -448,56 +429,70 @@ impl FmuModel for Controller {
             Binding::ForceLimit => {
                 self.check_not_running()?;
                 if v < 0.0 {
-                    return Err(format!("force_limit must be >= 0 (0 = off), got {v}"));
+                    return Err(ModelError::InvalidValue {
+                        name: "force_limit".into(),
+                        value: v,
+                        requirement: "must be >= 0 (0 = off)".into(),
+                    });
                 }
                 self.force_limit = v;
                 Ok(())
             }
-            _ => Err("cannot be set".into()),
+            _ => Err(ModelError::NotSettable),
         }
     }
 
-    fn get_boolean(&mut self, b: Binding) -> Result<bool, String> {
+    fn get_boolean(&mut self, b: Binding) -> Result<bool, ModelError> {
         match b {
             Binding::AntiWindup => Ok(self.anti_windup),
-            _ => Err("not a boolean".into()),
+            _ => Err(ModelError::WrongType {
+                expected: BaseType::Boolean,
+            }),
         }
     }
 
-    fn set_boolean(&mut self, b: Binding, v: bool) -> Result<(), String> {
+    fn set_boolean(&mut self, b: Binding, v: bool) -> Result<(), ModelError> {
         match b {
             Binding::AntiWindup => {
                 self.check_not_running()?;
                 self.anti_windup = v;
                 Ok(())
             }
-            _ => Err("not a boolean".into()),
+            _ => Err(ModelError::WrongType {
+                expected: BaseType::Boolean,
+            }),
         }
     }
 
-    fn get_integer(&mut self, b: Binding) -> Result<i32, String> {
+    fn get_integer(&mut self, b: Binding) -> Result<i32, ModelError> {
         match b {
             Binding::Design => Ok(self.design),
-            _ => Err("not an integer".into()),
+            _ => Err(ModelError::WrongType {
+                expected: BaseType::Integer,
+            }),
         }
     }
 
-    fn set_integer(&mut self, b: Binding, v: i32) -> Result<(), String> {
+    fn set_integer(&mut self, b: Binding, v: i32) -> Result<(), ModelError> {
         match b {
             Binding::Design => {
                 self.check_not_running()?;
                 self.design = v;
                 Ok(())
             }
-            _ => Err("not an integer".into()),
+            _ => Err(ModelError::WrongType {
+                expected: BaseType::Integer,
+            }),
         }
     }
 
-    fn exit_initialization(&mut self, log: &Log) -> Result<(), String> {
+    fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
         let k = self.matrices(log)?;
         let aw = if self.force_limit > 0.0 && self.anti_windup {
-            let l = anti_windup_gain(&k, self.sample_period).map_err(|e| {
-                format!("anti-windup gain: {e} (set anti_windup = false for plain clipping)")
+            let l = anti_windup_gain(&k, self.sample_period).map_err(|e| ModelError::Numerical {
+                reason: format!(
+                    "anti-windup gain: {e} (set anti_windup = false for plain clipping)"
+                ),
             })?;
             match &l {
                 Some(l) => log.info(&format!(
@@ -525,14 +520,17 @@ impl FmuModel for Controller {
         let t = self.sample_period;
         let n = (h / t).round();
         if n < 1.0 || (n * t - h).abs() > 1e-9 * h {
-            return Err(StepError::Error(format!(
-                "communicationStepSize {h} s is not a whole multiple of sample_period {t} s"
-            )));
+            return Err(StepError::Error(ModelError::InvalidStepSize {
+                h,
+                reason: format!("is not a whole multiple of sample_period {t} s"),
+            }));
         }
         let run = self
             .run
             .as_mut()
-            .ok_or_else(|| StepError::Error("internal: controller not initialized".into()))?;
+            .ok_or(StepError::Error(ModelError::Internal(
+                "controller not initialized",
+            )))?;
         let nk = run.n();
         let (_, yin) = run.w.split_at_mut(nk);
         for (wi, yi) in yin.iter_mut().zip(self.y.iter()) {
@@ -542,15 +540,15 @@ impl FmuModel for Controller {
         for _ in 0..n as u64 {
             // [v; x⁺] = [[C, D], [A, B]] [x; y] (input held over the communication step)
             if !run.sample(lim) {
-                return Err(StepError::Error(
-                    "internal: controller buffers have inconsistent sizes".into(),
-                ));
+                return Err(StepError::Error(ModelError::Internal(
+                    "controller buffers have inconsistent sizes",
+                )));
             }
         }
         if run.x().iter().any(|v| !v.is_finite()) || run.v().iter().any(|v| !v.is_finite()) {
-            return Err(StepError::Discard(
-                "the controller state is no longer finite".into(),
-            ));
+            return Err(StepError::Discard(ModelError::NotFinite {
+                what: "the controller state",
+            }));
         }
         for (f, v) in self.f.iter_mut().zip(run.v()) {
             *f = if lim > 0.0 { v.clamp(-lim, lim) } else { *v };
@@ -558,12 +556,12 @@ impl FmuModel for Controller {
         Ok(())
     }
 
-    fn partial_derivative(&mut self, unknown: Binding, known: Binding) -> Result<f64, String> {
+    fn partial_derivative(&mut self, unknown: Binding, known: Binding) -> Result<f64, ModelError> {
         match (unknown, known) {
             (Binding::Output(_), Binding::Input(_)) => Ok(0.0),
-            _ => {
-                Err("directional derivatives are defined for outputs with respect to inputs".into())
-            }
+            _ => Err(ModelError::NoDerivative {
+                reason: "directional derivatives are defined for outputs with respect to inputs",
+            }),
         }
     }
 
@@ -595,25 +593,28 @@ impl FmuModel for Controller {
         }
     }
 
-    fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), String> {
+    fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), ModelError> {
         let mut c = Controller::with_resources(self.res.clone());
         c.design = r.u32()? as i32;
-        design_of(c.design).ok_or("state: invalid design")?;
+        let invalid = |reason: &str| ModelError::InvalidState {
+            reason: format!("state: {reason}"),
+        };
+        design_of(c.design).ok_or_else(|| invalid("invalid design"))?;
         c.sample_period = r.f64()?;
         c.force_limit = r.f64()?;
         c.anti_windup = match r.u8()? {
             0 => false,
             1 => true,
-            _ => return Err("state: invalid anti_windup flag".into()),
+            _ => return Err(invalid("invalid anti_windup flag")),
         };
         r.f64s_into(c.y.as_mut_slice())?;
         r.f64s_into(&mut c.f)?;
         if r.u8()? == 1 {
             let n = r.u32()? as usize;
             if n > 10_000 {
-                return Err("state: controller order out of range".into());
+                return Err(invalid("controller order out of range"));
             }
-            let mut read = |rows: usize, cols: usize| -> Result<DMatrix<f64>, String> {
+            let mut read = |rows: usize, cols: usize| -> Result<DMatrix<f64>, ModelError> {
                 let mut m = DMatrix::zeros(rows, cols);
                 r.f64s_into(m.as_mut_slice())?;
                 Ok(m)
@@ -636,7 +637,7 @@ impl FmuModel for Controller {
                         r.f64s_into(l.as_mut_slice())?;
                         Some(l)
                     }
-                    _ => return Err("state: invalid anti-windup marker".into()),
+                    _ => return Err(invalid("invalid anti-windup marker")),
                 };
             }
         }

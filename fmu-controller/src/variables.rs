@@ -1,7 +1,9 @@
 //! The variable table of `HinfController`.
 
 use fmi_cs::spec::{Causality, Initial, Kind, Variability};
-use fmi_cs::{Capabilities, DefaultExperiment, EnumType, ModelSpec, UnitDef, Variable};
+use fmi_cs::{
+    Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable,
+};
 use std::sync::OnceLock;
 use suspension_designs::Design;
 
@@ -96,10 +98,10 @@ fn build() -> ModelSpec<Binding> {
     )
 }
 
-/// The variable table (built once per process).
-pub fn spec() -> &'static ModelSpec<Binding> {
-    static SPEC: OnceLock<ModelSpec<Binding>> = OnceLock::new();
-    SPEC.get_or_init(build)
+/// The variable table with its generated XML (built once per process).
+pub fn spec() -> &'static Described<Binding> {
+    static SPEC: OnceLock<Described<Binding>> = OnceLock::new();
+    SPEC.get_or_init(|| Described::new(build()))
 }
 
 /// The design of enumeration value `v` (1-based).

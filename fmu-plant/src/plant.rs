@@ -3,7 +3,10 @@
 //! calls, states and value references.
 
 use crate::variables::{param_mut, spec, Binding, METHOD_EXACT, METHOD_RK4};
-use fmi_cs::{ByteReader, ByteWrite, FmuModel, InstanceContext, Log, ModelSpec, StepError};
+use fmi_cs::spec::BaseType;
+use fmi_cs::{
+    ByteReader, ByteWrite, Described, FmuModel, InstanceContext, Log, ModelError, StepError,
+};
 use nalgebra::{DMatrix, DVector};
 use vehicle_model::{LinearPlant, PlantParams, Rk4, ZohDiscretization, INPUT_F, N_INPUTS};
 
@@ -14,6 +17,27 @@ const MAX_RK4_SUBSTEPS: f64 = 1e7;
 
 /// How many step sizes' exact discretizations are kept (variable step sizes reuse them).
 const ZOH_CACHE: usize = 4;
+
+/// A vehicle-model error as the model's error: a rejected parameter keeps its name, value and
+/// requirement; anything else is a numerical failure.
+fn model_error(e: vehicle_model::ModelError) -> ModelError {
+    match e {
+        vehicle_model::ModelError::InvalidParameter {
+            name,
+            value,
+            requirement,
+        } => ModelError::InvalidParameter {
+            name,
+            value,
+            reason: requirement.to_string(),
+        },
+        e => ModelError::Numerical {
+            reason: e.to_string(),
+        },
+    }
+}
+
+const NOT_BUILT: ModelError = ModelError::Internal("plant not built");
 
 /// Simulation data built from the parameters at `fmi2ExitInitializationMode`.
 #[derive(Debug, Clone)]
@@ -64,15 +88,15 @@ impl Plant {
     }
 
     /// Builds the linear plant from the current parameters (validating them).
-    fn build(&mut self) -> Result<&mut Sim, String> {
+    fn build(&mut self) -> Result<&mut Sim, ModelError> {
         if self.sim.is_none() {
-            self.params.validate().map_err(|e| e.to_string())?;
-            let lin = self.params.build().map_err(|e| e.to_string())?;
+            self.params.validate().map_err(model_error)?;
+            let lin = self.params.build().map_err(model_error)?;
             let mut a_rows = [0; 4];
             for (i, r) in a_rows.iter_mut().enumerate() {
                 *r = lin
                     .output_index(&format!("a{}", i + 1))
-                    .map_err(|e| e.to_string())?;
+                    .map_err(model_error)?;
             }
             let n = lin.a.nrows();
             if self.x.len() != n {
@@ -92,29 +116,27 @@ impl Plant {
                 d_a,
             });
         }
-        self.sim
-            .as_mut()
-            .ok_or_else(|| "internal: plant not built".to_string())
+        self.sim.as_mut().ok_or(NOT_BUILT)
     }
 
-    fn invalidate(&mut self) -> Result<(), String> {
+    fn invalidate(&mut self) -> Result<(), ModelError> {
         if self.initialized {
-            return Err("the model structure cannot change after initialization".into());
+            return Err(ModelError::ChangeAfterInitialization);
         }
         self.sim = None;
         Ok(())
     }
 
     /// Output `j` from the current state and the inputs last set: y_j = C_j x + D_j u.
-    fn output(&mut self, j: usize) -> Result<f64, String> {
+    fn output(&mut self, j: usize) -> Result<f64, ModelError> {
         let (x, u) = (&self.x, &self.u);
-        let sim = self.sim.as_ref().ok_or("internal: plant not built")?;
+        let sim = self.sim.as_ref().ok_or(NOT_BUILT)?;
         // contiguous columns of Cᵀ and Dᵀ: no allocation, no strided access
         Ok(sim.ct.column(j).dot(x) + sim.dt.column(j).dot(u))
     }
 
-    fn update_sensors(&mut self) -> Result<(), String> {
-        let rows = self.sim.as_ref().ok_or("internal: plant not built")?.a_rows;
+    fn update_sensors(&mut self) -> Result<(), ModelError> {
+        let rows = self.sim.as_ref().ok_or(NOT_BUILT)?.a_rows;
         for (i, r) in rows.iter().enumerate() {
             self.sensors[i] = self.output(*r)?;
         }
@@ -137,15 +159,15 @@ impl FmuModel for Plant {
     type Binding = Binding;
     const STATE_VERSION: u32 = 1;
 
-    fn spec() -> &'static ModelSpec<Binding> {
+    fn spec() -> &'static Described<Binding> {
         spec()
     }
 
-    fn instantiate(_ctx: &InstanceContext, _log: &Log) -> Result<Self, String> {
+    fn instantiate(_ctx: &InstanceContext, _log: &Log) -> Result<Self, ModelError> {
         Ok(Plant::new())
     }
 
-    fn get_real(&mut self, b: Binding) -> Result<f64, String> {
+    fn get_real(&mut self, b: Binding) -> Result<f64, ModelError> {
         match b {
             Binding::Input(i) => Ok(self.u[i]),
             Binding::Output(j) => {
@@ -155,11 +177,13 @@ impl FmuModel for Plant {
             Binding::Sensor(i) => Ok(self.sensors[i]),
             Binding::Real(p) => Ok(*param_mut(&mut self.params, p)),
             Binding::Rk4Step => Ok(self.rk4_step),
-            Binding::Occupied(_) | Binding::Method => Err("not a real variable".into()),
+            Binding::Occupied(_) | Binding::Method => Err(ModelError::WrongType {
+                expected: BaseType::Real,
+            }),
         }
     }
 
-    fn set_real(&mut self, b: Binding, v: f64) -> Result<(), String> {
+    fn set_real(&mut self, b: Binding, v: f64) -> Result<(), ModelError> {
         match b {
             Binding::Input(i) => {
                 self.u[i] = v;
@@ -172,60 +196,70 @@ impl FmuModel for Plant {
             }
             Binding::Rk4Step => {
                 if !(MIN_RK4_STEP..=1.0).contains(&v) {
-                    return Err(format!(
-                        "rk4_step must lie in [{MIN_RK4_STEP:e}, 1] s, got {v}"
-                    ));
+                    return Err(ModelError::InvalidValue {
+                        name: "rk4_step".into(),
+                        value: v,
+                        requirement: format!("must lie in [{MIN_RK4_STEP:e}, 1] s"),
+                    });
                 }
                 self.invalidate()?;
                 self.rk4_step = v;
                 Ok(())
             }
-            _ => Err("this variable cannot be set".into()),
+            _ => Err(ModelError::NotSettable),
         }
     }
 
-    fn get_integer(&mut self, b: Binding) -> Result<i32, String> {
+    fn get_integer(&mut self, b: Binding) -> Result<i32, ModelError> {
         match b {
             Binding::Method => Ok(self.method),
-            _ => Err("not an integer variable".into()),
+            _ => Err(ModelError::WrongType {
+                expected: BaseType::Integer,
+            }),
         }
     }
 
-    fn set_integer(&mut self, b: Binding, v: i32) -> Result<(), String> {
+    fn set_integer(&mut self, b: Binding, v: i32) -> Result<(), ModelError> {
         match b {
             Binding::Method => {
                 self.invalidate()?;
                 self.method = v;
                 Ok(())
             }
-            _ => Err("not an integer variable".into()),
+            _ => Err(ModelError::WrongType {
+                expected: BaseType::Integer,
+            }),
         }
     }
 
-    fn get_boolean(&mut self, b: Binding) -> Result<bool, String> {
+    fn get_boolean(&mut self, b: Binding) -> Result<bool, ModelError> {
         match b {
             Binding::Occupied(k) => Ok(self.params.seats[k].occupied),
-            _ => Err("not a boolean variable".into()),
+            _ => Err(ModelError::WrongType {
+                expected: BaseType::Boolean,
+            }),
         }
     }
 
-    fn set_boolean(&mut self, b: Binding, v: bool) -> Result<(), String> {
+    fn set_boolean(&mut self, b: Binding, v: bool) -> Result<(), ModelError> {
         match b {
             Binding::Occupied(k) => {
                 self.invalidate()?;
                 self.params.seats[k].occupied = v;
                 Ok(())
             }
-            _ => Err("not a boolean variable".into()),
+            _ => Err(ModelError::WrongType {
+                expected: BaseType::Boolean,
+            }),
         }
     }
 
-    fn exit_initialization(&mut self, log: &Log) -> Result<(), String> {
+    fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
         let rk4_step = self.rk4_step;
         let method = self.method;
         let sim = self.build()?;
         if method == METHOD_RK4 {
-            sim.rk4 = Some(Rk4::new(&sim.lin.a, &sim.lin.b, rk4_step).map_err(|e| e.to_string())?);
+            sim.rk4 = Some(Rk4::new(&sim.lin.a, &sim.lin.b, rk4_step).map_err(model_error)?);
         }
         let n = sim.lin.a.nrows();
         let np = self.params.n_passengers();
@@ -243,24 +277,27 @@ impl FmuModel for Plant {
         let sim = self
             .sim
             .as_mut()
-            .ok_or_else(|| StepError::Error("internal: plant not built".into()))?;
+            .ok_or(StepError::Error(NOT_BUILT))?;
         if method == METHOD_RK4 {
             if h / self.rk4_step > MAX_RK4_SUBSTEPS {
-                return Err(StepError::Error(format!(
-                    "communicationStepSize {h} s needs more than {MAX_RK4_SUBSTEPS:e} rk4 sub-steps of rk4_step = {} s",
-                    self.rk4_step
-                )));
+                return Err(StepError::Error(ModelError::InvalidStepSize {
+                    h,
+                    reason: format!(
+                        "needs more than {MAX_RK4_SUBSTEPS:e} rk4 sub-steps of rk4_step = {} s",
+                        self.rk4_step
+                    ),
+                }));
             }
             let rk4 = sim
                 .rk4
                 .as_mut()
-                .ok_or_else(|| StepError::Error("internal: rk4 not prepared".into()))?;
+                .ok_or(StepError::Error(ModelError::Internal("rk4 not prepared")))?;
             rk4.step(&mut self.x, &self.u, h)
-                .map_err(|e| StepError::Error(e.to_string()))?;
+                .map_err(|e| StepError::Error(model_error(e)))?;
             if self.x.iter().any(|v| !v.is_finite()) {
-                return Err(StepError::Discard(
-                    "the state is no longer finite (inputs too large?)".into(),
-                ));
+                return Err(StepError::Discard(ModelError::NotFinite {
+                    what: "the state",
+                }));
             }
             self.update_sensors().map_err(StepError::Error)?;
         } else {
@@ -270,7 +307,7 @@ impl FmuModel for Plant {
                     let z = ZohDiscretization::with_outputs(
                         &sim.lin.a, &sim.lin.b, &sim.c_a, &sim.d_a, h,
                     )
-                    .map_err(|e| StepError::Error(e.to_string()))?;
+                    .map_err(|e| StepError::Error(model_error(e)))?;
                     if sim.zoh.len() == ZOH_CACHE {
                         sim.zoh.remove(0);
                     }
@@ -289,25 +326,27 @@ impl FmuModel for Plant {
                     &mut sensors,
                     &mut sim.work,
                 )
-                .map_err(|e| StepError::Error(e.to_string()))?;
+                .map_err(|e| StepError::Error(model_error(e)))?;
             if self.x.iter().any(|v| !v.is_finite()) {
-                return Err(StepError::Discard(
-                    "the state is no longer finite (inputs too large?)".into(),
-                ));
+                return Err(StepError::Discard(ModelError::NotFinite {
+                    what: "the state",
+                }));
             }
             self.sensors = sensors;
         }
         if self.sensors.iter().any(|v| !v.is_finite()) {
-            return Err(StepError::Discard(
-                "the sensor outputs are not finite".into(),
-            ));
+            return Err(StepError::Discard(ModelError::NotFinite {
+                what: "a sensor output",
+            }));
         }
         Ok(())
     }
 
-    fn partial_derivative(&mut self, unknown: Binding, known: Binding) -> Result<f64, String> {
+    fn partial_derivative(&mut self, unknown: Binding, known: Binding) -> Result<f64, ModelError> {
         let Binding::Input(i) = known else {
-            return Err("directional derivatives are defined with respect to inputs only".into());
+            return Err(ModelError::NoDerivative {
+                reason: "directional derivatives are defined with respect to inputs only",
+            });
         };
         match unknown {
             Binding::Output(j) => {
@@ -315,7 +354,9 @@ impl FmuModel for Plant {
                 Ok(sim.lin.d[(j, i)])
             }
             Binding::Sensor(_) => Ok(0.0),
-            _ => Err("directional derivatives are defined for outputs only".into()),
+            _ => Err(ModelError::NoDerivative {
+                reason: "directional derivatives are defined for outputs only",
+            }),
         }
     }
 
@@ -339,7 +380,7 @@ impl FmuModel for Plant {
         out.put_f64s(&self.sensors);
     }
 
-    fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), String> {
+    fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), ModelError> {
         let reals = r.f64s()?;
         let mut p = PlantParams::default();
         let bindings: Vec<_> = spec()
@@ -354,11 +395,13 @@ impl FmuModel for Plant {
             })
             .collect();
         if reals.len() != bindings.len() {
-            return Err(format!(
-                "state has {} parameters, expected {}",
-                reals.len(),
-                bindings.len()
-            ));
+            return Err(ModelError::InvalidState {
+                reason: format!(
+                    "state has {} parameters, expected {}",
+                    reals.len(),
+                    bindings.len()
+                ),
+            });
         }
         for (w, v) in bindings.iter().zip(&reals) {
             *param_mut(&mut p, *w) = *v;
@@ -368,7 +411,9 @@ impl FmuModel for Plant {
         }
         let method = r.u32()? as i32;
         if method != METHOD_EXACT && method != METHOD_RK4 {
-            return Err(format!("state has an invalid method {method}"));
+            return Err(ModelError::InvalidState {
+                reason: format!("state has an invalid method {method}"),
+            });
         }
         let rk4_step = r.f64()?;
         let initialized = r.u8()? != 0;
@@ -385,11 +430,13 @@ impl FmuModel for Plant {
         if initialized || !x.is_empty() {
             fresh.build()?;
             if fresh.x.len() != x.len() {
-                return Err(format!(
-                    "state has {} plant states, the parameters give {}",
-                    x.len(),
-                    fresh.x.len()
-                ));
+                return Err(ModelError::InvalidState {
+                    reason: format!(
+                        "state has {} plant states, the parameters give {}",
+                        x.len(),
+                        fresh.x.len()
+                    ),
+                });
             }
             fresh.x.as_mut_slice().copy_from_slice(&x);
         }

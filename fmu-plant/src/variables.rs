@@ -2,7 +2,9 @@
 //! modelDescription.xml, its value-reference dispatch, units and ModelStructure.
 
 use fmi_cs::spec::{Causality, Initial, Kind, Variability};
-use fmi_cs::{Capabilities, DefaultExperiment, EnumType, ModelSpec, UnitDef, Variable};
+use fmi_cs::{
+    Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable,
+};
 use std::sync::OnceLock;
 use vehicle_model::{PlantParams, N_INPUTS};
 
@@ -429,8 +431,8 @@ fn build_spec() -> ModelSpec<Binding> {
     )
 }
 
-/// The variable table (built once per process).
-pub fn spec() -> &'static ModelSpec<Binding> {
-    static SPEC: OnceLock<ModelSpec<Binding>> = OnceLock::new();
-    SPEC.get_or_init(build_spec)
+/// The variable table with its generated XML (built once per process).
+pub fn spec() -> &'static Described<Binding> {
+    static SPEC: OnceLock<Described<Binding>> = OnceLock::new();
+    SPEC.get_or_init(|| Described::new(build_spec()))
 }

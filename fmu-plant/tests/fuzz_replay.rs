@@ -1,6 +1,6 @@
 //! Replays the fuzz corpora (`fuzz/corpus/<target>/*`) through the same drivers the cargo-fuzz
 //! targets use (`tests/common/fuzz_driver.rs`), so every input the fuzzer kept is a regression
-//! test of the normal suite. Fuzzing itself: see `fuzz/README.md`.
+//! test case of the normal suite. Fuzzing itself: see `fuzz/README.md`.
 
 #[path = "common/fuzz_driver.rs"]
 mod driver;
@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 fn corpus(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fuzz/corpus")
+        .join("../fuzz/corpus")
         .join(target);
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))

@@ -19,7 +19,8 @@ NAMES = ["head1.az", "F1", "F2", "F3", "F4"]
 
 
 def compile_driver(out_dir=None):
-    src = SOURCE.read_bytes()
+    # the executable is cached by the hash of its source and of the header it includes
+    src = SOURCE.read_bytes() + (HERE.parent / "include" / "fmi2.h").read_bytes()
     tag = hashlib.sha256(src).hexdigest()[:12]
     d = pathlib.Path(out_dir or tempfile.gettempdir())
     exe = d / f"loop_driver-{tag}"

@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::ModelError;
 
-mod kernel;
+pub mod kernel;
 use kernel::Fused;
 
 fn check_step(name: &'static str, h: f64) -> Result<(), ModelError> {

@@ -7,6 +7,8 @@
 //!   direct feedthrough.
 //! * [`ZohDiscretization`] (exact zero-order hold) and [`Rk4`] steppers for inputs held
 //!   constant over a step.
+//! * [`kernel::Fused`]: the dense matrix–vector product of the FMUs' steps (the plant's fused
+//!   exact step here, the controller's sample in `fmu-controller`).
 //!
 //! See MODEL.md beside Cargo.toml for the equations, tables and choices.
 //!
@@ -36,7 +38,7 @@ mod params;
 mod plant;
 
 pub use error::ModelError;
-pub use integrate::{Rk4, ZohDiscretization};
+pub use integrate::{kernel, Rk4, ZohDiscretization};
 pub use params::{
     PassengerParams, PlantParams, Seat, Subject, VehicleParams, FRONT_SEAT_PX, REAR_SEAT_PX,
     SEAT_PY, SEAT_PZ,

@@ -46,7 +46,7 @@ fn run(args: &[String]) -> Result<(), String> {
         Some(name) => {
             let d = parse_design(name).ok_or_else(|| format!("unknown design '{name}'"))?;
             let dir = v["resources"].as_str().ok_or("resources missing")?;
-            let res = Resources::load(std::path::Path::new(dir))?;
+            let res = Resources::load(std::path::Path::new(dir)).map_err(|e| e.to_string())?;
             if (res.sample_period - dt).abs() > 1e-12 * dt {
                 return Err(format!(
                     "the shipped controllers are for {} s, not {dt} s",
@@ -63,7 +63,7 @@ fn run(args: &[String]) -> Result<(), String> {
     };
     let lim = v["force_limit"].as_f64().unwrap_or(0.0);
     let aw = match (&k, lim > 0.0 && v["anti_windup"].as_bool().unwrap_or(true)) {
-        (Some(k), true) => anti_windup_gain(k, dt)?,
+        (Some(k), true) => anti_windup_gain(k, dt).map_err(|e| e.to_string())?,
         _ => None,
     };
     let road = v["road"].as_array().ok_or("road missing")?;

@@ -239,7 +239,8 @@ unsafe fn exercise_restored(c: fmi2Component) {
     );
     let mut t = f64::NAN;
     ok_status(fmi::fmi2GetRealStatus(c, 2, &mut t), "GetRealStatus");
-    // The rk4 sub-step count is unbounded (known issue): do not step a restored rk4 state.
+    // A restored rk4 state may need up to 1e7 rk4 sub-steps per doStep (the plant's bound),
+    // too slow for the fuzzer: do not step it.
     let (m, r) = (vr("method"), vr("rk4_step"));
     let mut method = 0;
     let mut rk4_step = 0.0;

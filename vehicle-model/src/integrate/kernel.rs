@@ -4,8 +4,8 @@
 //! `j + 2`). On x86-64 CPUs with AVX2 and FMA (detected at run time) the same loop is compiled
 //! with those features enabled; otherwise the baseline (SSE2) build of it runs.
 //!
-//! Shared by `vehicle-model` (the plant's fused exact step) and `fmu-controller` (the controller
-//! in real Schur coordinates), which includes this file with `#[path]`.
+//! Used by `vehicle-model` (the plant's fused exact step) and, as `vehicle_model::kernel`, by
+//! `fmu-controller` (the controller in real Schur coordinates).
 
 /// A matrix prepared for [`Fused::apply`]: column-major, `rows` × `cols` with `cols` padded to
 /// a multiple of four by zero columns, and for each group of four columns the number of leading
@@ -48,17 +48,21 @@ impl Fused {
     }
 
     /// Number of rows (the length of `y`).
+    #[inline]
     pub fn rows(&self) -> usize {
         self.rows
     }
 
     /// Number of columns including the zero padding (the length of `w`).
+    #[inline]
     pub fn cols(&self) -> usize {
         self.cols
     }
 
     /// `y = M w`; `w.len()` must be [`Fused::cols`] and `y.len()` [`Fused::rows`] (returns
-    /// `false`, leaving `y` untouched, otherwise). No allocation.
+    /// `false`, leaving `y` untouched, otherwise). No allocation. `#[inline]`: the check and the
+    /// dispatch are inlined into the caller's loop also across crates.
+    #[inline]
     pub fn apply(&self, w: &[f64], y: &mut [f64]) -> bool {
         if w.len() != self.cols || y.len() != self.rows {
             return false;
