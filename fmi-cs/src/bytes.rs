@@ -95,7 +95,8 @@ impl<'a> ByteReader<'a> {
 
     fn len(&mut self, elem: usize) -> Result<usize, ModelError> {
         let n = self.u64()?;
-        let n = usize::try_from(n).map_err(|_| invalid("state buffer: length out of range".into()))?;
+        let n =
+            usize::try_from(n).map_err(|_| invalid("state buffer: length out of range".into()))?;
         if n.checked_mul(elem).is_none_or(|b| b > self.remaining()) {
             return Err(invalid(format!(
                 "state buffer: a length of {n} exceeds the buffer"

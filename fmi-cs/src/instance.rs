@@ -535,7 +535,9 @@ impl<M: FmuModel + Clone> Instance<M> {
         let mut sb = [0u8; 8];
         sb.copy_from_slice(sum);
         if fnv1a(body) != u64::from_le_bytes(sb) {
-            return Err(bad("FMU state checksum mismatch (truncated or corrupted buffer)".into()));
+            return Err(bad(
+                "FMU state checksum mismatch (truncated or corrupted buffer)".into(),
+            ));
         }
         let mut r = ByteReader::new(&body[8..]);
         let fmt = r.u32()?;

@@ -6,8 +6,8 @@
 //! where the access is allowed, and finite real values.
 
 use crate::bytes::ByteReader;
-use crate::log::Log;
 use crate::describe::Described;
+use crate::log::Log;
 use crate::spec::BaseType;
 use std::path::PathBuf;
 

@@ -489,11 +489,12 @@ impl FmuModel for Controller {
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
         let k = self.matrices(log)?;
         let aw = if self.force_limit > 0.0 && self.anti_windup {
-            let l = anti_windup_gain(&k, self.sample_period).map_err(|e| ModelError::Numerical {
-                reason: format!(
-                    "anti-windup gain: {e} (set anti_windup = false for plain clipping)"
-                ),
-            })?;
+            let l =
+                anti_windup_gain(&k, self.sample_period).map_err(|e| ModelError::Numerical {
+                    reason: format!(
+                        "anti-windup gain: {e} (set anti_windup = false for plain clipping)"
+                    ),
+                })?;
             match &l {
                 Some(l) => log.info(&format!(
                     "force_limit {} N with observer-form anti-windup (open-loop unstable controller, |L| = {:.3e})",
@@ -676,6 +677,85 @@ mod tests {
             out.push(std::array::from_fn(|i| r.v()[i].clamp(-lim, lim)));
         }
         out
+    }
+
+    /// A folder of its own under the system's temporary directory.
+    fn temp_dir(tag: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("fmu-controller-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn resource_errors_name_the_file_and_the_field() {
+        let d = temp_dir("resources");
+        let err = |text: &str| {
+            std::fs::write(d.join("controllers.json"), text).unwrap();
+            match Resources::load(&d) {
+                Err(ModelError::Resource { path, reason }) => {
+                    assert_eq!(path, d.join("controllers.json"));
+                    reason
+                }
+                other => panic!("{other:?}"),
+            }
+        };
+        assert!(err("{").starts_with("corrupt controller resource"));
+        assert!(err("{}").contains("hinf-suspension-controllers/1"));
+        let (c4, d4) = (
+            "[[1],[1],[1],[1]]",
+            "[[0,0,0,0],[0,0,0,0],[0,0,0,0],[0,0,0,0]]",
+        );
+        let k = |b: &str, c: &str, dm: &str| {
+            format!(
+                r#"{{"format": "{RESOURCE_FORMAT}", "sample_period": 0.001, "weights": {},
+                   "designs": {{"Passenger": {{"kw1": 1, "gamma": 2,
+                   "controller": {{"A": [[0.5]], "B": {b}, "C": {c}, "D": {dm}}}}}}}}}"#,
+                serde_json::to_string(&Weights::default()).unwrap()
+            )
+        };
+        let r = err(&k("[[1, 2, 3, \"x\"]]", c4, d4));
+        assert!(r.starts_with("Passenger.controller: io: B must be"), "{r}");
+        assert_eq!(
+            err(&k("[[1, 2, 3]]", c4, d4)),
+            "Passenger.controller: io: B must be 1x4, row 0 has 3 entries"
+        );
+        assert_eq!(
+            err(&k(
+                "[[1, 2, 3, 4]]",
+                "[[1],[1],[1]]",
+                "[[0,0,0,0],[0,0,0,0],[0,0,0,0]]"
+            )),
+            "Passenger.controller has 4 inputs and 3 outputs, expected 4 and 4"
+        );
+        // the Passenger entry is valid: the missing next design is reported
+        assert!(err(&k("[[1, 2, 3, 4]]", c4, d4)).starts_with("SeatPosition.controller"));
+        std::fs::remove_dir_all(&d).unwrap();
+        match Resources::load(&d) {
+            Err(ModelError::Resource { reason, .. }) => {
+                assert!(reason.starts_with("cannot read the controller resource"))
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn parameter_errors_name_the_parameter() {
+        let res = Resources {
+            sample_period: 1e-3,
+            weights: Weights::default(),
+            designs: vec![],
+        };
+        let mut c = Controller::with_resources(Arc::new(res));
+        let e = c.set_real(Binding::SamplePeriod, 0.0).unwrap_err();
+        assert_eq!(e.to_string(), "sample_period must be > 0, got 0");
+        assert!(matches!(&e, ModelError::InvalidValue { name, .. } if name == "sample_period"));
+        let e = c.set_real(Binding::ForceLimit, -1.0).unwrap_err();
+        assert_eq!(e.to_string(), "force_limit must be >= 0 (0 = off), got -1");
+        c.set_integer(Binding::Design, 7).unwrap();
+        assert!(matches!(
+            c.exit_initialization(&Log::silent()),
+            Err(ModelError::InvalidValue { name, value, .. }) if name == "design" && value == 7.0
+        ));
     }
 
     #[test]

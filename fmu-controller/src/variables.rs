@@ -1,9 +1,7 @@
 //! The variable table of `HinfController`.
 
 use fmi_cs::spec::{Causality, Initial, Kind, Variability};
-use fmi_cs::{
-    Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable,
-};
+use fmi_cs::{Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable};
 use std::sync::OnceLock;
 use suspension_designs::Design;
 

@@ -274,10 +274,7 @@ impl FmuModel for Plant {
 
     fn do_step(&mut self, _t: f64, h: f64, _log: &Log) -> Result<(), StepError> {
         let method = self.method;
-        let sim = self
-            .sim
-            .as_mut()
-            .ok_or(StepError::Error(NOT_BUILT))?;
+        let sim = self.sim.as_mut().ok_or(StepError::Error(NOT_BUILT))?;
         if method == METHOD_RK4 {
             if h / self.rk4_step > MAX_RK4_SUBSTEPS {
                 return Err(StepError::Error(ModelError::InvalidStepSize {
@@ -451,3 +448,51 @@ impl FmuModel for Plant {
 
 /// Sanity: F inputs follow the road inputs in u.
 const _: () = assert!(INPUT_F[0] == N_INPUTS / 2);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn binding(name: &str) -> Binding {
+        let vr = spec().vr(name).unwrap();
+        spec().variable(vr).unwrap().binding
+    }
+
+    #[test]
+    fn errors_name_the_parameter() {
+        let log = Log::silent();
+        let mut p = Plant::new();
+        p.set_real(binding("Mb"), -1.0).unwrap();
+        match p.exit_initialization(&log) {
+            Err(ModelError::InvalidParameter { name, value, .. }) => {
+                assert_eq!((name.as_str(), value), ("Mb", -1.0))
+            }
+            other => panic!("{other:?}"),
+        }
+        let e = p.set_real(binding("rk4_step"), 2.0).unwrap_err();
+        assert_eq!(e.to_string(), "rk4_step must lie in [1e-9, 1] s, got 2");
+        assert!(matches!(e, ModelError::InvalidValue { value, .. } if value == 2.0));
+
+        let mut p = Plant::new();
+        p.exit_initialization(&log).unwrap();
+        assert_eq!(
+            p.set_real(binding("Mb"), 1500.0),
+            Err(ModelError::ChangeAfterInitialization)
+        );
+        for name in ["zr1", "zr2", "zr3", "zr4", "F1", "F2", "F3", "F4"] {
+            p.set_real(binding(name), 1e308).unwrap();
+        }
+        let mut discarded = false;
+        for _ in 0..10 {
+            match p.do_step(0.0, 1.0, &log) {
+                Ok(()) => {}
+                Err(StepError::Discard(ModelError::NotFinite { .. })) => {
+                    discarded = true;
+                    break;
+                }
+                Err(e) => panic!("{e:?}"),
+            }
+        }
+        assert!(discarded, "inputs of 1e308 must overflow the state");
+    }
+}

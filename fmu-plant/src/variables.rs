@@ -2,9 +2,7 @@
 //! modelDescription.xml, its value-reference dispatch, units and ModelStructure.
 
 use fmi_cs::spec::{Causality, Initial, Kind, Variability};
-use fmi_cs::{
-    Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable,
-};
+use fmi_cs::{Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable};
 use std::sync::OnceLock;
 use vehicle_model::{PlantParams, N_INPUTS};
 

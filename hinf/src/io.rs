@@ -133,7 +133,10 @@ mod tests {
     fn empty_matrices_take_the_implied_dimensions() {
         let v = json!({"A": [], "B": [], "C": [], "D": [[1.0, 2.0]]});
         let s = plant_from_json(&v).unwrap();
-        assert_eq!((s.a.shape(), s.b.shape(), s.c.shape()), ((0, 0), (0, 2), (1, 0)));
+        assert_eq!(
+            (s.a.shape(), s.b.shape(), s.c.shape()),
+            ((0, 0), (0, 2), (1, 0))
+        );
         assert_eq!(s.dt, None);
     }
 
@@ -149,7 +152,10 @@ mod tests {
         let mut v = ss_to_json(&sys());
         v["B"] = json!([[1.0], "x"]);
         let m = io_error(v.clone());
-        assert!(m.starts_with("B must be an array of rows of numbers"), "{m}");
+        assert!(
+            m.starts_with("B must be an array of rows of numbers"),
+            "{m}"
+        );
         v["B"] = json!([[1.0], [2.0, 3.0]]);
         assert_eq!(io_error(v.clone()), "B must be 2x1, row 1 has 2 entries");
         v["B"] = json!([[1.0]]);
