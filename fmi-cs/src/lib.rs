@@ -11,8 +11,10 @@
 //!   `catch_unwind` around everything;
 //! - [`instance`]: the FMI 2.0 co-simulation state machine (section 4.2.4), checked value
 //!   access by value reference against the variable table, FMU state (de)serialization;
-//! - [`model`]: the trait a model implements;
-//! - [`describe`]: modelDescription.xml generation from the variable table.
+//! - [`model`]: the trait a model implements and its error type [`ModelError`];
+//! - [`spec`]: the variable table (plain data);
+//! - [`describe`]: modelDescription.xml generation from the variable table ([`Described`]:
+//!   the table with its generated XML, what [`FmuModel::spec`] returns).
 //!
 //! There is no global mutable state: every instance owns its data, so several instances can
 //! live in one process and run on different threads. The only process-wide value is each

@@ -33,8 +33,7 @@ pub struct Experiment {
 /// access, the name of the variable; its `Display` text is the message.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ModelError {
-    /// A value given to a parameter (or a real input) is outside what it accepts; rejected
-    /// when it is set. Message: `"{name} {requirement}, got {value}"`.
+    /// A value given to a parameter is outside what it accepts; rejected when it is set. Message: `"{name} {requirement}, got {value}"`.
     InvalidValue {
         name: String,
         value: f64,
