@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 fn plants() -> Result<Vec<(String, hinf::StateSpace, usize, usize)>, String> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../dist/designs");
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../dist/designs");
     let mut out = Vec::new();
     for design in ["passenger", "seat", "cog"] {
         let path = dir.join(format!("{design}.json"));
