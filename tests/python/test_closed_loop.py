@@ -83,7 +83,7 @@ def test_force_limit_with_anti_windup(plant_fmu, controller_fmu, closed_loop_bin
     # The FMU runs the controller in real Schur coordinates, the monolithic loop in the shipped
     # ones: ≈ 4e-12 of rounding per sample. Unsaturated loops keep it (< 1e-9 above); the
     # saturated Passenger loop with anti-windup amplifies it (measured at 1500 N: 6e-13 after 1 s,
-    # 4.8e-10 after 10 s, 2.0e-9 after 30 s; with session 2's first tuning, q = 1e-3 and W1
+    # 4.8e-10 after 10 s, 2.0e-9 after 30 s; with the anti-windup gain q = 1e-3 and W1
     # ζ = 0.5: 3.6e-8 after 10 s).
     assert rel.max() < 1e-7, sorted(zip(rel, np.array(names)[act]))[-3:]
     _, ypas = _monolithic(closed_loop_bin, tmp_path, controller_fmu, road, None)

@@ -1,5 +1,5 @@
 """Misuse of the FMI 2.0 C API through a raw ctypes binding (tests/misuse/fmi2.py), on every
-FMU of tests/misuse/harness.py's PROFILES (the plant now; the controller once dist/ has it).
+FMU of tests/misuse/harness.py's PROFILES (the plant and the controller).
 
 Every case calls the library directly, asserts the returned status and that a log message
 (category logStatusError/logStatusWarning) names the problem: the function, the variable or

@@ -1,4 +1,4 @@
-"""The reproduction pipeline of issue 5 (tests/reproduce, ``python -m reproduce``): structure of
+"""The reproduction pipeline (tests/reproduce, ``python -m reproduce``): structure of
 its outputs on a short road, the long-run statistics against the analytic stationary values of
 the design records (3 %), and properties our designs have (robust to re-tuning K_w1).
 
@@ -119,7 +119,7 @@ def test_cog_design_forces_in_phase_and_symmetric(out):
 
 
 def test_passenger_design_uses_mostly_the_left_actuators(out):
-    """Passenger 1 sits front left (seat at p_y = 0.4 m ~ I_r/(M_b T_f/2), NOTES)."""
+    """Passenger 1 sits front left (seat at p_y = 0.4 m ~ I_r/(M_b T_f/2), vehicle-model/MODEL.md)."""
     _, r = out
     f = r["designs"]["passenger"]["analytic"]["rms_force_per_wheel_N"]
     assert f[0] > 2 * f[1] and f[2] > 2 * f[3]
