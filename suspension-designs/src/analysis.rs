@@ -280,16 +280,6 @@ pub fn band_mean(lp: &SampledLoop, row: usize, f_lo: f64, f_hi: f64) -> Result<f
     Ok(acc / (n - 1) as f64)
 }
 
-/// Statistics of the sampled loop (see [`SampledLoop`]).
-pub fn sampled_stats(
-    eval: &StateSpace,
-    k: &StateSpace,
-    dt: f64,
-    weighted: bool,
-) -> Result<Stats, HinfError> {
-    SampledLoop::new(eval, k, dt)?.stats(weighted)
-}
-
 /// Spectral radius of the sampled closed loop (stability of the co-simulated loop).
 pub fn sampled_spectral_radius(
     eval: &StateSpace,
