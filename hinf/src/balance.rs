@@ -1,5 +1,6 @@
 //! State-space balancing by diagonal similarity (SLICOT TB01ID style).
 
+use crate::decomp::{balance_leading, BalanceNorm};
 use crate::error::HinfError;
 use crate::ss::StateSpace;
 use nalgebra::DMatrix;
@@ -16,80 +17,28 @@ use nalgebra::DMatrix;
 /// `Ok((balanced system, d))` where `d` is the diagonal of D; undo with `x = D x̃`.
 ///
 /// # Method
-/// Parlett–Reinsch / LAPACK xGEBAL iteration applied only to the state rows/columns of
-/// S: for each state i the off-diagonal column norm `c = Σ|A(:,i)| + Σ|C(:,i)|` and row
-/// norm `r = Σ|A(i,:)| + Σ|B(i,:)|` are balanced by a power of 2; sweeps repeat until
-/// no scaling reduces `c + r` by more than 5 % (at most 100 sweeps).
+/// [`balance_leading`] on S with k = n and the 1-norm: for each state i the off-diagonal
+/// column norm `c = Σ|A(:,i)| + Σ|C(:,i)|` and row norm `r = Σ|A(i,:)| + Σ|B(i,:)|` are
+/// balanced by a power of 2; sweeps repeat until no scaling reduces `c + r` by more than
+/// 5 % (at most 100 sweeps).
 ///
 /// # References
 /// SLICOT TB01ID; B. N. Parlett, C. Reinsch, Numer. Math. 13 (1969) 293–304.
 pub fn balance_states(sys: &StateSpace) -> Result<(StateSpace, Vec<f64>), HinfError> {
     sys.validate()?;
     let n = sys.nstates();
-    let mut a = sys.a.clone();
-    let mut b = sys.b.clone();
-    let mut c = sys.c.clone();
-    let mut d = vec![1.0f64; n];
-    let radix = 2.0f64;
-    for _sweep in 0..100 {
-        let mut noconv = false;
-        for i in 0..n {
-            let mut cn = 0.0;
-            let mut rn = 0.0;
-            for j in 0..n {
-                if j != i {
-                    cn += a[(j, i)].abs();
-                    rn += a[(i, j)].abs();
-                }
-            }
-            cn += c.column(i).iter().map(|x| x.abs()).sum::<f64>();
-            rn += b.row(i).iter().map(|x| x.abs()).sum::<f64>();
-            if cn == 0.0 || rn == 0.0 {
-                continue;
-            }
-            let s = cn + rn;
-            let mut f = 1.0;
-            let (mut cc, mut rr) = (cn, rn);
-            let mut guard = 0;
-            while cc < rr / radix && guard < 2000 {
-                cc *= radix;
-                rr /= radix;
-                f *= radix;
-                guard += 1;
-            }
-            while cc >= rr * radix && guard < 2000 {
-                cc /= radix;
-                rr *= radix;
-                f /= radix;
-                guard += 1;
-            }
-            if cc + rr < 0.95 * s && f.is_finite() && f > 0.0 {
-                noconv = true;
-                d[i] *= f;
-                // column i times f, row i divided by f
-                for j in 0..n {
-                    a[(j, i)] *= f;
-                }
-                for j in 0..n {
-                    a[(i, j)] /= f;
-                }
-                for k in 0..c.nrows() {
-                    c[(k, i)] *= f;
-                }
-                for k in 0..b.ncols() {
-                    b[(i, k)] /= f;
-                }
-            }
-        }
-        if !noconv {
-            break;
-        }
-    }
+    let (p, m) = (sys.noutputs(), sys.ninputs());
+    // S = [A B; C 0]; only the n state rows/columns are scaled
+    let mut s = DMatrix::<f64>::zeros(n + p, n + m);
+    s.view_mut((0, 0), (n, n)).copy_from(&sys.a);
+    s.view_mut((0, n), (n, m)).copy_from(&sys.b);
+    s.view_mut((n, 0), (p, n)).copy_from(&sys.c);
+    let d = balance_leading(&mut s, n, BalanceNorm::One);
     Ok((
         StateSpace {
-            a,
-            b,
-            c,
+            a: s.view((0, 0), (n, n)).into_owned(),
+            b: s.view((0, n), (n, m)).into_owned(),
+            c: s.view((n, 0), (p, n)).into_owned(),
             d: sys.d.clone(),
             dt: sys.dt,
         },

@@ -30,6 +30,7 @@
 
 pub mod balance;
 pub mod convert;
+pub mod decomp;
 pub mod error;
 pub mod freq;
 pub mod io;
@@ -38,7 +39,6 @@ pub mod lyap;
 pub mod norm;
 pub mod observer;
 pub mod riccati;
-pub mod schur;
 pub mod ss;
 pub mod synth;
 

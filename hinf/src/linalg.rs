@@ -74,6 +74,13 @@ pub fn norm1(a: &DMatrix<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Matrix 1-norm (max column sum of moduli) of a complex matrix.
+pub fn norm1_c(a: &DMatrix<C64>) -> f64 {
+    (0..a.ncols())
+        .map(|j| a.column(j).iter().map(|x| x.norm()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
 /// Frobenius norm.
 pub fn normf(a: &DMatrix<f64>) -> f64 {
     a.norm()
@@ -514,6 +521,16 @@ pub fn spectral_abscissa(a: &DMatrix<f64>) -> Result<f64, HinfError> {
     let tau = 1.0 / a.norm().max(1e-300);
     let e = (a * tau).exp();
     Ok(spectral_radius(&e)?.ln() / tau)
+}
+
+#[cfg(test)]
+pub(crate) mod tests_support {
+    pub(crate) fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+    }
 }
 
 #[cfg(test)]

@@ -1,7 +1,8 @@
 //! Lyapunov equations and stationary covariances.
 
+use crate::decomp::complex_schur;
 use crate::error::HinfError;
-use crate::linalg::{self, inv, normf, EPS};
+use crate::linalg::{self, inv, norm1_c, normf, C64, EPS};
 use crate::ss::StateSpace;
 use nalgebra::DMatrix;
 
@@ -47,7 +48,7 @@ pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfErro
         _ => None,
     };
     let Some(x) = hurwitz_x else {
-        return match crate::schur::lyap_schur(a, q).or_else(|_| lyap_bartels_stewart(a, q)) {
+        return match lyap_schur(a, q).or_else(|_| lyap_bartels_stewart(a, q)) {
             Ok(x) => Ok(x),
             Err(e) if n <= 40 => lyap_kron(a, q).map_err(|_| e),
             Err(e) => Err(e),
@@ -198,6 +199,98 @@ fn lyap_kron(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfErr
     Ok(DMatrix::from_fn(n, n, |i, j| sol[(i + j * n, 0)]))
 }
 
+/// Continuous Lyapunov equation `A X + X A' + Q = 0` by Bartels–Stewart on the complex
+/// Schur form (same convention as [`lyap`]).
+///
+/// # Purpose
+/// Lyapunov solver that does not depend on [`crate::linalg::eigvals`]; A need not be
+/// Hurwitz, only `λ_i + λ̄_j ≠ 0` for all eigenvalue pairs.
+///
+/// # Method
+/// `A' = V U Vᴴ` ([`complex_schur`]); `Uᴴ Z + Z U = −Vᴴ Q V` is solved column by column
+/// (forward substitution with the lower-triangular Uᴴ), `X = Re(V Z Vᴴ)`, symmetrised if
+/// Q is symmetric.
+///
+/// # Errors
+/// [`HinfError::Dimension`], [`HinfError::Singular`] if `|λ_i + λ̄_j| ≤ eps‖A‖₁`,
+/// errors of [`complex_schur`].
+pub fn lyap_schur(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
+    let n = a.nrows();
+    if a.ncols() != n || q.shape() != (n, n) {
+        return Err(HinfError::Dimension(
+            "lyap_schur: A and Q must be n x n".into(),
+        ));
+    }
+    if n == 0 {
+        return Ok(DMatrix::zeros(0, 0));
+    }
+    // A X + X A' = (A')' X + X (A') : the form solved by lyap_from_schur with S = A'
+    let (u, v) = complex_schur(&a.transpose())?;
+    let sym = (q - q.transpose()).norm() <= 1e-14 * q.norm();
+    lyap_from_schur_general(&u, &v, q, sym)
+}
+
+/// Solve the continuous Lyapunov equation `S' Δ + Δ S + F = 0` for real S, F (F
+/// symmetric), given the complex Schur form `S = V U Vᴴ` (Bartels–Stewart on the
+/// triangular factor: `Uᴴ Z + Z U = −Vᴴ F V`, `Δ = Re(V Z Vᴴ)`).
+pub(crate) fn lyap_from_schur(
+    u: &DMatrix<C64>,
+    v: &DMatrix<C64>,
+    f: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, HinfError> {
+    lyap_from_schur_general(u, v, f, true)
+}
+
+fn lyap_from_schur_general(
+    u: &DMatrix<C64>,
+    v: &DMatrix<C64>,
+    f: &DMatrix<f64>,
+    symmetrize: bool,
+) -> Result<DMatrix<f64>, HinfError> {
+    let n = u.nrows();
+    let fc = f.map(|x| C64::new(-x, 0.0));
+    let c = v.adjoint() * fc * v;
+    let mut z = DMatrix::<C64>::zeros(n, n);
+    let scale = norm1_c(u).max(f64::MIN_POSITIVE);
+    let mut rhs = vec![C64::new(0.0, 0.0); n];
+    for j in 0..n {
+        // (Uᴴ + u_jj I) z_j = c_j − Σ_{k<j} z_k u_kj
+        for i in 0..n {
+            rhs[i] = c[(i, j)];
+        }
+        for k in 0..j {
+            let ukj = u[(k, j)];
+            if ukj != C64::new(0.0, 0.0) {
+                for i in 0..n {
+                    rhs[i] -= z[(i, k)] * ukj;
+                }
+            }
+        }
+        let ujj = u[(j, j)];
+        for i in 0..n {
+            let mut s = rhs[i];
+            for l in 0..i {
+                s -= u[(l, i)].conj() * z[(l, j)];
+            }
+            let den = u[(i, i)].conj() + ujj;
+            if den.norm() <= EPS * scale {
+                return Err(HinfError::Singular(format!(
+                    "Lyapunov operator singular: λ_i + λ_j ≈ 0 ({:.3e})",
+                    den.norm()
+                )));
+            }
+            z[(i, j)] = s / den;
+        }
+    }
+    let d = v * z * v.adjoint();
+    let dr = d.map(|x| x.re);
+    if symmetrize {
+        Ok((&dr + dr.transpose()) * 0.5)
+    } else {
+        Ok(dr)
+    }
+}
+
 /// Discrete Lyapunov (Stein) equation `A X A' − X + Q = 0`.
 ///
 /// # Method
@@ -327,19 +420,30 @@ pub fn h2_covariance(sys: &StateSpace, w: &DMatrix<f64>) -> Result<DMatrix<f64>,
 }
 
 #[cfg(test)]
-pub(crate) mod tests_support {
-    pub(crate) fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((*seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
-    }
-}
-
-#[cfg(test)]
 mod tests {
-    use super::tests_support::lcg;
     use super::*;
+    use crate::linalg::tests_support::lcg;
+
+    #[test]
+    fn lyap_schur_residual() {
+        let mut seed = 9u64;
+        for n in [1usize, 4, 20, 61] {
+            let a = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed))
+                - DMatrix::identity(n, n) * (n as f64).sqrt() * 1.5;
+            let c = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed));
+            let q = &c * c.transpose();
+            let x = lyap_schur(&a, &q).unwrap();
+            let res =
+                (&a * &x + &x * a.transpose() + &q).norm() / (2.0 * a.norm() * x.norm() + q.norm());
+            assert!(res < 1e-14, "n={n} {res}");
+            // non-symmetric right-hand side, non-Hurwitz A (λi + λj != 0)
+            let a2 = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed)) + DMatrix::identity(n, n) * 0.3;
+            let x2 = lyap_schur(&a2, &c).unwrap();
+            let res = (&a2 * &x2 + &x2 * a2.transpose() + &c).norm()
+                / (2.0 * a2.norm() * x2.norm() + c.norm());
+            assert!(res < 1e-12, "n={n} {res}");
+        }
+    }
 
     fn stable_random(n: usize, seed: &mut u64, shift: f64) -> DMatrix<f64> {
         let m = DMatrix::from_fn(n, n, |_, _| lcg(seed));

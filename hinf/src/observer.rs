@@ -160,7 +160,7 @@ mod tests {
             // small q mirrors the unstable pole: 2 → ≈ −2, 1.88 → ≈ 1/1.88
             let l = observer_gain(&s, 1e-8).unwrap();
             let acl = &s.a - &l * &s.c;
-            let ev = crate::schur::eigvals_robust(&acl).unwrap();
+            let ev = crate::decomp::eigvals_robust(&acl).unwrap();
             let want = match dt {
                 None => crate::linalg::C64::new(-2.0, 0.0),
                 Some(_) => crate::linalg::C64::new(1.0 / 1.88, 0.0),

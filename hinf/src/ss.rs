@@ -302,13 +302,13 @@ impl StateSpace {
         StateSpace::new(a, b, c, d, dt)
     }
 
-    /// Poles (eigenvalues of A), see [`linalg::eigvals`] (balanced Hessenberg QR).
+    /// Poles (eigenvalues of A), see [`crate::decomp::eigvals_robust`] (balanced complex Schur form).
     ///
     /// # Errors
     /// [`HinfError::NoConvergence`] if the QR iteration fails.
     pub fn poles(&self) -> Result<Vec<C64>, HinfError> {
         self.validate()?;
-        crate::schur::eigvals_robust(&self.a)
+        crate::decomp::eigvals_robust(&self.a)
     }
 
     /// Stability: continuous max Re(λ) < 0, discrete max |λ| < 1 (strict).

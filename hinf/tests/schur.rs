@@ -1,14 +1,15 @@
-//! Tests of `hinf::schur`: complex Schur form, reordering, balancing, and the Schur-method
-//! Riccati solver `care_schur`, including the H∞ X/Y Riccati equations of the vehicle
-//! suspension plants in `tests/data` (on which the sign-function `hinf::care` fails).
+//! Tests of `hinf::decomp` (complex Schur form, reordering, balancing) and of the
+//! Schur-method Riccati solver `hinf::care`, including the H∞ X/Y Riccati equations of the
+//! vehicle suspension plants in `tests/data` (on which the sign-function oracle at the end
+//! of this file fails).
 
-use hinf::linalg::{self, hstack, orth_complement, sigma_max, svd, vstack, C64};
-use hinf::schur::{
-    balance, care_schur, care_schur_compat, complex_schur, complex_schur_balanced, eigvals_robust,
-    reorder_schur, CareSchurDiagnostics,
+use hinf::decomp::{balance, complex_schur, complex_schur_balanced, eigvals_robust, reorder_schur};
+use hinf::linalg::{
+    self, block, hstack, norm1, normf, orth_complement, sigma_max, svd, vstack, C64, EPS,
 };
-use hinf::{care, CareOptions, HinfError, StateSpace};
-use nalgebra::DMatrix;
+use hinf::lyap::lyap;
+use hinf::{care, CareDiagnostics, CareOptions, HinfError, StateSpace};
+use nalgebra::{DMatrix, SVD};
 use std::time::Instant;
 
 fn lcg(seed: &mut u64) -> f64 {
@@ -237,10 +238,11 @@ fn care_scalar_closed_forms() {
         } else {
             (-a - disc.sqrt()) / r
         };
-        let (x, d) = care_schur(
+        let (x, d) = care(
             &DMatrix::from_element(1, 1, a),
             &DMatrix::from_element(1, 1, r),
             &DMatrix::from_element(1, 1, q),
+            &CareOptions::default(),
         )
         .unwrap();
         let err = (x[(0, 0)] - x_exact).abs() / x_exact.abs().max(1e-300);
@@ -272,7 +274,7 @@ fn care_decoupled_closed_form() {
     let r = &v * dg(&ri) * v.transpose();
     let q = &v * dg(&qi) * v.transpose();
     let x_exact = &v * dg(&xi) * v.transpose();
-    let (x, d) = care_schur(&a, &r, &q).unwrap();
+    let (x, d) = care(&a, &r, &q, &CareOptions::default()).unwrap();
     let err = (&x - &x_exact).norm() / x_exact.norm();
     assert!(err < 1e-13, "err {err} {d:?}");
 }
@@ -290,7 +292,7 @@ fn care_random_vs_sign_function() {
             for g in [f64::INFINITY, 100.0] {
                 // definite (g = ∞: R = −B2B2') and indefinite H∞-type R
                 let r = &b1 * b1.transpose() / (g * g) - &b2 * b2.transpose();
-                let (x, d) = care_schur(&a, &r, &q).unwrap();
+                let (x, d) = care(&a, &r, &q, &CareOptions::default()).unwrap();
                 assert!(d.residual_rel < 1e-13, "n={n} t={trial} g={g}: {d:?}");
                 assert!(residual_rel(&a, &r, &q, &x) < 1e-13);
                 assert!(d.closed_loop_abscissa < 0.0, "n={n} t={trial} g={g}: {d:?}");
@@ -298,7 +300,7 @@ fn care_random_vs_sign_function() {
                 if g.is_infinite() {
                     assert!(d.min_eig > -1e-10 * d.max_eig, "X must be PSD: {d:?}");
                 }
-                let (xs, ds) = care(&a, &r, &q, &sign_function()).unwrap();
+                let (xs, ds) = care_sign_function(&a, &r, &q).unwrap();
                 let rel = (&x - &xs).norm() / xs.norm();
                 if rel > 1e-10 {
                     println!("n={n} t={trial} g={g}: ‖X_schur − X_sign‖/‖X‖ = {rel:.1e}, residuals {:.1e} / {:.1e}, rcond(U1) {:.1e}, abscissa {:.2e}", d.residual_rel, ds.residual_rel, d.rcond_u1, d.closed_loop_abscissa);
@@ -315,7 +317,7 @@ fn care_errors() {
     let a = DMatrix::from_row_slice(2, 2, &[0.0, 2.0, -2.0, 0.0]);
     let r = DMatrix::<f64>::zeros(2, 2);
     let q = DMatrix::<f64>::identity(2, 2);
-    match care_schur(&a, &r, &q) {
+    match care(&a, &r, &q, &CareOptions::default()) {
         Err(HinfError::ImaginaryAxisEigenvalue { omega, .. }) => {
             assert!((omega - 2.0).abs() < 1e-6)
         }
@@ -325,15 +327,16 @@ fn care_errors() {
     // is span(e2): U1 = 0, not a graph
     let a = DMatrix::from_element(1, 1, 1.0);
     let z = DMatrix::from_element(1, 1, 0.0);
-    match care_schur(&a, &z, &z) {
+    match care(&a, &z, &z, &CareOptions::default()) {
         Err(HinfError::Singular(s)) => assert!(s.contains("not a graph"), "{s}"),
         o => panic!("{o:?}"),
     }
     assert!(matches!(
-        care_schur(
+        care(
             &DMatrix::zeros(2, 2),
             &DMatrix::zeros(3, 3),
-            &DMatrix::zeros(2, 2)
+            &DMatrix::zeros(2, 2),
+            &CareOptions::default()
         ),
         Err(HinfError::Dimension(_))
     ));
@@ -467,11 +470,11 @@ fn riccati_data(nz: &Norm, gamma: f64) -> [(DMatrix<f64>, DMatrix<f64>, DMatrix<
     [(ax, sym(rr), sym(qx)), (ay.transpose(), sym(ry_), sym(qy))]
 }
 
-/// Feasibility at γ with `care_schur` (same tests as `hinf::synth::feasible_at`).
+/// Feasibility at γ with `care` (same tests as `hinf::synth::feasible_at`).
 fn feasible_schur(
     nz: &Norm,
     gamma: f64,
-) -> Result<(f64, CareSchurDiagnostics, CareSchurDiagnostics), String> {
+) -> Result<(f64, CareDiagnostics, CareDiagnostics), String> {
     if gamma <= d11_bound(nz) * (1.0 + 1e-12) {
         return Err("below D11 bound".into());
     }
@@ -480,7 +483,7 @@ fn feasible_schur(
     let mut ds = Vec::new();
     for (k, (a, r, q)) in data.iter().enumerate() {
         let name = ["X", "Y"][k];
-        let (x, d) = care_schur(a, r, q).map_err(|e| format!("{name}: {e}"))?;
+        let (x, d) = care(a, r, q, &CareOptions::default()).map_err(|e| format!("{name}: {e}"))?;
         if d.closed_loop_abscissa.is_nan() || d.closed_loop_abscissa >= 0.0 {
             return Err(format!("{name} not stabilising"));
         }
@@ -510,7 +513,7 @@ fn feasible_schur(
     Ok((rho / (gamma * gamma), dx, dy))
 }
 
-/// γ_opt by the same bracket/bisection as `hinf::synthesize` (tol 1e-4) with `care_schur`.
+/// γ_opt by the same bracket/bisection as `hinf::synthesize` (tol 1e-4) with `care`.
 fn gamma_opt_schur(nz: &Norm) -> f64 {
     let g0 = d11_bound(nz);
     let mut g = (2.0 * g0).max(1.0);
@@ -554,7 +557,7 @@ fn gamma_opt_schur(nz: &Norm) -> f64 {
 }
 
 /// (case, SLICOT sb10fd γ_opt as reported by the caller (NaN: not available),
-///  γ_opt found here with care_schur, bisection tolerance 1e-4).
+///  γ_opt found here with care, bisection tolerance 1e-4).
 /// sb10fd's values are NOT achievable: its controllers at γ = 80 / 90 / 99 on
 /// passenger_cont_kw1_1000 give closed-loop norms 114.4 / 104.7 / 100.6 (> γ), while
 /// at γ = 101 the norm is 100.93 < γ; at γ < γ_opt the X Hamiltonian has simple eigenvalues
@@ -567,7 +570,7 @@ const CASES: [(&str, f64, f64); 4] = [
     ("passenger_disc_kw1_3000", f64::NAN, 221.4688),
 ];
 
-/// The X and Y Riccati equations of the plants at several γ: care_schur must solve all of
+/// The X and Y Riccati equations of the plants at several γ: care must solve all of
 /// them with a small residual, agree with the sign-function `care` where that succeeds,
 /// and succeed where it fails.
 #[test]
@@ -588,11 +591,11 @@ fn suspension_riccati_equations() {
             for (k, (a, r, q)) in riccati_data(&nz, gamma).iter().enumerate() {
                 let which = ["X", "Y"][k];
                 let t0 = Instant::now();
-                let res = care_schur(a, r, q);
+                let res = care(a, r, q, &CareOptions::default());
                 let el = t0.elapsed();
                 let (x, d) = match res {
                     Ok(v) => v,
-                    Err(e) => panic!("{name} γ={gamma:.4} {which}: care_schur failed: {e}"),
+                    Err(e) => panic!("{name} γ={gamma:.4} {which}: care failed: {e}"),
                 };
                 println!(
                     "{name} γ={gamma:9.3} {which}: n={} iso {:.1e} ‖H‖={:.1e} ‖Hb‖={:.1e} min|Reλ|/‖Hb‖={:.1e} rcond(U1)={:.1e} res schur {:.1e} -> {:.1e} ({} Newton) eig X [{:.2e},{:.2e}] abscissa {:.2e} imag {:.1e} sym {:.1e} [{el:?}]",
@@ -617,7 +620,7 @@ fn suspension_riccati_equations() {
                     hqr_failures.push(format!("{name} γ={gamma:.3} {which}: {e}"));
                 }
                 assert_eq!(eigvals_robust(&h).unwrap().len(), 2 * n);
-                match care(a, r, q, &sign_function()) {
+                match care_sign_function(a, r, q) {
                     Ok((xs, ds)) => {
                         let rel = (&x - &xs).norm() / xs.norm();
                         println!("    sign-function care: ok, residual {:.1e}, ‖X_schur − X_sign‖/‖X‖ = {rel:.1e}", ds.residual_rel);
@@ -634,7 +637,7 @@ fn suspension_riccati_equations() {
         }
     }
     println!(
-        "sign-function failures solved by care_schur ({}):",
+        "sign-function failures solved by care ({}):",
         old_failures.len()
     );
     for f in &old_failures {
@@ -653,7 +656,7 @@ fn suspension_riccati_equations() {
     );
 }
 
-/// γ_opt of the suspension plants by bisection with care_schur, compared with SLICOT
+/// γ_opt of the suspension plants by bisection with care, compared with SLICOT
 /// sb10fd (slycot) values.
 #[test]
 #[cfg_attr(
@@ -666,7 +669,7 @@ fn suspension_gamma_opt_vs_slicot() {
         let t0 = Instant::now();
         let g = gamma_opt_schur(&nz);
         let el = t0.elapsed();
-        println!("{name}: γ_opt(care_schur) = {g:.4}  (sb10fd: {gref})  [{el:?}]");
+        println!("{name}: γ_opt(care) = {g:.4}  (sb10fd: {gref})  [{el:?}]");
         assert!((g - gopt).abs() <= 2e-4 * gopt, "{name}: {g} vs {gopt}");
         // just below γ_opt the X (or Y) Hamiltonian has jω eigenvalues or ρ(XY) ≥ γ²
         let below = feasible_schur(&nz, 0.995 * gopt);
@@ -686,17 +689,7 @@ fn suspension_gamma_opt_vs_slicot() {
     }
 }
 
-/// Drop-in API: `care_schur_compat` returns the crate's `CareDiagnostics`.
-#[test]
-fn compat_api() {
-    let nz = normalized(&load_plant("passenger_cont_kw1_3000"), 4, 4);
-    let [(a, r, q), _] = riccati_data(&nz, 300.0);
-    let (x, d) = care_schur_compat(&a, &r, &q, &CareOptions::default()).unwrap();
-    assert!(d.residual_rel < 1e-10 && d.closed_loop_abscissa < 0.0);
-    assert_eq!(x.nrows(), a.nrows());
-}
-
-/// Timing of care_schur at n = 61 (2n = 122 Hamiltonian): run with --release --nocapture.
+/// Timing of care at n = 61 (2n = 122 Hamiltonian): run with --release --nocapture.
 #[test]
 #[cfg_attr(
     debug_assertions,
@@ -711,11 +704,11 @@ fn timing_n61() {
     let c = rand_mat(6, n, &mut seed);
     let r = &b1 * b1.transpose() / 1e4 - &b2 * b2.transpose();
     let q = c.transpose() * &c;
-    let _ = care_schur(&a, &r, &q).unwrap();
+    let _ = care(&a, &r, &q, &CareOptions::default()).unwrap();
     let reps = 5;
     let t0 = Instant::now();
     for _ in 0..reps {
-        let (_, d) = care_schur(&a, &r, &q).unwrap();
+        let (_, d) = care(&a, &r, &q, &CareOptions::default()).unwrap();
         assert!(d.residual_rel < 1e-12);
     }
     let per = t0.elapsed() / reps;
@@ -723,16 +716,16 @@ fn timing_n61() {
     let h = DMatrix::from_fn(2 * n, 2 * n, |_, _| lcg(&mut seed));
     let _ = complex_schur(&h).unwrap();
     let ts = t0.elapsed();
-    println!("care_schur n=61: {per:?} per call; complex_schur 122x122: {ts:?}");
+    println!("care n=61: {per:?} per call; complex_schur 122x122: {ts:?}");
     // plant Hamiltonian
     let nz = normalized(&load_plant("passenger_cont_kw1_3000"), 4, 4);
     let [(a, r, q), _] = riccati_data(&nz, 300.0);
     let t0 = Instant::now();
     for _ in 0..reps {
-        care_schur(&a, &r, &q).unwrap();
+        care(&a, &r, &q, &CareOptions::default()).unwrap();
     }
     println!(
-        "care_schur passenger plant n={}: {:?} per call",
+        "care passenger plant n={}: {:?} per call",
         a.nrows(),
         t0.elapsed() / reps
     );
@@ -760,11 +753,11 @@ fn care_ill_conditioned_solution() {
     let r = -(&bb * bb.transpose());
     let q = cc.transpose() * &cc;
     for bal in [true, false] {
-        let opts = hinf::schur::CareSchurOptions {
+        let opts = CareOptions {
             balance: bal,
             ..Default::default()
         };
-        let (x, d) = hinf::schur::care_schur_with(&a, &r, &q, &opts).unwrap();
+        let (x, d) = care(&a, &r, &q, &opts).unwrap();
         println!("balance={bal}: rcond(X) = {:.1e}, {d:?}", linalg::rcond(&x));
         assert!(d.residual_rel < 1e-14, "{d:?}");
         assert!(d.closed_loop_abscissa < 0.0);
@@ -772,10 +765,201 @@ fn care_ill_conditioned_solution() {
     }
 }
 
-/// The crate's sign-function Riccati solver (the default is now the Schur method).
-fn sign_function() -> CareOptions {
-    CareOptions {
-        use_sign_function: true,
-        ..Default::default()
+/// Test oracle: stabilizing CARE solution `A'X + XA + XRX + Q = 0` by the scaled matrix
+/// sign function, an independent method to compare [`care`] (Laub's Schur method) with.
+///
+/// Method: Hamiltonian scaling `H_σ = [A σR; −Q/σ −A']`, σ = sqrt(‖Q‖_F/‖R‖_F); imaginary-axis
+/// test on the eigenvalues of H_σ ([`linalg::eigvals`]: `|Re λ| ≤ 1e-10‖H‖₁` and
+/// `|Re λ| ≤ 1e-6|λ|`); Newton iteration `Z ← (cZ + (cZ)⁻¹)/2`, `Z₀ = H_σ`, with
+/// determinantal scaling `c = |det Z|^{-1/2n}` for the first 10 steps, converging to
+/// `W = sign(H_σ)`; X is the least-squares (SVD) solution of
+/// `[W12; W22 + I] X̃ = −[W11 + I; W21]`, `X = σX̃`, symmetrised, then at most 6 Newton
+/// (Kleinman) steps with [`hinf::lyap`], each accepted only if the residual decreases.
+///
+/// References: R. Byers, Linear Algebra Appl. 85 (1987) 267–279; J. D. Roberts, Int. J.
+/// Control 32 (1980); D. L. Kleinman, IEEE TAC 13 (1968) 114–115.
+fn care_sign_function(
+    a: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+) -> Result<(DMatrix<f64>, SignDiagnostics), HinfError> {
+    const JW_TOL: f64 = 1e-10;
+    const JW_TOL_ANGLE: f64 = 1e-6;
+    const MAX_SIGN_ITER: usize = 100;
+    const NEWTON_STEPS: usize = 6;
+    let n = a.nrows();
+    if a.ncols() != n || r.shape() != (n, n) || q.shape() != (n, n) {
+        return Err(HinfError::Dimension("care: A, R, Q must be n x n".into()));
     }
+    let mut diag = SignDiagnostics {
+        min_real_rel: f64::NAN,
+        ..Default::default()
+    };
+    if n == 0 {
+        diag.closed_loop_abscissa = f64::NEG_INFINITY;
+        return Ok((DMatrix::zeros(0, 0), diag));
+    }
+    // Hamiltonian scaling X = σ X̃: H_σ = [A σR; −Q/σ −A'] is similar to H (same
+    // eigenvalues) but has balanced off-diagonal blocks when ‖R‖ and ‖Q‖ differ by
+    // orders of magnitude (physical units), which helps the sign iteration.
+    let (nr, nq) = (normf(r), normf(q));
+    let sigma = if nr > 0.0 && nq > 0.0 {
+        (nq / nr).sqrt()
+    } else {
+        1.0
+    };
+    diag.sigma = sigma;
+    let h = block(&[&[a, &(r * sigma)], &[&(-q / sigma), &(-a.transpose())]])?;
+    let nh = norm1(&h);
+    diag.norm_h = nh;
+    {
+        let ev = linalg::eigvals(&h)?;
+        let mut worst = (f64::INFINITY, 0.0);
+        for z in &ev {
+            if z.re.abs() < worst.0 {
+                worst = (z.re.abs(), z.im.abs());
+            }
+            if z.re.abs() <= JW_TOL * nh && z.re.abs() <= JW_TOL_ANGLE * z.norm() {
+                return Err(HinfError::ImaginaryAxisEigenvalue {
+                    omega: z.im.abs(),
+                    re: z.re.abs(),
+                    norm_h: nh,
+                });
+            }
+        }
+        diag.min_real_rel = worst.0 / nh.max(f64::MIN_POSITIVE);
+    }
+    // --- scaled Newton iteration for the sign function
+    let nn = 2 * n;
+    let mut z = h;
+    let mut converged = false;
+    let mut extra = 0;
+    for it in 0..MAX_SIGN_ITER {
+        diag.sign_iterations = it + 1;
+        let lu = z.clone().lu();
+        let zi = lu.try_inverse().ok_or(HinfError::ImaginaryAxisEigenvalue {
+            omega: 0.0,
+            re: 0.0,
+            norm_h: nh,
+        })?;
+        let rc = 1.0 / (norm1(&z) * norm1(&zi));
+        if rc.is_nan() || rc <= 1e-2 * EPS {
+            return Err(HinfError::NoConvergence(format!(
+                "sign function: iterate numerically singular (rcond {rc:.1e}); Hamiltonian eigenvalue near the imaginary axis"
+            )));
+        }
+        let c = if it < 10 {
+            let logdet: f64 = lu.u().diagonal().iter().map(|x| x.abs().ln()).sum();
+            let c = (-logdet / nn as f64).exp();
+            if c.is_finite() && c > 0.0 {
+                c
+            } else {
+                1.0
+            }
+        } else {
+            1.0
+        };
+        let zn = (&z * c + &zi * (1.0 / c)) * 0.5;
+        let d = norm1(&(&zn - &z));
+        let zn1 = norm1(&zn);
+        z = zn;
+        if !zn1.is_finite() {
+            return Err(HinfError::NoConvergence("sign function diverged".into()));
+        }
+        if d <= 1e-12 * zn1 || converged {
+            converged = true;
+            extra += 1;
+            if extra >= 2 || d <= 10.0 * nn as f64 * EPS * zn1 {
+                break;
+            }
+        }
+    }
+    if !converged {
+        return Err(HinfError::NoConvergence(format!(
+            "matrix sign function did not converge in {} iterations (Hamiltonian eigenvalues near the imaginary axis?)",
+            MAX_SIGN_ITER
+        )));
+    }
+    let id = DMatrix::<f64>::identity(n, n);
+    let w11 = z.view((0, 0), (n, n)).into_owned();
+    let w12 = z.view((0, n), (n, n)).into_owned();
+    let w21 = z.view((n, 0), (n, n)).into_owned();
+    let w22 = z.view((n, n), (n, n)).into_owned();
+    let lhs = linalg::vstack(&[&w12, &(&w22 + &id)])?;
+    let rhs = -linalg::vstack(&[&(&w11 + &id), &w21])?;
+    let svd = SVD::try_new(lhs, true, true, EPS, 10_000)
+        .ok_or_else(|| HinfError::NoConvergence("SVD in Riccati least squares".into()))?;
+    let smax = svd.singular_values.iter().copied().fold(0.0, f64::max);
+    let smin = svd
+        .singular_values
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    if smin.is_nan() || smin <= 1e3 * EPS * smax {
+        return Err(HinfError::Singular(format!(
+            "stable invariant subspace of the Hamiltonian is not a graph [I; X] (sigma_min/sigma_max = {:.1e}): no stabilising solution",
+            smin / smax
+        )));
+    }
+    let x0 = svd
+        .solve(&rhs, 0.0)
+        .map_err(|e| HinfError::NoConvergence(format!("Riccati least squares: {e}")))?;
+    let x0 = x0 * sigma;
+    let xn = normf(&x0).max(f64::MIN_POSITIVE);
+    diag.symmetry_err = normf(&(&x0 - x0.transpose())) / xn;
+    let mut x = (&x0 + x0.transpose()) * 0.5;
+    let resid = |x: &DMatrix<f64>| -> (DMatrix<f64>, f64) {
+        let f = a.transpose() * x + x * a + x * r * x + q;
+        let f = (&f + f.transpose()) * 0.5;
+        let nx = normf(x);
+        let scale = 2.0 * normf(a) * nx + nx * nx * normf(r) + normf(q);
+        let rel = normf(&f) / scale.max(f64::MIN_POSITIVE);
+        (f, rel)
+    };
+    let (mut f, mut rel) = resid(&x);
+    for _ in 0..NEWTON_STEPS {
+        if rel < 1e-15 {
+            break;
+        }
+        let acl = a + r * &x;
+        let delta = match lyap(&acl.transpose(), &f) {
+            Ok(d) => d,
+            Err(_) => break,
+        };
+        let xt = &x + (&delta + delta.transpose()) * 0.5;
+        let (ft, relt) = resid(&xt);
+        if relt < rel {
+            x = xt;
+            f = ft;
+            rel = relt;
+            diag.newton_steps += 1;
+        } else {
+            break;
+        }
+    }
+    diag.residual_rel = rel;
+    let (ev, _) = linalg::sym_eig(&x)?;
+    diag.min_eig = ev.first().copied().unwrap_or(0.0);
+    diag.max_eig = ev.last().copied().unwrap_or(0.0);
+    let acl = a + r * &x;
+    diag.closed_loop_abscissa = linalg::eigvals(&acl)?
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    Ok((x, diag))
+}
+
+/// Diagnostics of [`care_sign_function`].
+#[derive(Debug, Clone, Default)]
+struct SignDiagnostics {
+    sigma: f64,
+    norm_h: f64,
+    min_real_rel: f64,
+    residual_rel: f64,
+    symmetry_err: f64,
+    min_eig: f64,
+    max_eig: f64,
+    closed_loop_abscissa: f64,
+    sign_iterations: usize,
+    newton_steps: usize,
 }

@@ -1,0 +1,600 @@
+//! Matrix decompositions: diagonal balancing, complex Schur form, eigenvalue reordering
+//! and eigenvalues.
+//!
+//! This module depends only on [`crate::linalg`] and [`crate::error`]; the equation
+//! solvers built on it are [`crate::lyap::lyap_schur`] (Bartels–Stewart) and
+//! [`crate::riccati::care`] (Laub's Schur method).
+//!
+//! * [`balance`] / [`balance_leading`] — LAPACK xGEBAL-style power-of-2 scaling (no
+//!   permutations), of a square matrix or of the leading rows/columns of a rectangular one;
+//! * [`complex_schur`] — `A = Q T Qᴴ`, Q unitary, T upper triangular (complex);
+//! * [`complex_schur_balanced`] — the same after balancing, `A = D Q T Qᴴ D⁻¹`;
+//! * [`reorder_schur`] — move selected eigenvalues to the leading block (LAPACK ZTRSEN /
+//!   ZTREXC logic);
+//! * [`eigvals_robust`] — eigenvalues from the balanced complex Schur form.
+//!
+//! # References
+//! G. H. Golub, C. F. Van Loan, *Matrix Computations*, 4th ed., Johns Hopkins 2013,
+//! §7.4–7.6; LAPACK ZLAHQR, ZTREXC, ZTRSEN, xGEBAL; K. Braman, R. Byers, R. Mathias and
+//! M. Ahues, F. Tisseur (deflation criterion of ZLAHQR); B. N. Parlett, C. Reinsch,
+//! Numer. Math. 13 (1969) 293–304.
+use crate::error::HinfError;
+use crate::linalg::{C64, EPS};
+use nalgebra::DMatrix;
+
+#[inline]
+fn cabs1(z: C64) -> f64 {
+    z.re.abs() + z.im.abs()
+}
+
+/// Complex Givens rotation (LAPACK ZLARTG convention): returns real `c` and complex `s`
+/// with `[c s; −s̄ c]·[f; g] = [r; 0]`.
+#[inline]
+fn lartg(f: C64, g: C64) -> (f64, C64) {
+    let gn = g.norm();
+    if gn == 0.0 {
+        return (1.0, C64::new(0.0, 0.0));
+    }
+    let fnrm = f.norm();
+    if fnrm == 0.0 {
+        // [0 s; −s̄ 0][0; g] = [s g; 0] with s = ḡ/|g|
+        return (0.0, g.conj() / gn);
+    }
+    let nrm = fnrm.hypot(gn);
+    let c = fnrm / nrm;
+    let s = (f / fnrm) * g.conj() / nrm;
+    (c, s)
+}
+
+/// Column-major dense complex matrix helper on a slice (no bounds-check overhead in the
+/// inner loops beyond the slice's own).
+struct Cm<'a> {
+    d: &'a mut [C64],
+    ld: usize,
+}
+
+impl Cm<'_> {
+    #[inline]
+    fn g(&self, i: usize, j: usize) -> C64 {
+        self.d[i + j * self.ld]
+    }
+    #[inline]
+    fn s(&mut self, i: usize, j: usize, v: C64) {
+        self.d[i + j * self.ld] = v;
+    }
+    /// rows (i, i+1) ← G · rows, G = [c s; −s̄ c], for columns j0..j1.
+    #[inline]
+    fn rot_rows(&mut self, i: usize, j0: usize, j1: usize, c: f64, s: C64) {
+        let sc = s.conj();
+        for j in j0..j1 {
+            let p = i + j * self.ld;
+            let x = self.d[p];
+            let y = self.d[p + 1];
+            self.d[p] = x * c + s * y;
+            self.d[p + 1] = y * c - sc * x;
+        }
+    }
+    /// columns (j, j+1) ← columns · Gᴴ, i.e. x' = c x + s̄ y, y' = c y − s x, rows i0..i1.
+    #[inline]
+    fn rot_cols(&mut self, j: usize, i0: usize, i1: usize, c: f64, s: C64) {
+        let sc = s.conj();
+        let ld = self.ld;
+        let (left, right) = self.d.split_at_mut((j + 1) * ld);
+        let x = &mut left[j * ld + i0..j * ld + i1];
+        let y = &mut right[i0..i1];
+        for (xi, yi) in x.iter_mut().zip(y.iter_mut()) {
+            let a = *xi;
+            let b = *yi;
+            *xi = a * c + sc * b;
+            *yi = b * c - s * a;
+        }
+    }
+}
+
+/// Diagonal balancing of a square matrix by powers of 2 (LAPACK xGEBAL, job = 'S').
+///
+/// # Purpose
+/// Returns `(Ã, d)` with `Ã = D⁻¹ A D`, `D = diag(d)`, `d_i = 2^k`, so that the
+/// off-diagonal row and column 2-norms of Ã are nearly equal. Eigenvalues are unchanged
+/// and, since powers of 2 are exact, no rounding error is committed; the QR iteration on
+/// Ã has backward error ~ eps·‖Ã‖, often orders of magnitude below eps·‖A‖.
+///
+/// # Method
+/// [`balance_leading`] with k = n and [`BalanceNorm::Two`].
+///
+/// # References
+/// B. N. Parlett, C. Reinsch, Numer. Math. 13 (1969) 293–304; LAPACK DGEBAL.
+///
+/// # Errors
+/// None (non-square input returns the input unchanged with d = 1; call sites check).
+pub fn balance(a: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>) {
+    let n = a.nrows();
+    let mut b = a.clone();
+    if n != a.ncols() || n < 2 {
+        return (b, vec![1.0; n]);
+    }
+    let d = balance_leading(&mut b, n, BalanceNorm::Two);
+    (b, d)
+}
+
+/// Vector norm used by [`balance_leading`] for the off-diagonal rows and columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BalanceNorm {
+    /// Sum of absolute values (SLICOT TB01ID).
+    One,
+    /// Euclidean norm (LAPACK DGEBAL since 3.5).
+    Two,
+}
+
+/// Diagonal power-of-2 balancing of the leading k rows and columns of an m×p matrix, in
+/// place.
+///
+/// # Purpose
+/// For `M` m×p with k ≤ min(m, p), finds `d` (powers of 2) and replaces M by
+/// `diag(d)⁻¹ M diag(d)` on the leading index set: row i is divided by `d_i` and column
+/// i multiplied by it for i < k, other rows and columns are untouched. With k = m = p this
+/// is the balancing of a square matrix ([`balance`]); with `M = [A B; C 0]` and k = n it
+/// is the state balancing `Ã = D⁻¹AD, B̃ = D⁻¹B, C̃ = CD` of a system
+/// ([`crate::balance::balance_states`]).
+///
+/// # Method
+/// Parlett–Reinsch sweeps as in LAPACK xGEBAL (no permutation step): for each i < k the
+/// off-diagonal column norm c (all rows j ≠ i of column i) and row norm r (all columns
+/// j ≠ i of row i) are computed in the chosen norm, the factor f = 2^e that balances
+/// `c f` against `r / f` is applied if it reduces `c + r` by at least 5 %; sweeps repeat
+/// until none applies (at most 100 sweeps). The sums over the leading k×k block and over
+/// the rest are formed separately and then added. Returns d.
+///
+/// # References
+/// B. N. Parlett, C. Reinsch, Numer. Math. 13 (1969) 293–304; LAPACK DGEBAL; SLICOT
+/// TB01ID.
+pub fn balance_leading(m: &mut DMatrix<f64>, k: usize, norm: BalanceNorm) -> Vec<f64> {
+    let (nr, nc) = m.shape();
+    let k = k.min(nr).min(nc);
+    let mut d = vec![1.0f64; k];
+    let radix = 2.0f64;
+    let sfmin = f64::MIN_POSITIVE / EPS;
+    let sfmax = 1.0 / sfmin;
+    let acc = |s: f64, x: f64| match norm {
+        BalanceNorm::One => s + x.abs(),
+        BalanceNorm::Two => s + x * x,
+    };
+    for _sweep in 0..100 {
+        let mut noconv = false;
+        for i in 0..k {
+            let mut c = 0.0f64;
+            let mut r = 0.0f64;
+            for j in 0..k {
+                if j != i {
+                    c = acc(c, m[(j, i)]);
+                    r = acc(r, m[(i, j)]);
+                }
+            }
+            let c_rest = (k..nr).fold(0.0, |s, j| acc(s, m[(j, i)]));
+            let r_rest = (k..nc).fold(0.0, |s, j| acc(s, m[(i, j)]));
+            let (c, r) = (c + c_rest, r + r_rest);
+            let (mut c, mut r) = match norm {
+                BalanceNorm::One => (c, r),
+                BalanceNorm::Two => (c.sqrt(), r.sqrt()),
+            };
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0f64;
+            let mut g = r / radix;
+            while c < g && f < sfmax && r > sfmin {
+                f *= radix;
+                c *= radix;
+                r /= radix;
+                g /= radix;
+            }
+            g = c / radix;
+            while g >= r && f > sfmin && r < sfmax {
+                f /= radix;
+                c /= radix;
+                g /= radix;
+                r *= radix;
+            }
+            if c + r >= 0.95 * s {
+                continue;
+            }
+            if (f < 1.0 && d[i] < 1.0 && f * d[i] <= sfmin)
+                || (f > 1.0 && d[i] > 1.0 && d[i] >= sfmax / f)
+            {
+                continue;
+            }
+            d[i] *= f;
+            noconv = true;
+            let gi = 1.0 / f;
+            for j in 0..nc {
+                m[(i, j)] *= gi;
+            }
+            for j in 0..nr {
+                m[(j, i)] *= f;
+            }
+        }
+        if !noconv {
+            break;
+        }
+    }
+    d
+}
+
+/// Shifted QR iteration on an upper Hessenberg matrix `h` (in place), accumulating the
+/// rotations into `z` (`h_in = z_in·…`, i.e. `Z ← Z Gᴴ` for every `H ← G H Gᴴ`).
+/// Returns the number of QR sweeps.
+fn hessenberg_qr(h: &mut DMatrix<C64>, z: &mut DMatrix<C64>) -> Result<usize, HinfError> {
+    let n = h.nrows();
+    if n <= 1 {
+        return Ok(0);
+    }
+    let nz = z.nrows();
+    let mut hm = Cm {
+        d: h.as_mut_slice(),
+        ld: n,
+    };
+    let mut zm = Cm {
+        d: z.as_mut_slice(),
+        ld: nz,
+    };
+    let zero = C64::new(0.0, 0.0);
+    // clean below the subdiagonal
+    for j in 0..n {
+        for i in (j + 2)..n {
+            hm.s(i, j, zero);
+        }
+    }
+    let ulp = EPS;
+    let smlnum = f64::MIN_POSITIVE * (n as f64 / ulp);
+    let itmax = 30 * n.max(10);
+    let mut total = 0usize;
+    let mut ihi = n - 1; // active block is [ilo..=ihi] with ilo found by deflation
+    let mut its = 0usize; // iterations since last deflation
+    loop {
+        // look for a single small subdiagonal element in rows ihi..1
+        let mut l = 0usize;
+        let mut k = ihi;
+        while k > 0 {
+            let hkk1 = hm.g(k, k - 1);
+            if cabs1(hkk1) <= smlnum {
+                l = k;
+                break;
+            }
+            let mut tst = cabs1(hm.g(k - 1, k - 1)) + cabs1(hm.g(k, k));
+            if tst == 0.0 {
+                if k >= 2 {
+                    tst += hm.g(k - 1, k - 2).re.abs();
+                }
+                if k + 1 < n {
+                    tst += hm.g(k + 1, k).re.abs();
+                }
+            }
+            if hkk1.re.abs() <= ulp * tst {
+                // Ahues & Tisseur (LAWN 122) conservative small-subdiagonal test
+                let ab = cabs1(hkk1).max(cabs1(hm.g(k - 1, k)));
+                let ba = cabs1(hkk1).min(cabs1(hm.g(k - 1, k)));
+                let d = hm.g(k - 1, k - 1) - hm.g(k, k);
+                let aa = cabs1(hm.g(k, k)).max(cabs1(d));
+                let bb = cabs1(hm.g(k, k)).min(cabs1(d));
+                let s = aa + ab;
+                if ba * (ab / s) <= smlnum.max(ulp * (bb * (aa / s))) {
+                    l = k;
+                    break;
+                }
+            }
+            // the plain criterion |h(k,k-1)| <= eps (|h(k-1,k-1)| + |h(k,k)|)
+            if hkk1.norm() <= ulp * (hm.g(k - 1, k - 1).norm() + hm.g(k, k).norm()) {
+                l = k;
+                break;
+            }
+            k -= 1;
+        }
+        if l > 0 {
+            hm.s(l, l - 1, zero);
+        }
+        if l >= ihi {
+            // 1x1 block deflated at ihi
+            its = 0;
+            if ihi == 0 {
+                break;
+            }
+            ihi -= 1;
+            if ihi == 0 {
+                break;
+            }
+            continue;
+        }
+        total += 1;
+        if total > itmax {
+            return Err(HinfError::NoConvergence(format!(
+                "complex Schur: QR iteration did not converge in {itmax} sweeps (n = {n}, {} eigenvalues not found)",
+                ihi + 1
+            )));
+        }
+        its += 1;
+        // shift
+        let s: C64 = if its % 20 == 10 {
+            // exceptional shift at the top of the active block
+            C64::new(0.75 * hm.g(l + 1, l).re.abs(), 0.0) + hm.g(l, l)
+        } else if its.is_multiple_of(20) {
+            // exceptional shift at the bottom
+            C64::new(0.75 * hm.g(ihi, ihi - 1).re.abs(), 0.0) + hm.g(ihi, ihi)
+        } else {
+            // Wilkinson shift: eigenvalue of the trailing 2x2 block closer to h(ihi,ihi)
+            let i = ihi;
+            let mut t = hm.g(i, i);
+            let u = hm.g(i - 1, i).sqrt() * hm.g(i, i - 1).sqrt();
+            let su = cabs1(u);
+            if su != 0.0 {
+                let x = (hm.g(i - 1, i - 1) - t) * 0.5;
+                let sx = cabs1(x);
+                let sc = su.max(sx);
+                let xs = x / sc;
+                let us = u / sc;
+                let mut y = (xs * xs + us * us).sqrt() * sc;
+                if sx > 0.0 {
+                    let xr = x / sx;
+                    if xr.re * y.re + xr.im * y.im < 0.0 {
+                        y = -y;
+                    }
+                }
+                let den = x + y;
+                if cabs1(den) > 0.0 {
+                    t -= u * (u / den);
+                }
+            }
+            t
+        };
+        // single-shift implicit QR sweep on rows/cols l..=ihi (T updated in full)
+        for k in l..ihi {
+            let (c, sn) = if k == l {
+                lartg(hm.g(l, l) - s, hm.g(l + 1, l))
+            } else {
+                let (c, sn) = lartg(hm.g(k, k - 1), hm.g(k + 1, k - 1));
+                // apply to the column k-1 exactly: h(k,k-1) = r, h(k+1,k-1) = 0
+                let x = hm.g(k, k - 1);
+                let y = hm.g(k + 1, k - 1);
+                hm.s(k, k - 1, x * c + sn * y);
+                hm.s(k + 1, k - 1, zero);
+                (c, sn)
+            };
+            hm.rot_rows(k, k, n, c, sn);
+            let imax = (k + 3).min(ihi + 1);
+            hm.rot_cols(k, 0, imax, c, sn);
+            zm.rot_cols(k, 0, nz, c, sn);
+        }
+    }
+    Ok(total)
+}
+
+/// Complex Schur decomposition of a real square matrix (no balancing).
+///
+/// # Purpose
+/// Computes `A = Q T Qᴴ` with Q unitary and T upper triangular; the diagonal of T holds
+/// the eigenvalues of A.
+///
+/// # Method
+/// Householder reduction to upper Hessenberg form (nalgebra `Hessenberg`, real
+/// arithmetic), then the single-shift implicit complex QR algorithm with Givens
+/// rotations (Golub & Van Loan §7.4–7.5, LAPACK ZLAHQR): Wilkinson shift, deflation when
+/// `|h_{k,k−1}| ≤ eps(|h_{k−1,k−1}| + |h_kk|)` or by the Ahues–Tisseur test of ZLAHQR,
+/// exceptional shifts after 10 and 20 iterations without deflation. The complex
+/// single-shift iteration needs no 2×2 standardisation and handles complex-conjugate
+/// pairs as two separate eigenvalues, which makes eigenvalue reordering trivial.
+///
+/// # Errors
+/// [`HinfError::Dimension`] for non-square input, [`HinfError::InvalidArgument`] for
+/// non-finite entries, [`HinfError::NoConvergence`] if more than `30·max(n, 10)` QR
+/// sweeps are needed.
+pub fn complex_schur(a: &DMatrix<f64>) -> Result<(DMatrix<C64>, DMatrix<C64>), HinfError> {
+    complex_schur_iters(a).map(|(t, q, _)| (t, q))
+}
+
+/// As [`complex_schur`], also returning the number of QR sweeps.
+pub fn complex_schur_iters(
+    a: &DMatrix<f64>,
+) -> Result<(DMatrix<C64>, DMatrix<C64>, usize), HinfError> {
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(HinfError::Dimension(format!(
+            "complex_schur: matrix is {} x {}, must be square",
+            n,
+            a.ncols()
+        )));
+    }
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(HinfError::InvalidArgument(
+            "complex_schur: matrix has non-finite entries".into(),
+        ));
+    }
+    if n == 0 {
+        return Ok((DMatrix::zeros(0, 0), DMatrix::zeros(0, 0), 0));
+    }
+    let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
+    let mut t = h.map(|x| C64::new(x, 0.0));
+    let mut z = q.map(|x| C64::new(x, 0.0));
+    let it = hessenberg_qr(&mut t, &mut z)?;
+    Ok((t, z, it))
+}
+
+/// `(T, Q, d)` of [`complex_schur_balanced`]: `A = D Q T Qᴴ D⁻¹`, `D = diag(d)`.
+pub type BalancedSchur = (DMatrix<C64>, DMatrix<C64>, Vec<f64>);
+
+/// Complex Schur decomposition after balancing: `A = D Q T Qᴴ D⁻¹`.
+///
+/// # Purpose
+/// Returns `(T, Q, d)`, `D = diag(d)` (powers of 2, see [`balance`]), Q unitary, T upper
+/// triangular. `D Q` is not unitary; an invariant subspace of A belonging to the leading
+/// k eigenvalues (after [`reorder_schur`]) is spanned by the first k columns of `D Q`.
+///
+/// # Errors
+/// As [`complex_schur`].
+pub fn complex_schur_balanced(a: &DMatrix<f64>) -> Result<BalancedSchur, HinfError> {
+    if a.nrows() != a.ncols() {
+        return Err(HinfError::Dimension(
+            "complex_schur_balanced: matrix must be square".into(),
+        ));
+    }
+    let (ab, d) = balance(a);
+    let (t, q) = complex_schur(&ab)?;
+    Ok((t, q, d))
+}
+
+/// Reorder a complex Schur form so that the selected eigenvalues lead.
+///
+/// # Purpose
+/// Given `A = Q T Qᴴ` (T upper triangular), computes a unitary Z such that `T ← Zᴴ T Z`
+/// is again upper triangular with the eigenvalues λ for which `select(λ)` is true in
+/// `T[0..k, 0..k]`, and `Q ← Q Z`. Returns k, the number of selected eigenvalues.
+/// The relative order of selected (and of unselected) eigenvalues is preserved.
+/// `select` is evaluated once on each original diagonal entry.
+///
+/// # Method
+/// LAPACK ZTRSEN/ZTREXC: adjacent diagonal entries are swapped by a Givens rotation.
+/// For the 2×2 block `[t11 t12; 0 t22]` the rotation G with `G·[t12; t22 − t11] = [r; 0]`
+/// maps the eigenvector of t22 to e1; applying it from both sides exchanges t11 and t22
+/// and leaves t12 unchanged.
+///
+/// # Panics
+/// Never; shapes are assumed consistent (T n×n, Q m×n); mismatched shapes return 0.
+pub fn reorder_schur(
+    t: &mut DMatrix<C64>,
+    q: &mut DMatrix<C64>,
+    select: impl Fn(C64) -> bool,
+) -> usize {
+    let n = t.nrows();
+    if t.ncols() != n || q.ncols() != n {
+        return 0;
+    }
+    let sel: Vec<bool> = (0..n).map(|k| select(t[(k, k)])).collect();
+    let nq = q.nrows();
+    let mut tm = Cm {
+        d: t.as_mut_slice(),
+        ld: n,
+    };
+    let mut qm = Cm {
+        d: q.as_mut_slice(),
+        ld: nq,
+    };
+    let mut ks = 0usize;
+    for (k, &s) in sel.iter().enumerate() {
+        if !s {
+            continue;
+        }
+        // move entry k to position ks by swaps (k-1,k), (k-2,k-1), ..., (ks,ks+1)
+        let mut j = k;
+        while j > ks {
+            let i = j - 1; // swap i, i+1
+            let t11 = tm.g(i, i);
+            let t22 = tm.g(i + 1, i + 1);
+            let (c, sn) = lartg(tm.g(i, i + 1), t22 - t11);
+            if i + 2 < n {
+                tm.rot_rows(i, i + 2, n, c, sn);
+            }
+            tm.rot_cols(i, 0, i, c, sn);
+            tm.s(i, i, t22);
+            tm.s(i + 1, i + 1, t11);
+            qm.rot_cols(i, 0, nq, c, sn);
+            j -= 1;
+        }
+        ks += 1;
+    }
+    ks
+}
+
+/// Eigenvalues of a real square matrix from the balanced complex Schur form.
+///
+/// # Purpose
+/// Robust alternative to [`crate::linalg::eigvals`] (which can fail to converge on large
+/// badly scaled non-normal matrices). Eigenvalues are returned in the order of the
+/// diagonal of T (not sorted; complex-conjugate pairs are not exactly conjugate).
+///
+/// # Errors
+/// As [`complex_schur`].
+pub fn eigvals_robust(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
+    let (t, _, _) = complex_schur_balanced(a)?;
+    Ok((0..t.nrows()).map(|i| t[(i, i)]).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::tests_support::lcg;
+
+    fn check_schur(a: &DMatrix<f64>, t: &DMatrix<C64>, q: &DMatrix<C64>) -> (f64, f64) {
+        let n = a.nrows();
+        let ac = a.map(|x| C64::new(x, 0.0));
+        let res = (&ac - q * t * q.adjoint()).norm() / a.norm().max(f64::MIN_POSITIVE);
+        let orth = (q.adjoint() * q - DMatrix::<C64>::identity(n, n)).norm();
+        for j in 0..n {
+            for i in (j + 1)..n {
+                assert_eq!(t[(i, j)], C64::new(0.0, 0.0));
+            }
+        }
+        (res, orth)
+    }
+
+    #[test]
+    fn schur_small_known() {
+        // (s+1)(s+2)(s^2+2s+5) companion
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                -5.0, -13.0, -19.0, -10.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+                0.0,
+            ],
+        );
+        let (t, q) = complex_schur(&a).unwrap();
+        let (res, orth) = check_schur(&a, &t, &q);
+        assert!(res < 1e-14 && orth < 1e-14, "{res} {orth}");
+        let mut e = eigvals_robust(&a).unwrap();
+        e.sort_by(|x, y| {
+            x.re.partial_cmp(&y.re)
+                .unwrap()
+                .then(x.im.partial_cmp(&y.im).unwrap())
+        });
+        assert!((e[0] - C64::new(-2.0, 0.0)).norm() < 1e-12);
+        assert!((e[1] - C64::new(-1.0, -2.0)).norm() < 1e-12);
+        assert!((e[2] - C64::new(-1.0, 0.0)).norm() < 1e-12);
+        assert!((e[3] - C64::new(-1.0, 2.0)).norm() < 1e-12);
+        // 1x1, 0x0, zero matrix, rotation
+        assert!(
+            complex_schur(&DMatrix::from_element(1, 1, 3.0)).unwrap().0[(0, 0)]
+                == C64::new(3.0, 0.0)
+        );
+        assert!(complex_schur(&DMatrix::zeros(0, 0)).unwrap().0.is_empty());
+        let (t, _) = complex_schur(&DMatrix::zeros(5, 5)).unwrap();
+        assert!(t.norm() == 0.0);
+        let r = DMatrix::from_row_slice(2, 2, &[0.0, -1.0, 1.0, 0.0]);
+        let (t, q) = complex_schur(&r).unwrap();
+        let (res, _) = check_schur(&r, &t, &q);
+        assert!(res < 1e-15);
+        assert!((t[(0, 0)].im.abs() - 1.0).abs() < 1e-15);
+        assert!(complex_schur(&DMatrix::zeros(2, 3)).is_err());
+    }
+
+    #[test]
+    fn reorder_and_balance() {
+        let mut seed = 5u64;
+        let n = 30;
+        let a = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed));
+        let (mut t, mut q) = complex_schur(&a).unwrap();
+        let ev0: Vec<C64> = (0..n).map(|i| t[(i, i)]).collect();
+        let k = reorder_schur(&mut t, &mut q, |z| z.re < 0.0);
+        assert_eq!(k, ev0.iter().filter(|z| z.re < 0.0).count());
+        for i in 0..n {
+            assert_eq!(t[(i, i)].re < 0.0, i < k);
+        }
+        let (res, orth) = check_schur(&a, &t, &q);
+        assert!(res < 1e-13 && orth < 1e-13, "{res} {orth}");
+        // balancing is an exact similarity
+        let dd: Vec<f64> = (0..n).map(|i| 10f64.powi(i as i32 % 7 - 3)).collect();
+        let ab = DMatrix::from_fn(n, n, |i, j| a[(i, j)] * dd[j] / dd[i]);
+        let (b, d) = balance(&ab);
+        let back = DMatrix::from_fn(n, n, |i, j| b[(i, j)] * d[i] / d[j]);
+        assert!((back - &ab).norm() <= 1e-15 * ab.norm());
+        assert!(b.norm() < 1e-2 * ab.norm());
+    }
+}
