@@ -32,7 +32,7 @@ pub fn wk() -> Result<StateSpace, HinfError> {
     StateSpace::new(a, b, c, d, None)
 }
 
-/// Everything a design records (issue: weights, K_w1, γ_opt, γ, verified norm, order,
+/// Everything a design records (weights, K_w1, γ_opt, γ, verified norm, order,
 /// closed-loop poles, analytic RMS force).
 #[derive(Debug, Clone, Serialize)]
 pub struct DesignRecord {

@@ -13,8 +13,8 @@ pub struct Weights {
     pub w1_hz: f64,
     /// W1 damping (sets its bandwidth). Default 1.0: the half-power band of the band-pass,
     /// f0·(√(1+ζ²) ∓ ζ) = 2.65–15.5 Hz, has the width of that of the ISO 2631-1 Wk curve
-    /// (2.9–16.6 Hz, ratio 5.7) the paper says W1 follows. (Session 1 used 0.5, a 4.0–10.4 Hz
-    /// band: the Seat design then beat the Passenger design on head 1, see the crate README.)
+    /// (2.9–16.6 Hz, ratio 5.7) the paper says W1 follows. (With 0.5, a 4.0–10.4 Hz band,
+    /// the Seat design beats the Passenger design on head 1, see the crate README.)
     pub w1_zeta: f64,
     /// W2: first-order low-pass on the sprung vertical velocity, corner [Hz].
     pub w2_hz: f64,
