@@ -1,13 +1,15 @@
 //! Accuracy and speed of the eigenvalue routines of the workspace against `faer`.
 //!
 //! Routines compared on each matrix:
-//! * `hqr`      — [`hinf::linalg::eigvals`] (nalgebra balancing + Hessenberg, EISPACK `hqr`);
-//! * `vm`       — [`vehicle_model::eigenvalues`] (nalgebra balancing + real Schur);
+//! * `eigvals`  — [`hinf::decomp::eigvals`] ([`hinf::decomp::balance`] + faer; also behind
+//!   [`hinf::decomp::spectral_radius`] and [`hinf::decomp::spectral_abscissa`]);
 //! * `robust`   — [`hinf::decomp::eigvals_robust`] (balancing + complex Schur, ZLAHQR);
-//! * `faer`     — `faer::Mat::eigenvalues` (faer 0.19, real Schur, no balancing);
-//! * `faer+bal` — `faer` after [`hinf::decomp::balance`];
-//! * `rho_sq`   — [`hinf::linalg::spectral_radius`] (Gelfand's formula by repeated squaring);
-//! * `alpha_ex` — [`hinf::linalg::spectral_abscissa`] (ρ of the matrix exponential).
+//! * `vm`       — [`vehicle_model::eigenvalues`] (nalgebra balancing + faer);
+//! * `faer`     — `faer::Mat::eigenvalues` alone (faer 0.19, no balancing).
+//!
+//! The README's table was measured with this example at the commit that introduced it, when
+//! the crate still had the EISPACK `hqr` port, ρ by repeated squaring and α via the matrix
+//! exponential, which it compared as well.
 //!
 //! Matrices: `known_N` — `A = T⁻¹ J T` formed exactly in integer arithmetic (J real block
 //! diagonal with 1×1 and 2×2 blocks `[a b; −b a]`, T = (I+U)(I+L) unimodular with unit
@@ -185,27 +187,15 @@ fn faer_eig(a: &DMatrix<f64>) -> Result<Spectrum, String> {
         .map_err(|_| "faer panicked".to_string())
 }
 
-/// Outcome of one routine on one matrix: a spectrum, or only ρ, or only α.
-enum Out {
-    Spec(Spectrum),
-    Rho(f64),
-    Alpha(f64),
-}
+const ROUTINES: [&str; 4] = ["eigvals", "robust", "vm", "faer"];
 
-const ROUTINES: [&str; 7] = [
-    "hqr", "vm", "robust", "faer", "faer+bal", "rho_sq", "alpha_ex",
-];
-
-fn run(r: &str, a: &DMatrix<f64>) -> Result<Out, String> {
+fn run(r: &str, a: &DMatrix<f64>) -> Result<Spectrum, String> {
     let e = |e: &dyn std::fmt::Display| e.to_string();
     Ok(match r {
-        "hqr" => Out::Spec(hinf::linalg::eigvals(a).map_err(|x| e(&x))?),
-        "vm" => Out::Spec(vehicle_model::eigenvalues(a).map_err(|x| e(&x))?),
-        "robust" => Out::Spec(hinf::decomp::eigvals_robust(a).map_err(|x| e(&x))?),
-        "faer" => Out::Spec(faer_eig(a)?),
-        "faer+bal" => Out::Spec(faer_eig(&hinf::decomp::balance(a).0)?),
-        "rho_sq" => Out::Rho(hinf::linalg::spectral_radius(a).map_err(|x| e(&x))?),
-        "alpha_ex" => Out::Alpha(hinf::linalg::spectral_abscissa(a).map_err(|x| e(&x))?),
+        "eigvals" => hinf::decomp::eigvals(a).map_err(|x| e(&x))?,
+        "robust" => hinf::decomp::eigvals_robust(a).map_err(|x| e(&x))?,
+        "vm" => vehicle_model::eigenvalues(a).map_err(|x| e(&x))?,
+        "faer" => faer_eig(a)?,
         _ => return Err("unknown routine".into()),
     })
 }
@@ -240,9 +230,7 @@ fn main() {
             .and_then(|i| args.get(i + 1).cloned())
     };
     let designs = get("--designs").unwrap_or_else(|| "/tmp/d".into());
-    let budget: f64 = get("--budget")
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0.3);
+    let budget: f64 = get("--budget").and_then(|s| s.parse().ok()).unwrap_or(0.3);
     let values = args.iter().any(|a| a == "--values");
     let mut cases = Vec::new();
     for n in [53, 61, 122] {
@@ -287,7 +275,10 @@ fn main() {
             .map(|r| format!("{r:>26}"))
             .collect::<String>()
     );
-    println!("{:<22} {:>4} | each cell: eig err / rho-or-alpha err / median time", "", "");
+    println!(
+        "{:<22} {:>4} | each cell: eig err / rho-or-alpha err / median time",
+        "", ""
+    );
     for c in &cases {
         let discrete = c.name.contains("_disc_");
         let mut cells = Vec::new();
@@ -306,21 +297,12 @@ fn main() {
             let cell = match out {
                 Err(e) => format!("FAIL({})", e.chars().take(12).collect::<String>()),
                 Ok(o) => {
-                    let (ee, q) = match o {
-                        Out::Spec(s) => {
-                            let ee = c.reference.as_ref().map(|rf| eig_err(&s, rf));
-                            let q = if discrete {
-                                (rho(&s) - ref_rho).abs() / ref_rho
-                            } else {
-                                (alpha(&s) - ref_alpha).abs() / ref_alpha.abs().max(1e-300)
-                            };
-                            (ee, q)
-                        }
-                        Out::Rho(x) => (None, (x - ref_rho).abs() / ref_rho),
-                        Out::Alpha(x) => (
-                            None,
-                            (x - ref_alpha).abs() / ref_alpha.abs().max(1e-300),
-                        ),
+                    let s = o;
+                    let ee = c.reference.as_ref().map(|rf| eig_err(&s, rf));
+                    let q = if discrete {
+                        (rho(&s) - ref_rho).abs() / ref_rho
+                    } else {
+                        (alpha(&s) - ref_alpha).abs() / ref_alpha.abs().max(1e-300)
                     };
                     let ee = ee.map_or("-".to_string(), |x| format!("{x:.0e}"));
                     let q = if q.is_nan() {
@@ -343,9 +325,8 @@ fn main() {
             let v: Vec<String> = ROUTINES
                 .iter()
                 .map(|r| match run(r, &c.a) {
-                    Ok(Out::Spec(s)) if discrete => format!("{:.12e}", rho(&s)),
-                    Ok(Out::Spec(s)) => format!("{:.12e}", alpha(&s)),
-                    Ok(Out::Rho(x)) | Ok(Out::Alpha(x)) => format!("{x:.12e}"),
+                    Ok(s) if discrete => format!("{:.12e}", rho(&s)),
+                    Ok(s) => format!("{:.12e}", alpha(&s)),
                     Err(_) => "FAIL".into(),
                 })
                 .collect();

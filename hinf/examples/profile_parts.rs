@@ -10,7 +10,7 @@ fn main() {
     let n = p.nstates();
     let h = nalgebra::DMatrix::from_fn(2 * n, 2 * n, |i, j| ((i * 7 + j * 13) % 17) as f64 - 8.0);
     let t = Instant::now();
-    let _ = hinf::linalg::eigvals(&h);
+    let _ = hinf::decomp::eigvals(&h);
     println!(
         "eigvals {}x{}: {:.3} s",
         2 * n,

@@ -20,7 +20,7 @@ pub fn bench_plant(n: usize) -> (StateSpace, usize, usize) {
     let scale = 1.0 / (n as f64).sqrt();
     let mut a = DMatrix::from_fn(n, n, |_, _| r() * scale * 2.0);
     // shift so that a few modes are unstable (max Re λ = +0.2)
-    let amax = hinf::linalg::eigvals(&a)
+    let amax = hinf::decomp::eigvals(&a)
         .unwrap_or_default()
         .iter()
         .map(|z| z.re)

@@ -1,9 +1,10 @@
 //! Matrix decompositions: diagonal balancing, complex Schur form, eigenvalue reordering
 //! and eigenvalues.
 //!
-//! This module depends only on [`crate::linalg`] and [`crate::error`]; the equation
-//! solvers built on it are [`crate::lyap::lyap_schur`] (Bartels–Stewart) and
-//! [`crate::riccati::care`] (Laub's Schur method).
+//! This module depends only on [`crate::error`] (and on `faer` for [`eigvals`]); the
+//! equation solvers built on it are [`crate::lyap::lyap_schur`] (Bartels–Stewart) and
+//! [`crate::riccati::care`] (Laub's Schur method). The README section "Eigenvalues: what
+//! is used and why" has the measured accuracy and speed of the eigenvalue routines.
 //!
 //! * [`balance`] / [`balance_leading`] — LAPACK xGEBAL-style power-of-2 scaling (no
 //!   permutations), of a square matrix or of the leading rows/columns of a rectangular one;
@@ -11,7 +12,9 @@
 //! * [`complex_schur_balanced`] — the same after balancing, `A = D Q T Qᴴ D⁻¹`;
 //! * [`reorder_schur`] — move selected eigenvalues to the leading block (LAPACK ZTRSEN /
 //!   ZTREXC logic);
-//! * [`eigvals_robust`] — eigenvalues from the balanced complex Schur form.
+//! * [`eigvals`] — eigenvalues by faer's real Schur form after [`balance`];
+//! * [`eigvals_robust`] — eigenvalues from the balanced complex Schur form;
+//! * [`spectral_radius`], [`spectral_abscissa`] — max |λ| and max Re λ from [`eigvals`].
 //!
 //! # References
 //! G. H. Golub, C. F. Van Loan, *Matrix Computations*, 4th ed., Johns Hopkins 2013,
@@ -19,8 +22,12 @@
 //! M. Ahues, F. Tisseur (deflation criterion of ZLAHQR); B. N. Parlett, C. Reinsch,
 //! Numer. Math. 13 (1969) 293–304.
 use crate::error::HinfError;
-use crate::linalg::{C64, EPS};
-use nalgebra::DMatrix;
+use nalgebra::{Complex, DMatrix};
+
+/// Complex scalar (the same type as [`crate::linalg::C64`]).
+type C64 = Complex<f64>;
+/// Machine epsilon.
+const EPS: f64 = f64::EPSILON;
 
 #[inline]
 fn cabs1(z: C64) -> f64 {
@@ -506,8 +513,7 @@ pub fn reorder_schur(
 /// Eigenvalues of a real square matrix from the balanced complex Schur form.
 ///
 /// # Purpose
-/// Robust alternative to [`crate::linalg::eigvals`] (which can fail to converge on large
-/// badly scaled non-normal matrices). Eigenvalues are returned in the order of the
+/// The crate's own eigenvalue routine (no external code), the fallback of [`eigvals`]. Eigenvalues are returned in the order of the
 /// diagonal of T (not sorted; complex-conjugate pairs are not exactly conjugate).
 ///
 /// # Errors
@@ -515,6 +521,77 @@ pub fn reorder_schur(
 pub fn eigvals_robust(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
     let (t, _, _) = complex_schur_balanced(a)?;
     Ok((0..t.nrows()).map(|i| t[(i, i)]).collect())
+}
+
+/// Eigenvalues of a general real square matrix.
+///
+/// # Purpose
+/// The eigenvalue routine of the crate (stability margins, pole bounds, spectral radius and
+/// abscissa). Returned in no particular order; complex pairs come as (λ, λ̄).
+///
+/// # Method
+/// Diagonal balancing ([`balance`], exact powers of 2), then faer's eigenvalue routine
+/// (`faer::Mat::eigenvalues`, faer 0.19: Householder reduction to Hessenberg form and the
+/// Francis double-shift / multishift QR iteration with aggressive early deflation on the
+/// real Schur form, as LAPACK DHSEQR; pure Rust). Balancing is not optional: on badly
+/// scaled matrices faer alone loses all accuracy (see the README's eigenvalue section). If
+/// faer's result is not finite, or faer panics, [`eigvals_robust`] is used instead.
+///
+/// # References
+/// B. N. Parlett, C. Reinsch, Numer. Math. 13 (1969) 293–304; K. Braman, R. Byers,
+/// R. Mathias, SIAM J. Matrix Anal. Appl. 23 (2002) 929–947 and 948–973 (multishift QR,
+/// aggressive early deflation); faer, <https://faer-rs.github.io>.
+///
+/// # Errors
+/// [`HinfError::Dimension`] for non-square input, [`HinfError::InvalidArgument`] for
+/// non-finite entries, errors of [`eigvals_robust`] on the fallback path.
+pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(HinfError::Dimension(format!(
+            "eigvals: matrix is {} x {}, must be square",
+            n,
+            a.ncols()
+        )));
+    }
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(HinfError::InvalidArgument(
+            "eigvals: matrix has non-finite entries".into(),
+        ));
+    }
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let (b, _) = balance(a);
+    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| b[(i, j)]);
+    let ev = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        m.eigenvalues::<faer::complex_native::c64>()
+    }));
+    match ev {
+        Ok(v) if v.len() == n && v.iter().all(|z| z.re.is_finite() && z.im.is_finite()) => {
+            Ok(v.iter().map(|z| C64::new(z.re, z.im)).collect())
+        }
+        _ => eigvals_robust(a),
+    }
+}
+
+/// Spectral radius ρ(A) = max |λ_i(A)| (0 for an empty matrix), from [`eigvals`].
+///
+/// # Errors
+/// As [`eigvals`].
+pub fn spectral_radius(a: &DMatrix<f64>) -> Result<f64, HinfError> {
+    Ok(eigvals(a)?.iter().map(|z| z.norm()).fold(0.0, f64::max))
+}
+
+/// Spectral abscissa max Re λ_i(A) (−∞ for an empty matrix), from [`eigvals`].
+///
+/// # Errors
+/// As [`eigvals`].
+pub fn spectral_abscissa(a: &DMatrix<f64>) -> Result<f64, HinfError> {
+    Ok(eigvals(a)?
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max))
 }
 
 #[cfg(test)]
@@ -596,5 +673,81 @@ mod tests {
         let back = DMatrix::from_fn(n, n, |i, j| b[(i, j)] * d[i] / d[j]);
         assert!((back - &ab).norm() <= 1e-15 * ab.norm());
         assert!(b.norm() < 1e-2 * ab.norm());
+    }
+    #[test]
+    fn eigvals_of_companion_and_random() {
+        // (s+1)(s+2)(s^2+2s+5)
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                -5.0, -13.0, -19.0, -10.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+                0.0,
+            ],
+        );
+        let mut e = eigvals(&a).unwrap();
+        e.sort_by(|x, y| {
+            x.re.partial_cmp(&y.re)
+                .unwrap()
+                .then(x.im.partial_cmp(&y.im).unwrap())
+        });
+        assert!((e[0].re + 2.0).abs() < 1e-10);
+        assert!((e[1].re + 1.0).abs() < 1e-10 && (e[1].im + 2.0).abs() < 1e-10);
+        assert!((e[3].re + 1.0).abs() < 1e-10 && (e[3].im - 2.0).abs() < 1e-10);
+        // random matrices: trace and determinant consistency
+        let mut seed = 7u64;
+        for n in [3usize, 10, 40, 120] {
+            let m = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed));
+            let e = eigvals(&m).unwrap();
+            let tr: f64 = e.iter().map(|z| z.re).sum();
+            assert!((tr - m.trace()).abs() < 1e-9 * n as f64, "n={n}");
+            let imsum: f64 = e.iter().map(|z| z.im).sum();
+            assert!(imsum.abs() < 1e-9);
+            // each eigenvalue makes (A - lambda I) singular
+            for z in e.iter().take(5) {
+                let mc = m.map(|x| C64::new(x, 0.0)) - DMatrix::<C64>::identity(n, n) * *z;
+                let s = nalgebra::SVD::new(mc, false, false);
+                let smin = s
+                    .singular_values
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min);
+                assert!(smin < 1e-8 * n as f64, "smin {smin}");
+            }
+        }
+    }
+
+    #[test]
+    fn eigvals_of_badly_scaled_matrix_and_errors() {
+        // exact power-of-2 similarity of diag(-1, -2, ..., -8) plus a nilpotent coupling:
+        // the eigenvalues are exactly -1..-8; entries span 2^±40
+        let n = 8;
+        let d: Vec<f64> = (0..n)
+            .map(|i| 2f64.powi(10 * (i as i32 % 5) - 20))
+            .collect();
+        let a0 = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                -(i as f64 + 1.0)
+            } else if j > i {
+                ((i + 2 * j) % 5) as f64
+            } else {
+                0.0
+            }
+        });
+        let a = DMatrix::from_fn(n, n, |i, j| a0[(i, j)] * d[j] / d[i]);
+        let mut e = eigvals(&a).unwrap();
+        e.sort_by(|x, y| y.re.total_cmp(&x.re));
+        for (k, z) in e.iter().enumerate() {
+            assert!(
+                (z - C64::new(-(k as f64 + 1.0), 0.0)).norm() < 1e-12,
+                "{e:?}"
+            );
+        }
+        assert!((spectral_radius(&a).unwrap() - 8.0).abs() < 1e-12);
+        assert!((spectral_abscissa(&a).unwrap() + 1.0).abs() < 1e-12);
+        assert!(eigvals(&DMatrix::zeros(2, 3)).is_err());
+        assert!(eigvals(&DMatrix::from_element(2, 2, f64::NAN)).is_err());
+        assert!(eigvals(&DMatrix::zeros(0, 0)).unwrap().is_empty());
+        assert_eq!(spectral_radius(&DMatrix::zeros(0, 0)).unwrap(), 0.0);
     }
 }

@@ -203,7 +203,7 @@ fn lyap_kron(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfErr
 /// Schur form (same convention as [`lyap`]).
 ///
 /// # Purpose
-/// Lyapunov solver that does not depend on [`crate::linalg::eigvals`]; A need not be
+/// Lyapunov solver on the complex Schur form of [`complex_schur`]; A need not be
 /// Hurwitz, only `λ_i + λ̄_j ≠ 0` for all eigenvalue pairs.
 ///
 /// # Method
@@ -447,7 +447,7 @@ mod tests {
 
     fn stable_random(n: usize, seed: &mut u64, shift: f64) -> DMatrix<f64> {
         let m = DMatrix::from_fn(n, n, |_, _| lcg(seed));
-        let ev = linalg::eigvals(&m).unwrap();
+        let ev = crate::decomp::eigvals(&m).unwrap();
         let amax = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
         m - DMatrix::identity(n, n) * (amax + shift)
     }

@@ -100,11 +100,11 @@ pub fn observer_gain(sys: &StateSpace, q: f64) -> Result<DMatrix<f64>, HinfError
     let acl = &sys.a - &l * &sys.c;
     let (bound, ok) = match sys.dt {
         None => {
-            let b = linalg::spectral_abscissa(&acl)?;
+            let b = crate::decomp::spectral_abscissa(&acl)?;
             (b, b < 0.0)
         }
         Some(_) => {
-            let b = linalg::spectral_radius(&acl)?;
+            let b = crate::decomp::spectral_radius(&acl)?;
             (b, b < 1.0)
         }
     };
@@ -119,7 +119,7 @@ pub fn observer_gain(sys: &StateSpace, q: f64) -> Result<DMatrix<f64>, HinfError
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linalg::{spectral_abscissa, spectral_radius};
+    use crate::decomp::{spectral_abscissa, spectral_radius};
 
     fn unstable(dt: Option<f64>) -> StateSpace {
         // poles: continuous 2, -1, -3±4j (mode 2 observable); discrete 1.88, 0.5, 0.9±0.3j

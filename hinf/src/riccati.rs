@@ -488,7 +488,7 @@ mod ill_conditioned {
     /// X with eigenvalues spread over ~12 decades (rcond(X) ~ 3e-13), obtained from a
     /// well-conditioned CARE by a diagonal state similarity (‖H‖ ~ 3e6): the solution
     /// must still be stabilising, positive definite and have a rounding-level residual
-    /// (Newton steps are taken only if the sign-function result is not already there).
+    /// (Newton steps are taken only if the Schur-method result is not already there).
     #[test]
     fn care_with_ill_conditioned_solution() {
         let n = 6;

@@ -102,7 +102,7 @@ fn complex_schur_special_matrices() {
 #[test]
 fn complex_schur_badly_scaled_nonnormal() {
     let mut seed = 4242u64;
-    let mut hqr_failures = 0;
+    let mut eigvals_failures = 0;
     for (trial, n) in [20usize, 61, 122, 175].iter().copied().enumerate() {
         // non-normal core: triangular with large off-diagonal part plus a random perturbation
         let mut core = DMatrix::<f64>::zeros(n, n);
@@ -163,11 +163,11 @@ fn complex_schur_badly_scaled_nonnormal() {
             (sum1 - sum2).norm() < 1e-8 * n as f64,
             "trace of spectra n={n}"
         );
-        if linalg::eigvals(&a).is_err() {
-            hqr_failures += 1;
+        if hinf::decomp::eigvals(&a).is_err() {
+            eigvals_failures += 1;
         }
     }
-    println!("crate hqr (linalg::eigvals) failures on these: {hqr_failures}/4");
+    println!("decomp::eigvals failures on these: {eigvals_failures}/4");
 }
 
 #[test]
@@ -571,12 +571,12 @@ const CASES: [(&str, f64, f64); 4] = [
 ];
 
 /// The X and Y Riccati equations of the plants at several γ: care must solve all of
-/// them with a small residual, agree with the sign-function `care` where that succeeds,
+/// them with a small residual, agree with the sign-function oracle where that succeeds,
 /// and succeed where it fails.
 #[test]
 fn suspension_riccati_equations() {
-    let mut old_failures = Vec::new();
-    let mut hqr_failures = Vec::new();
+    let mut sign_failures = Vec::new();
+    let mut eigvals_failures = Vec::new();
     for (name, _gref, gopt) in CASES {
         let nz = normalized(&load_plant(name), 4, 4);
         let base = gopt;
@@ -615,9 +615,9 @@ fn suspension_riccati_equations() {
                 h.view_mut((0, n), (n, n)).copy_from(r);
                 h.view_mut((n, 0), (n, n)).copy_from(&(-q));
                 h.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
-                if let Err(e) = linalg::eigvals(&h) {
-                    println!("    linalg::eigvals(H) FAILS: {e}");
-                    hqr_failures.push(format!("{name} γ={gamma:.3} {which}: {e}"));
+                if let Err(e) = hinf::decomp::eigvals(&h) {
+                    println!("    decomp::eigvals(H) FAILS: {e}");
+                    eigvals_failures.push(format!("{name} γ={gamma:.3} {which}: {e}"));
                 }
                 assert_eq!(eigvals_robust(&h).unwrap().len(), 2 * n);
                 match care_sign_function(a, r, q) {
@@ -630,7 +630,7 @@ fn suspension_riccati_equations() {
                     }
                     Err(e) => {
                         println!("    sign-function care FAILS: {e}");
-                        old_failures.push(format!("{name} γ={gamma:.3} {which}: {e}"));
+                        sign_failures.push(format!("{name} γ={gamma:.3} {which}: {e}"));
                     }
                 }
             }
@@ -638,20 +638,20 @@ fn suspension_riccati_equations() {
     }
     println!(
         "sign-function failures solved by care ({}):",
-        old_failures.len()
+        sign_failures.len()
     );
-    for f in &old_failures {
+    for f in &sign_failures {
         println!("  {f}");
     }
     println!(
-        "linalg::eigvals failures on these Hamiltonians ({}):",
-        hqr_failures.len()
+        "decomp::eigvals failures on these Hamiltonians ({}):",
+        eigvals_failures.len()
     );
-    for f in &hqr_failures {
+    for f in &eigvals_failures {
         println!("  {f}");
     }
     assert!(
-        !old_failures.is_empty(),
+        !sign_failures.is_empty(),
         "expected the sign-function solver to fail on some of these"
     );
 }
@@ -769,7 +769,7 @@ fn care_ill_conditioned_solution() {
 /// sign function, an independent method to compare [`care`] (Laub's Schur method) with.
 ///
 /// Method: Hamiltonian scaling `H_σ = [A σR; −Q/σ −A']`, σ = sqrt(‖Q‖_F/‖R‖_F); imaginary-axis
-/// test on the eigenvalues of H_σ ([`linalg::eigvals`]: `|Re λ| ≤ 1e-10‖H‖₁` and
+/// test on the eigenvalues of H_σ ([`hinf::decomp::eigvals`]: `|Re λ| ≤ 1e-10‖H‖₁` and
 /// `|Re λ| ≤ 1e-6|λ|`); Newton iteration `Z ← (cZ + (cZ)⁻¹)/2`, `Z₀ = H_σ`, with
 /// determinantal scaling `c = |det Z|^{-1/2n}` for the first 10 steps, converging to
 /// `W = sign(H_σ)`; X is the least-squares (SVD) solution of
@@ -813,7 +813,7 @@ fn care_sign_function(
     let nh = norm1(&h);
     diag.norm_h = nh;
     {
-        let ev = linalg::eigvals(&h)?;
+        let ev = hinf::decomp::eigvals(&h)?;
         let mut worst = (f64::INFINITY, 0.0);
         for z in &ev {
             if z.re.abs() < worst.0 {
@@ -942,7 +942,7 @@ fn care_sign_function(
     diag.min_eig = ev.first().copied().unwrap_or(0.0);
     diag.max_eig = ev.last().copied().unwrap_or(0.0);
     let acl = a + r * &x;
-    diag.closed_loop_abscissa = linalg::eigvals(&acl)?
+    diag.closed_loop_abscissa = hinf::decomp::eigvals(&acl)?
         .iter()
         .map(|z| z.re)
         .fold(f64::NEG_INFINITY, f64::max);

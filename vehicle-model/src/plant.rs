@@ -650,32 +650,44 @@ impl LinearPlant {
             .ok_or_else(|| ModelError::Numerical("A is singular: no static solution".into()))
     }
 
-    /// Eigenvalues of A (real Schur decomposition, nalgebra), in no particular order.
+    /// Eigenvalues of A, in no particular order (see [`eigenvalues`]).
     pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, ModelError> {
         eigenvalues(&self.a)
     }
 }
 
-/// Eigenvalues of a square matrix: Parlett–Reinsch balancing (a diagonal similarity, which
-/// leaves the eigenvalues unchanged) followed by nalgebra's real Schur decomposition with a
-/// bounded iteration count. If the QR iteration stalls at the tightest tolerance it is
-/// retried with a slightly looser one; an error is returned instead of an endless loop.
+/// Eigenvalues of a square matrix, in no particular order.
+///
+/// Method: Parlett–Reinsch balancing (nalgebra `balance_parlett_reinsch`, a power-of-2
+/// diagonal similarity that leaves the eigenvalues unchanged), then faer's eigenvalue
+/// routine (`faer::Mat::eigenvalues`: Hessenberg reduction and the Francis double-shift /
+/// multishift QR iteration on the real Schur form, pure Rust). faer is used because
+/// nalgebra's real Schur iteration does not converge on the 53- and 61-state H∞
+/// generalized plants and closed loops built from this model (measured in the hinf README,
+/// section "Eigenvalues: what is used and why"). A non-finite result, or a panic inside
+/// faer, is reported as an error.
+///
+/// References: B. N. Parlett, C. Reinsch, Numer. Math. 13 (1969) 293–304; K. Braman,
+/// R. Byers, R. Mathias, SIAM J. Matrix Anal. Appl. 23 (2002) 929–973.
 pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, ModelError> {
     check_len("square matrix", m.nrows(), m.ncols())?;
     if m.iter().any(|v| !v.is_finite()) {
         return Err(ModelError::Numerical("non-finite matrix entry".into()));
     }
+    let n = m.nrows();
     let mut balanced = m.clone();
     nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
-    let max_iter = 1000 * m.nrows().max(1);
-    for eps in [f64::EPSILON, 4.0 * f64::EPSILON, 16.0 * f64::EPSILON] {
-        if let Some(schur) = nalgebra::linalg::Schur::try_new(balanced.clone(), eps, max_iter) {
-            return Ok(schur.complex_eigenvalues().iter().copied().collect());
-        }
+    let fm = faer::Mat::<f64>::from_fn(n, n, |i, j| balanced[(i, j)]);
+    let ev = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        fm.eigenvalues::<faer::complex_native::c64>()
+    }))
+    .map_err(|_| ModelError::Numerical("eigenvalue iteration failed".into()))?;
+    if ev.len() != n || ev.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+        return Err(ModelError::Numerical(
+            "eigenvalue iteration did not converge".into(),
+        ));
     }
-    Err(ModelError::Numerical(
-        "Schur decomposition did not converge".into(),
-    ))
+    Ok(ev.iter().map(|z| Complex::new(z.re, z.im)).collect())
 }
 
 #[cfg(test)]
