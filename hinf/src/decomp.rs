@@ -686,12 +686,11 @@ mod tests {
             ],
         );
         let mut e = eigvals(&a).unwrap();
-        e.sort_by(|x, y| {
-            x.re.partial_cmp(&y.re)
-                .unwrap()
-                .then(x.im.partial_cmp(&y.im).unwrap())
-        });
-        assert!((e[0].re + 2.0).abs() < 1e-10);
+        // sort by (Re rounded, Im): the three eigenvalues with Re = -1 tie up to rounding
+        let key = |z: &C64| ((z.re * 1e6).round() as i64, (z.im * 1e6).round() as i64);
+        e.sort_by_key(key);
+        assert_eq!(e.len(), 4, "{e:?}");
+        assert!((e[0].re + 2.0).abs() < 1e-10, "{e:?}");
         assert!((e[1].re + 1.0).abs() < 1e-10 && (e[1].im + 2.0).abs() < 1e-10);
         assert!((e[3].re + 1.0).abs() < 1e-10 && (e[3].im - 2.0).abs() < 1e-10);
         // random matrices: trace and determinant consistency

@@ -145,7 +145,7 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
             -(sys.c.transpose() * (DMatrix::<f64>::identity(p, p) + &sys.d * &ri * &dt_) * &sys.c);
         let h = block(&[&[&a_, &h12], &[&h21, &(-a_.transpose())]])?;
         let nh = norm1(&h);
-        let ev = crate::decomp::eigvals_robust(&h)?;
+        let ev = crate::decomp::eigvals(&h)?;
         let mut ws: Vec<f64> = ev
             .iter()
             .filter(|z| z.im >= 0.0 && (z.re.abs() <= 1e-7 * nh || z.re.abs() <= 1e-6 * z.norm()))

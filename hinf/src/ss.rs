@@ -308,7 +308,7 @@ impl StateSpace {
     /// [`HinfError::NoConvergence`] if the QR iteration fails.
     pub fn poles(&self) -> Result<Vec<C64>, HinfError> {
         self.validate()?;
-        crate::decomp::eigvals_robust(&self.a)
+        crate::decomp::eigvals(&self.a)
     }
 
     /// Stability: continuous max Re(λ) < 0, discrete max |λ| < 1 (strict).

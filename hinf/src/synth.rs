@@ -185,7 +185,7 @@ fn jw_zeros_full_column(
     let dp = vt.transpose() * sinv * u.transpose();
     let at = a - b * &dp * c;
     let ct = (DMatrix::<f64>::identity(d.nrows(), d.nrows()) - d * &dp) * c;
-    let ev = crate::decomp::eigvals_robust(&at)?;
+    let ev = crate::decomp::eigvals(&at)?;
     let na = linalg::norm1(&at).max(1e-300);
     for lam in ev {
         if lam.re.abs() <= 1e-8 * (lam.norm() + 1e-3 * na) {
@@ -226,7 +226,7 @@ pub fn check_assumptions(
     rank_tol: f64,
 ) -> Result<(), HinfError> {
     let p = partition(plant, nmeas, ncon)?;
-    let ev = crate::decomp::eigvals_robust(&p.a)?;
+    let ev = crate::decomp::eigvals(&p.a)?;
     for &lam in &ev {
         if lam.re >= -1e-8 * lam.norm().max(1.0) {
             if pbh_uncontrollable(&p.a, &p.b2, lam, rank_tol)? {
@@ -457,7 +457,7 @@ fn feasible_at(nz: &Normalized, gamma: f64, opts: &Options) -> Result<Feasible, 
     let rho = if n == 0 {
         0.0
     } else {
-        crate::decomp::eigvals_robust(&(&x * &y))
+        crate::decomp::eigvals(&(&x * &y))
             .map_err(|e| e.to_string())?
             .iter()
             .map(|z| z.norm())
