@@ -21,7 +21,7 @@
 //! from `eigen_reference.py` (mpmath, 30 digits): `--dump DIR` writes the matrices, the
 //! script writes `reference.json`, `--reference FILE` reads it.
 //!
-//! Accuracy: `eig` — max over the reference eigenvalues μ of |λ − μ|/|μ| after greedy
+//! Accuracy: `eig` — max over the reference eigenvalues μ of |λ − μ|/ρ(A) after greedy
 //! one-to-one nearest matching; `rho`/`alpha` — relative error of the spectral radius /
 //! abscissa (relative to max(|α|, 1e-300)). Time: median of repeated calls.
 //!
@@ -139,11 +139,12 @@ fn from_designs(dir: &str) -> Vec<Case> {
     out
 }
 
-/// Greedy one-to-one matching: max over μ of |λ − μ| / |μ|.
+/// Greedy one-to-one matching: max over μ of |λ − μ| / ρ(A).
 fn eig_err(got: &[C64], reference: &[C64]) -> f64 {
     if got.len() != reference.len() {
         return f64::INFINITY;
     }
+    let scale = rho(reference).max(1e-300);
     let mut used = vec![false; got.len()];
     let mut worst = 0.0f64;
     let mut order: Vec<usize> = (0..reference.len()).collect();
@@ -163,7 +164,7 @@ fn eig_err(got: &[C64], reference: &[C64]) -> f64 {
             return f64::INFINITY;
         }
         used[best.1] = true;
-        worst = worst.max(best.0 / mu.norm().max(1e-300));
+        worst = worst.max(best.0 / scale);
     }
     worst
 }
