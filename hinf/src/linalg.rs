@@ -74,6 +74,13 @@ pub fn norm1(a: &DMatrix<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Matrix 1-norm (max column sum of moduli) of a complex matrix.
+pub fn norm1_c(a: &DMatrix<C64>) -> f64 {
+    (0..a.ncols())
+        .map(|j| a.column(j).iter().map(|x| x.norm()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
 /// Frobenius norm.
 pub fn normf(a: &DMatrix<f64>) -> f64 {
     a.norm()
@@ -255,214 +262,6 @@ pub fn orth_complement(u: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
     Ok(vecs.columns(k, p - k).into_owned())
 }
 
-/// Eigenvalues of a general real square matrix.
-///
-/// Method: Parlett–Reinsch balancing (nalgebra), Householder reduction to upper
-/// Hessenberg form (nalgebra), then the Francis implicit double-shift QR iteration
-/// with exceptional shifts (EISPACK `hqr`, Wilkinson & Reinsch 1971, Handbook for
-/// Automatic Computation II). Errors with [`HinfError::NoConvergence`] after 60
-/// iterations on one eigenvalue instead of looping forever.
-pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
-    let n = a.nrows();
-    if n != a.ncols() {
-        return Err(HinfError::Dimension(
-            "eigvals of a non-square matrix".into(),
-        ));
-    }
-    if n == 0 {
-        return Ok(vec![]);
-    }
-    if a.iter().any(|x| !x.is_finite()) {
-        return Err(HinfError::InvalidArgument(
-            "eigvals: matrix has non-finite entries".into(),
-        ));
-    }
-    if n == 1 {
-        return Ok(vec![C64::new(a[(0, 0)], 0.0)]);
-    }
-    let mut m = a.clone();
-    let _d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
-    let h = nalgebra::linalg::Hessenberg::new(m).unpack_h();
-    hqr(h)
-}
-
-fn hqr(h: DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
-    let n = h.nrows();
-    // 1-based accessors over a column-major copy
-    let mut a = vec![0.0f64; (n + 1) * (n + 1)];
-    let idx = |i: usize, j: usize| i * (n + 1) + j;
-    for i in 1..=n {
-        for j in 1..=n {
-            a[idx(i, j)] = if i > j + 1 { 0.0 } else { h[(i - 1, j - 1)] };
-        }
-    }
-    let mut wr = vec![0.0f64; n + 1];
-    let mut wi = vec![0.0f64; n + 1];
-    let mut anorm = 0.0;
-    for i in 1..=n {
-        for j in (i.max(2) - 1)..=n {
-            anorm += a[idx(i, j)].abs();
-        }
-    }
-    if anorm == 0.0 {
-        return Ok(vec![C64::new(0.0, 0.0); n]);
-    }
-    let sign = |a: f64, b: f64| if b >= 0.0 { a.abs() } else { -a.abs() };
-    let mut nn = n;
-    let mut t = 0.0;
-    let mut its = 0usize;
-    while nn >= 1 {
-        let mut l = nn;
-        while l >= 2 {
-            let mut s = a[idx(l - 1, l - 1)].abs() + a[idx(l, l)].abs();
-            if s == 0.0 {
-                s = anorm;
-            }
-            if a[idx(l, l - 1)].abs() <= EPS * s {
-                a[idx(l, l - 1)] = 0.0;
-                break;
-            }
-            l -= 1;
-        }
-        let mut x = a[idx(nn, nn)];
-        if l == nn {
-            wr[nn] = x + t;
-            wi[nn] = 0.0;
-            nn -= 1;
-            its = 0;
-            continue;
-        }
-        let mut y = a[idx(nn - 1, nn - 1)];
-        let mut w = a[idx(nn, nn - 1)] * a[idx(nn - 1, nn)];
-        if l == nn - 1 {
-            let p = 0.5 * (y - x);
-            let q = p * p + w;
-            let mut z = q.abs().sqrt();
-            x += t;
-            if q >= 0.0 {
-                z = p + sign(z, p);
-                wr[nn - 1] = x + z;
-                wr[nn] = x + z;
-                if z != 0.0 {
-                    wr[nn] = x - w / z;
-                }
-                wi[nn - 1] = 0.0;
-                wi[nn] = 0.0;
-            } else {
-                wr[nn - 1] = x + p;
-                wr[nn] = x + p;
-                wi[nn - 1] = -z;
-                wi[nn] = z;
-            }
-            if nn < 2 {
-                break;
-            }
-            nn -= 2;
-            its = 0;
-            continue;
-        }
-        if its >= 60 {
-            return Err(HinfError::NoConvergence(format!(
-                "QR eigenvalue iteration (hqr) did not converge for eigenvalue {nn} of {n}"
-            )));
-        }
-        if its > 0 && its.is_multiple_of(10) {
-            t += x;
-            for i in 1..=nn {
-                a[idx(i, i)] -= x;
-            }
-            let s = a[idx(nn, nn - 1)].abs() + a[idx(nn - 1, nn - 2)].abs();
-            x = 0.75 * s;
-            y = x;
-            w = -0.4375 * s * s;
-        }
-        its += 1;
-        let mut m = nn - 2;
-        let (mut p, mut q, mut r);
-        loop {
-            let z = a[idx(m, m)];
-            let r0 = x - z;
-            let s0 = y - z;
-            p = (r0 * s0 - w) / a[idx(m + 1, m)] + a[idx(m, m + 1)];
-            q = a[idx(m + 1, m + 1)] - z - r0 - s0;
-            r = a[idx(m + 2, m + 1)];
-            let s = p.abs() + q.abs() + r.abs();
-            p /= s;
-            q /= s;
-            r /= s;
-            if m == l {
-                break;
-            }
-            let u = a[idx(m, m - 1)].abs() * (q.abs() + r.abs());
-            let v = p.abs() * (a[idx(m - 1, m - 1)].abs() + z.abs() + a[idx(m + 1, m + 1)].abs());
-            if u <= EPS * v {
-                break;
-            }
-            m -= 1;
-        }
-        for i in (m + 2)..=nn {
-            a[idx(i, i - 2)] = 0.0;
-            if i != m + 2 {
-                a[idx(i, i - 3)] = 0.0;
-            }
-        }
-        let mut k = m;
-        while k < nn {
-            if k != m {
-                p = a[idx(k, k - 1)];
-                q = a[idx(k + 1, k - 1)];
-                r = 0.0;
-                if k != nn - 1 {
-                    r = a[idx(k + 2, k - 1)];
-                }
-                x = p.abs() + q.abs() + r.abs();
-                if x != 0.0 {
-                    p /= x;
-                    q /= x;
-                    r /= x;
-                }
-            }
-            let s = sign((p * p + q * q + r * r).sqrt(), p);
-            if s != 0.0 {
-                if k == m {
-                    if l != m {
-                        a[idx(k, k - 1)] = -a[idx(k, k - 1)];
-                    }
-                } else {
-                    a[idx(k, k - 1)] = -s * x;
-                }
-                p += s;
-                x = p / s;
-                y = q / s;
-                let z = r / s;
-                q /= p;
-                r /= p;
-                for j in k..=nn {
-                    let mut pp = a[idx(k, j)] + q * a[idx(k + 1, j)];
-                    if k != nn - 1 {
-                        pp += r * a[idx(k + 2, j)];
-                        a[idx(k + 2, j)] -= pp * z;
-                    }
-                    a[idx(k + 1, j)] -= pp * y;
-                    a[idx(k, j)] -= pp * x;
-                }
-                let mmin = if nn < k + 3 { nn } else { k + 3 };
-                for i in l..=mmin {
-                    let mut pp = x * a[idx(i, k)] + y * a[idx(i, k + 1)];
-                    if k != nn - 1 {
-                        pp += z * a[idx(i, k + 2)];
-                        a[idx(i, k + 2)] -= pp * r;
-                    }
-                    a[idx(i, k + 1)] -= pp * q;
-                    a[idx(i, k)] -= pp;
-                }
-            }
-            k += 1;
-        }
-    }
-    Ok((1..=n).map(|i| C64::new(wr[i], wi[i])).collect())
-}
-
 /// Convert a real matrix to complex.
 pub fn to_c(a: &DMatrix<f64>) -> DMatrix<C64> {
     a.map(|x| C64::new(x, 0.0))
@@ -475,98 +274,16 @@ pub fn solve_c(a: DMatrix<C64>, b: &DMatrix<C64>, what: &str) -> Result<DMatrix<
         .ok_or_else(|| HinfError::Singular(format!("{what} is singular")))
 }
 
-/// Spectral radius ρ(A) = lim ‖A^k‖^{1/k} (Gelfand's formula), evaluated with k = 2^60 by
-/// repeated squaring with a running log-scale, so that it is robust where an eigenvalue
-/// iteration is not (large, non-normal closed loops). Relative accuracy about
-/// ln(κ)/2^60 for an eigenvector condition κ. Reference: N. J. Higham, *Functions of
-/// Matrices*, SIAM 2008, §B.
-pub fn spectral_radius(a: &DMatrix<f64>) -> Result<f64, HinfError> {
-    let mut m = a.clone();
-    let mut log_scale = 0.0f64;
-    let mut k = 1.0f64;
-    for _ in 0..60 {
-        let nrm = m.norm();
-        if nrm == 0.0 {
-            return Ok(0.0);
-        }
-        if !nrm.is_finite() {
-            return Err(HinfError::InvalidArgument(
-                "spectral radius: non-finite matrix".into(),
-            ));
-        }
-        m /= nrm;
-        log_scale += nrm.ln() / k;
-        m = &m * &m;
-        k *= 2.0;
-    }
-    let nrm = m.norm();
-    let tail = if nrm > 0.0 {
-        nrm.ln() / k
-    } else {
-        f64::NEG_INFINITY
-    };
-    Ok((log_scale + tail).exp())
-}
-
-/// Largest real part of the eigenvalues of A, from [`spectral_radius`] of e^{Aτ}
-/// (max Re λ = ln ρ(e^{Aτ}) / τ), τ = 1/‖A‖.
-pub fn spectral_abscissa(a: &DMatrix<f64>) -> Result<f64, HinfError> {
-    let tau = 1.0 / a.norm().max(1e-300);
-    let e = (a * tau).exp();
-    Ok(spectral_radius(&e)?.ln() / tau)
-}
+/// Spectral radius and abscissa: [`crate::decomp::spectral_radius`] and
+/// [`crate::decomp::spectral_abscissa`], also reachable here.
+pub use crate::decomp::{spectral_abscissa, spectral_radius};
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn lcg(seed: &mut u64) -> f64 {
+pub(crate) mod tests_support {
+    pub(crate) fn lcg(seed: &mut u64) -> f64 {
         *seed = seed
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         ((*seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
-    }
-
-    #[test]
-    fn eig_of_companion_and_random() {
-        // (s+1)(s+2)(s^2+2s+5)
-        let a = DMatrix::from_row_slice(
-            4,
-            4,
-            &[
-                -5.0, -13.0, -19.0, -10.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
-                0.0,
-            ],
-        );
-        let mut e = eigvals(&a).unwrap();
-        e.sort_by(|x, y| {
-            x.re.partial_cmp(&y.re)
-                .unwrap()
-                .then(x.im.partial_cmp(&y.im).unwrap())
-        });
-        assert!((e[0].re + 2.0).abs() < 1e-10);
-        assert!((e[1].re + 1.0).abs() < 1e-10 && (e[1].im + 2.0).abs() < 1e-10);
-        assert!((e[3].re + 1.0).abs() < 1e-10 && (e[3].im - 2.0).abs() < 1e-10);
-        // random matrices: trace and determinant consistency
-        let mut seed = 7u64;
-        for n in [3usize, 10, 40, 120] {
-            let m = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed));
-            let e = eigvals(&m).unwrap();
-            let tr: f64 = e.iter().map(|z| z.re).sum();
-            assert!((tr - m.trace()).abs() < 1e-9 * n as f64, "n={n}");
-            let imsum: f64 = e.iter().map(|z| z.im).sum();
-            assert!(imsum.abs() < 1e-9);
-            // each eigenvalue makes (A - lambda I) singular
-            for z in e.iter().take(5) {
-                let mc = to_c(&m) - DMatrix::<C64>::identity(n, n) * *z;
-                let s = SVD::new(mc, false, false);
-                let smin = s
-                    .singular_values
-                    .iter()
-                    .copied()
-                    .fold(f64::INFINITY, f64::min);
-                assert!(smin < 1e-8 * n as f64, "smin {smin}");
-            }
-        }
     }
 }
