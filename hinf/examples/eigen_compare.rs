@@ -73,7 +73,7 @@ fn known(n: usize, scaled: bool) -> Case {
         blk += 1;
     }
     // T = (I+U)(I+L); T⁻¹ = (I+L)⁻¹(I+U)⁻¹ with (I+U)⁻¹_ij = (−1)^(j−i), j ≥ i
-    let sgn = |d: usize| if d % 2 == 0 { 1i128 } else { -1 };
+    let sgn = |d: usize| if d.is_multiple_of(2) { 1i128 } else { -1 };
     let iu = |i: usize, jj: usize| if jj >= i { sgn(jj - i) } else { 0 };
     let il = |i: usize, jj: usize| if i >= jj { sgn(i - jj) } else { 0 };
     let mm = |x: &dyn Fn(usize, usize) -> i128, y: &dyn Fn(usize, usize) -> i128| {

@@ -324,7 +324,7 @@ fn hessenberg_qr(h: &mut DMatrix<C64>, z: &mut DMatrix<C64>) -> Result<usize, Hi
         let s: C64 = if its % 20 == 10 {
             // exceptional shift at the top of the active block
             C64::new(0.75 * hm.g(l + 1, l).re.abs(), 0.0) + hm.g(l, l)
-        } else if its % 20 == 0 {
+        } else if its.is_multiple_of(20) {
             // exceptional shift at the bottom
             C64::new(0.75 * hm.g(ihi, ihi - 1).re.abs(), 0.0) + hm.g(ihi, ihi)
         } else {
