@@ -101,6 +101,8 @@ pub struct Synthesized {
     pub kw1: f64,
     pub plant: StateSpace,
     pub solution: HinfSolution,
+    /// The controller on the raw measurements ([`crate::plant::implemented_controller`]).
+    pub implemented: StateSpace,
 }
 
 /// Synthesizes the controller of `design` at a fixed K_w1 (γ-iteration, verified closed
@@ -120,12 +122,14 @@ pub fn synthesize_design(
         ..Options::default()
     };
     let solution = hinf::synthesize(&plant, 4, 4, &opts)?;
+    let implemented = crate::plant::implemented_controller(&solution.controller, w)?;
     Ok(Synthesized {
         design,
         kind,
         kw1,
         plant,
         solution,
+        implemented,
     })
 }
 
@@ -133,7 +137,7 @@ pub fn synthesize_design(
 /// K_w1 is tuned on). `eval` is [`evaluation_system`] without the Wk weighting (the force
 /// does not depend on it, and the system is half the size).
 pub fn rms_force(s: &Synthesized, eval: &StateSpace) -> Result<f64, HinfError> {
-    let k = &s.solution.controller;
+    let k = &s.implemented;
     Ok(match s.kind {
         Kind::Continuous => continuous_stats(eval, k, false)?.rms_force_n,
         Kind::Sampled { dt } => SampledLoop::new(eval, k, dt)?.stats(false)?.rms_force_n,
@@ -150,6 +154,7 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
         kw1,
         plant,
         solution: sol,
+        implemented,
     } = s;
     let eval = evaluation_system(&PlantParams::default(), w, Some(&wk()?))?;
     let cl = plant.lft(&sol.controller, 4, 4)?;
@@ -158,13 +163,13 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
     let (bound, stats, rho) = match kind {
         Kind::Continuous => {
             let b = hinf::linalg::spectral_abscissa(&cl.a)?;
-            let st = continuous_stats(&eval, &sol.controller, true)?;
-            let rho = sampled_spectral_radius(&eval, &c2d_zoh(&sol.controller, 1e-3)?, 1e-3)?;
+            let st = continuous_stats(&eval, &implemented, true)?;
+            let rho = sampled_spectral_radius(&eval, &c2d_zoh(&implemented, 1e-3)?, 1e-3)?;
             (b, st, rho)
         }
         Kind::Sampled { dt } => {
             let b = hinf::linalg::spectral_radius(&cl.a)?;
-            let lp = SampledLoop::new(&eval, &sol.controller, dt)?;
+            let lp = SampledLoop::new(&eval, &implemented, dt)?;
             let st = lp.stats(true)?;
             let rho = lp.spectral_radius()?;
             psd = Some(band_mean(&lp, 3, 4.0, 7.0)?);
@@ -173,7 +178,7 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
                 let mut p = PlantParams::default();
                 p.seats[0].passenger = s.passenger();
                 let ev = evaluation_system(&p, w, Some(&wk()?))?;
-                r[i] = SampledLoop::new(&ev, &sol.controller, dt)?
+                r[i] = SampledLoop::new(&ev, &implemented, dt)?
                     .stats(true)?
                     .weighted_rms[3];
             }
@@ -190,11 +195,11 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
         gamma: sol.gamma,
         closed_loop_norm: sol.closed_loop_norm,
         peak_frequency_rad_s: sol.peak_frequency,
-        controller_order: sol.controller.nstates(),
+        controller_order: implemented.nstates(),
         closed_loop_pole_bound: bound,
         controller_pole_bound: match kind {
-            Kind::Continuous => hinf::linalg::spectral_abscissa(&sol.controller.a)?,
-            Kind::Sampled { .. } => hinf::linalg::spectral_radius(&sol.controller.a)?,
+            Kind::Continuous => hinf::linalg::spectral_abscissa(&implemented.a)?,
+            Kind::Sampled { .. } => hinf::linalg::spectral_radius(&implemented.a)?,
         },
         cosim_spectral_radius_1ms: rho,
         stats,
@@ -202,7 +207,7 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
         robustness_head1_weighted_rms: robust,
         synthesis_seconds: sol.elapsed.as_secs_f64(),
         tuning: vec![],
-        controller: sol.controller,
+        controller: implemented,
         plant,
         iterations: sol.iterations,
     })

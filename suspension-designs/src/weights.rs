@@ -44,6 +44,10 @@ pub struct Weights {
     pub speed: f64,
     /// ISO 8608 G_d(n0) of the road class [m³] (class C: 256e-6), n0 = 0.1 cycle/m.
     pub road_gd_n0: f64,
+    /// Corner [Hz] of the first-order washout s/(s + ω_w) on each measurement inside the
+    /// generalized plant (the sensor noise enters after it); 0: none.
+    #[serde(default)]
+    pub washout_hz: f64,
 }
 
 impl Default for Weights {
@@ -65,6 +69,7 @@ impl Default for Weights {
             road_cutoff_cycles_per_m: 0.01,
             speed: 16.6,
             road_gd_n0: 256e-6,
+            washout_hz: 0.0,
         }
     }
 }
@@ -84,7 +89,7 @@ impl Weights {
         };
         for (k, x) in m {
             match x.as_f64() {
-                Some(f) if f.is_finite() && f > 0.0 => {}
+                Some(f) if f.is_finite() && (f > 0.0 || (k == "washout_hz" && f == 0.0)) => {}
                 _ => {
                     return Err(format!(
                         "weights: {k} must be a positive finite number, got {x}"
@@ -140,6 +145,11 @@ impl Weights {
     pub fn w4(&self) -> Result<StateSpace, HinfError> {
         let (z, p) = (2.0 * PI * self.w4_zero_hz, 2.0 * PI * self.w4_pole_hz);
         tf2ss(&[self.kw4, self.kw4 * z], &[1.0, p])
+    }
+    /// The washout s/(s + ω_w) on one measurement (`washout_hz` > 0).
+    pub fn washout(&self) -> Result<StateSpace, HinfError> {
+        let w = 2.0 * PI * self.washout_hz;
+        tf2ss(&[1.0, 0.0], &[1.0, w])
     }
     /// b of the road filter z_r = b/(s + a) w with unit white noise w: b² = 2π² n0² G_d(n0) v
     /// reproduces the one-sided ISO 8608 displacement PSD G_d(n0)(n0/n)² above the cut-off.
