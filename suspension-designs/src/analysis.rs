@@ -173,58 +173,11 @@ impl SampledLoop {
         dt: f64,
         delay: usize,
     ) -> Result<Self, HinfError> {
+        let (a, c_f) = loop_dynamics(eval, k, dt, delay)?;
         let n = eval.nstates();
         let ns = eval.noutputs() - 4;
-        let f_only = StateSpace::new(
-            eval.a.clone(),
-            eval.b.columns(4, 4).into_owned(),
-            eval.c.clone(),
-            eval.d.columns(4, 4).into_owned(),
-            None,
-        )?;
-        let gd = c2d_zoh(&f_only, dt)?;
+        let nt = a.nrows();
         let qd = van_loan(&eval.a, &eval.b.columns(0, 4).into_owned(), dt);
-        let nk = k.nstates();
-        let nl = 4 * delay;
-        let ik = n + 4 + nl; // first controller state
-        let nt = ik + nk;
-        let ca = eval.c.rows(0, 4).into_owned();
-        let da = eval.d.view((0, 4), (4, 4)).into_owned();
-        // y = [Ca Da] [ξ; p]; v = Ck xk + Dk y
-        let mut cy = DMatrix::zeros(4, nt);
-        cy.view_mut((0, 0), (4, n)).copy_from(&ca);
-        cy.view_mut((0, n), (4, 4)).copy_from(&da);
-        let mut cv = &k.d * &cy;
-        cv.view_mut((0, ik), (4, nk)).copy_from(&k.c);
-        // F_k: the first delay stage, or v_k itself without delay
-        let mut c_f = DMatrix::zeros(4, nt);
-        if delay == 0 {
-            c_f.copy_from(&cv);
-        } else {
-            for i in 0..4 {
-                c_f[(i, n + 4 + i)] = 1.0;
-            }
-        }
-        let mut a = DMatrix::zeros(nt, nt);
-        a.view_mut((0, 0), (n, n)).copy_from(&gd.a);
-        // ξ+ = Ad ξ + Bd F_k ; p+ = F_k
-        let bf = &gd.b * &c_f;
-        let ax = a.rows(0, n) + bf;
-        a.rows_mut(0, n).copy_from(&ax);
-        a.rows_mut(n, 4).copy_from(&c_f);
-        // L_j+ = L_{j+1}, L_delay+ = v
-        for j in 1..delay {
-            for i in 0..4 {
-                a[(n + 4 + 4 * (j - 1) + i, n + 4 + 4 * j + i)] = 1.0;
-            }
-        }
-        if delay > 0 {
-            a.rows_mut(n + 4 + 4 * (delay - 1), 4).copy_from(&cv);
-        }
-        // xk+ = Ak xk + Bk y
-        let mut ak = &k.b * &cy;
-        ak.view_mut((0, ik), (nk, nk)).copy_from(&k.a);
-        a.rows_mut(ik, nk).copy_from(&ak);
         let mut q = DMatrix::zeros(nt, nt);
         q.view_mut((0, 0), (n, n)).copy_from(&qd);
         let mut c_s = DMatrix::zeros(ns, nt);
@@ -282,6 +235,65 @@ impl SampledLoop {
         }
         Ok(out)
     }
+}
+
+/// The state matrix of the sampled loop of [`SampledLoop::with_delay`] and the rows that
+/// give the force F_k acting over [t_k, t_{k+1}] (no noise covariance: for stability checks).
+pub fn loop_dynamics(
+    eval: &StateSpace,
+    k: &StateSpace,
+    dt: f64,
+    delay: usize,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), HinfError> {
+    let n = eval.nstates();
+    let f_only = StateSpace::new(
+        eval.a.clone(),
+        eval.b.columns(4, 4).into_owned(),
+        eval.c.clone(),
+        eval.d.columns(4, 4).into_owned(),
+        None,
+    )?;
+    let gd = c2d_zoh(&f_only, dt)?;
+    let nk = k.nstates();
+    let ik = n + 4 + 4 * delay; // first controller state
+    let nt = ik + nk;
+    let ca = eval.c.rows(0, 4).into_owned();
+    let da = eval.d.view((0, 4), (4, 4)).into_owned();
+    // y = [Ca Da] [ξ; p]; v = Ck xk + Dk y
+    let mut cy = DMatrix::zeros(4, nt);
+    cy.view_mut((0, 0), (4, n)).copy_from(&ca);
+    cy.view_mut((0, n), (4, 4)).copy_from(&da);
+    let mut cv = &k.d * &cy;
+    cv.view_mut((0, ik), (4, nk)).copy_from(&k.c);
+    // F_k: the first delay stage, or v_k itself without delay
+    let mut c_f = DMatrix::zeros(4, nt);
+    if delay == 0 {
+        c_f.copy_from(&cv);
+    } else {
+        for i in 0..4 {
+            c_f[(i, n + 4 + i)] = 1.0;
+        }
+    }
+    let mut a = DMatrix::zeros(nt, nt);
+    a.view_mut((0, 0), (n, n)).copy_from(&gd.a);
+    // ξ+ = Ad ξ + Bd F_k ; p+ = F_k
+    let ax = a.rows(0, n) + &gd.b * &c_f;
+    a.rows_mut(0, n).copy_from(&ax);
+    a.rows_mut(n, 4).copy_from(&c_f);
+    // L_j+ = L_{j+1}, L_delay+ = v
+    for j in 1..delay {
+        for i in 0..4 {
+            a[(n + 4 + 4 * (j - 1) + i, n + 4 + 4 * j + i)] = 1.0;
+        }
+    }
+    if delay > 0 {
+        a.rows_mut(n + 4 + 4 * (delay - 1), 4).copy_from(&cv);
+    }
+    // xk+ = Ak xk + Bk y
+    let mut ak = &k.b * &cy;
+    ak.view_mut((0, ik), (nk, nk)).copy_from(&k.a);
+    a.rows_mut(ik, nk).copy_from(&ak);
+    Ok((a, c_f))
 }
 
 use hinf::linalg::C64;

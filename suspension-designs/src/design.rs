@@ -5,6 +5,9 @@ use crate::analysis::{
     band_mean, continuous_stats, evaluation_system, sampled_spectral_radius, SampledLoop, Stats,
 };
 use crate::plant::{generalized_continuous, generalized_discrete, Design};
+use crate::robustness::{
+    corner_stats, dc_gain, delay_stats, grid_stability, DelayStats, GridStats, DELAYS,
+};
 use crate::weights::Weights;
 use hinf::{balance_states, c2d_zoh, HinfError, HinfSolution, IterRecord, Options, StateSpace};
 use serde::Serialize;
@@ -64,12 +67,29 @@ pub struct DesignRecord {
     /// Sampled loop only: Wk-weighted head-1 RMS with passenger 1 replaced by the subjects
     /// of Table 4 (nominal, subject1..3) [m/s²].
     pub robustness_head1_weighted_rms: Option<[f64; 4]>,
+    /// The controller's DC gain from each measurement (column) to each force (row)
+    /// [N per m/s²] ([`crate::robustness::dc_gain`]).
+    pub dc_gain_n_per_m_s2: Vec<Vec<f64>>,
+    /// Sampled loop only: the loop at 0, 1 (nominal) and 2 samples of loop delay.
+    pub loop_delays: Option<Vec<DelayStats>>,
+    /// Sampled loop only: stability over [`crate::robustness::car_grid`] at each delay.
+    pub car_grid: Option<Vec<GridStats>>,
+    /// Sampled loop only: head-1 Wk RMS and RMS force at the 16 vehicle corners of the grid
+    /// (nominal delay; None where unstable).
+    pub car_corners: Option<Vec<(String, Option<(f64, f64)>)>>,
     pub synthesis_seconds: f64,
     /// The syntheses of the K_w1 tuning that produced this design (empty for a design at a
     /// fixed K_w1).
     pub tuning: Vec<TuningStep>,
+    /// The controller on the raw measurements: what the FMU runs and the analysis closes
+    /// the loop with ([`crate::plant::implemented_controller`]).
     #[serde(skip)]
     pub controller: StateSpace,
+    /// The controller the synthesis returned for the generalized plant `plant` (its
+    /// measurements are the filtered ones): `plant.lft(synthesized_controller)` is the loop
+    /// whose norm is γ.
+    #[serde(skip)]
+    pub synthesized_controller: StateSpace,
     #[serde(skip)]
     pub plant: StateSpace,
     #[serde(skip)]
@@ -122,7 +142,7 @@ pub fn synthesize_design(
         ..Options::default()
     };
     let solution = hinf::synthesize(&plant, 4, 4, &opts)?;
-    let implemented = crate::plant::implemented_controller(&solution.controller, w)?;
+    let implemented = crate::plant::implemented_controller(&solution.controller, w, design)?;
     Ok(Synthesized {
         design,
         kind,
@@ -160,6 +180,9 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
     let cl = plant.lft(&sol.controller, 4, 4)?;
     let mut psd = None;
     let mut robust = None;
+    let mut delays = None;
+    let mut grid = None;
+    let mut corners = None;
     let (bound, stats, rho) = match kind {
         Kind::Continuous => {
             let b = hinf::linalg::spectral_abscissa(&cl.a)?;
@@ -183,6 +206,9 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
                     .weighted_rms[3];
             }
             robust = Some(r);
+            delays = Some(delay_stats(&eval, &implemented, dt, &DELAYS)?);
+            grid = Some(grid_stability(w, &implemented, dt, &DELAYS)?);
+            corners = Some(corner_stats(w, &wk()?, &implemented, dt)?);
             (b, st, rho)
         }
     };
@@ -205,9 +231,17 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
         stats,
         psd_head1_4_7hz: psd,
         robustness_head1_weighted_rms: robust,
+        dc_gain_n_per_m_s2: {
+            let g = dc_gain(&implemented)?;
+            g.row_iter().map(|r| r.iter().copied().collect()).collect()
+        },
+        loop_delays: delays,
+        car_grid: grid,
+        car_corners: corners,
         synthesis_seconds: sol.elapsed.as_secs_f64(),
         tuning: vec![],
         controller: implemented,
+        synthesized_controller: sol.controller,
         plant,
         iterations: sol.iterations,
     })

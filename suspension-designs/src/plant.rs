@@ -150,9 +150,13 @@ pub fn plant_with_road(
 
 /// The controller that runs on the raw measurements: the synthesized `k` (which sees the
 /// washed-out measurements of the generalized plant) behind the washout, if any.
-pub fn implemented_controller(k: &StateSpace, w: &Weights) -> Result<StateSpace, HinfError> {
-    if w.washout_hz > 0.0 {
-        measurement_block(w, k.dt)?.series(k)
+pub fn implemented_controller(
+    k: &StateSpace,
+    w: &Weights,
+    design: Design,
+) -> Result<StateSpace, HinfError> {
+    if w.measurement_filter(design)?.is_some() {
+        measurement_block(w, design, k.dt)?.series(k)
     } else {
         Ok(k.clone())
     }
@@ -178,9 +182,13 @@ fn weight_block(w: &Weights, kw1: f64) -> Result<StateSpace, HinfError> {
 }
 
 /// The block on the four measurements: identity, or the washout of each (`washout_hz` > 0).
-fn measurement_block(w: &Weights, dt: Option<f64>) -> Result<StateSpace, HinfError> {
-    if w.washout_hz > 0.0 {
-        let hp = append_all(&[w.washout()?, w.washout()?, w.washout()?, w.washout()?])?;
+fn measurement_block(
+    w: &Weights,
+    design: Design,
+    dt: Option<f64>,
+) -> Result<StateSpace, HinfError> {
+    if let Some(f) = w.measurement_filter(design)? {
+        let hp = append_all(&[f.clone(), f.clone(), f.clone(), f])?;
         match dt {
             None => Ok(hp),
             Some(dt) => c2d_tustin(&hp, dt),
@@ -192,9 +200,9 @@ fn measurement_block(w: &Weights, dt: Option<f64>) -> Result<StateSpace, HinfErr
 
 /// Adds the sensor noise σ_n n to the measurements y (rows 10..14, columns 4..8) after
 /// the measurement block.
-fn add_sensor_noise(mut g: StateSpace, w: &Weights) -> StateSpace {
+fn add_sensor_noise(mut g: StateSpace, w: &Weights, design: Design) -> StateSpace {
     for i in 0..4 {
-        g.d[(10 + i, 4 + i)] += w.sensor_noise;
+        g.d[(10 + i, 4 + i)] += w.sensor_noise(design);
     }
     g
 }
@@ -229,8 +237,8 @@ pub fn generalized_continuous(
     d.view_mut((10, 8), (4, 4))
         .copy_from(&g.d.view((6, 4), (4, 4)));
     let core = StateSpace::new(g.a.clone(), b, c, d, None)?;
-    let wb = weight_block(w, kw1)?.append(&measurement_block(w, None)?)?;
-    Ok(add_sensor_noise(core.series(&wb)?, w))
+    let wb = weight_block(w, kw1)?.append(&measurement_block(w, design, None)?)?;
+    Ok(add_sensor_noise(core.series(&wb)?, w, design))
 }
 
 /// The discrete generalized plant of the sampled loop at period `dt` (module docs of
@@ -276,6 +284,7 @@ pub fn generalized_discrete(
     c.view_mut((10, nc), (4, 4))
         .copy_from(&g.d.view((6, 4), (4, 4))); // a(t_k^-) uses p_k
     let core = StateSpace::new(a, b, c, d, Some(dt))?;
-    let wb = c2d_tustin(&weight_block(w, kw1)?, dt)?.append(&measurement_block(w, Some(dt))?)?;
-    Ok(add_sensor_noise(core.series(&wb)?, w))
+    let wb =
+        c2d_tustin(&weight_block(w, kw1)?, dt)?.append(&measurement_block(w, design, Some(dt))?)?;
+    Ok(add_sensor_noise(core.series(&wb)?, w, design))
 }
