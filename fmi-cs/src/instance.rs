@@ -10,7 +10,7 @@
 use crate::bytes::{fnv1a, ByteReader, ByteWrite};
 use crate::ffi::fmi2Status;
 use crate::log::Log;
-use crate::model::{Experiment, FmuModel, InstanceContext, ModelError, StepError};
+use crate::model::{Experiment, FmuModel, InstanceContext, ModelError, StepError, StepStatus};
 use crate::spec::{BaseType, Causality, Initial, Variability, Variable};
 use std::ffi::CString;
 
@@ -454,9 +454,12 @@ impl<M: FmuModel + Clone> Instance<M> {
             }
         }
         match self.model.do_step(t, h, &self.log) {
-            Ok(()) => {
+            Ok(status) => {
                 self.time = t + h;
-                Ok(fmi2Status::fmi2OK)
+                Ok(match status {
+                    StepStatus::Ok => fmi2Status::fmi2OK,
+                    StepStatus::Warning => fmi2Status::fmi2Warning,
+                })
             }
             Err(StepError::Discard(m)) => Err(Failure::Discard(m.to_string())),
             Err(StepError::Error(m)) => Err(m.into()),

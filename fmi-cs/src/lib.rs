@@ -40,7 +40,7 @@ pub mod uri;
 pub use bytes::{ByteReader, ByteWrite};
 pub use describe::Described;
 pub use log::Log;
-pub use model::{Experiment, FmuModel, InstanceContext, ModelError, StepError};
+pub use model::{Experiment, FmuModel, InstanceContext, ModelError, StepError, StepStatus};
 pub use spec::{
     Capabilities, Causality, DefaultExperiment, EnumType, Initial, Kind, ModelSpec, UnitDef,
     Variability, Variable,

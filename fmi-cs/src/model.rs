@@ -123,6 +123,16 @@ impl std::fmt::Display for ModelError {
 
 impl std::error::Error for ModelError {}
 
+/// The outcome of a completed `doStep`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepStatus {
+    /// `fmi2OK`.
+    Ok,
+    /// `fmi2Warning`: the step was completed, but the results may not be what the master
+    /// expects; the model has logged why (category `logStatusWarning`).
+    Warning,
+}
+
 /// The outcome of a failed `doStep`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StepError {
@@ -196,7 +206,7 @@ pub trait FmuModel: Sized + Send + 'static {
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError>;
 
     /// `fmi2DoStep` from `t` to `t + h` (`h > 0`, finite, checked by the layer).
-    fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<(), StepError>;
+    fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<StepStatus, StepError>;
 
     /// ∂unknown/∂known at the current point (`fmi2GetDirectionalDerivative`).
     fn partial_derivative(

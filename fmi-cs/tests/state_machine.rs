@@ -93,13 +93,13 @@ impl FmuModel for Lag {
             })
         }
     }
-    fn do_step(&mut self, _t: f64, h: f64, _: &Log) -> Result<(), StepError> {
+    fn do_step(&mut self, _t: f64, h: f64, _: &Log) -> Result<StepStatus, StepError> {
         if self.u.abs() > 1e300 {
             return Err(StepError::Discard(ModelError::NotFinite { what: "y" }));
         }
         let a = (-h / self.tau).exp();
         self.y = a * self.y + (1.0 - a) * self.gain * self.u;
-        Ok(())
+        Ok(StepStatus::Ok)
     }
     fn save_state(&self, out: &mut Vec<u8>) {
         out.put_f64s(&[self.u, self.y, self.tau, self.gain]);

@@ -4,6 +4,7 @@ use crate::variables::{design_of, spec, Binding, DEFAULT_SAMPLE_PERIOD};
 use fmi_cs::spec::BaseType;
 use fmi_cs::{
     ByteReader, ByteWrite, Described, FmuModel, InstanceContext, Log, ModelError, StepError,
+    StepStatus,
 };
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
@@ -294,6 +295,8 @@ pub struct Controller {
     y: DVector<f64>,
     f: [f64; 4],
     run: Option<Running>,
+    /// A communication step of several sample periods has been reported (once per instance).
+    warned_coarse_step: bool,
 }
 
 impl Controller {
@@ -308,6 +311,7 @@ impl Controller {
             y: DVector::zeros(4),
             f: [0.0; 4],
             run: None,
+            warned_coarse_step: false,
         }
     }
 
@@ -517,7 +521,7 @@ impl FmuModel for Controller {
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64, _log: &Log) -> Result<(), StepError> {
+    fn do_step(&mut self, _t: f64, h: f64, log: &Log) -> Result<StepStatus, StepError> {
         let t = self.sample_period;
         let n = (h / t).round();
         if n < 1.0 || (n * t - h).abs() > 1e-9 * h {
@@ -525,6 +529,21 @@ impl FmuModel for Controller {
                 h,
                 reason: format!("is not a whole multiple of sample_period {t} s"),
             }));
+        }
+        // Several samples per communication step: the input is held over them and the force
+        // changes once per step, a loop the controller was neither designed nor verified for
+        // (the designs diverge at 2-10 ms steps). Say so once, and how to get the right one.
+        let mut status = StepStatus::Ok;
+        if n > 1.0 && !self.warned_coarse_step {
+            self.warned_coarse_step = true;
+            status = StepStatus::Warning;
+            log.warning(&format!(
+                "communicationStepSize {h} s is {n} sample periods of {t} s: the controller holds \
+                 its measurements over them and the plant sees one force per step, a loop this \
+                 controller was not designed or verified for (it can diverge). Set the parameter \
+                 sample_period = {h} to have a controller synthesized for this step at \
+                 initialization"
+            ));
         }
         let run = self
             .run
@@ -554,7 +573,7 @@ impl FmuModel for Controller {
         for (f, v) in self.f.iter_mut().zip(run.v()) {
             *f = if lim > 0.0 { v.clamp(-lim, lim) } else { *v };
         }
-        Ok(())
+        Ok(status)
     }
 
     fn partial_derivative(&mut self, unknown: Binding, known: Binding) -> Result<f64, ModelError> {

@@ -177,7 +177,7 @@ fn steps_must_be_whole_multiples_of_the_sample_period() {
         );
         fmi::fmi2FreeInstance(c);
     }
-    // three samples with the input held equal one 3 ms step
+    // samples with the input held equal one step of several sample periods
     let a = instantiate(resources());
     let b = instantiate(resources());
     init(a, 2);
@@ -194,8 +194,14 @@ fn steps_must_be_whole_multiples_of_the_sample_period() {
             fmi::fmi2SetReal(b, inputs().as_ptr(), 4, y.as_ptr()),
             fmi2OK
         );
-        assert_eq!(fmi::fmi2DoStep(a, 0.0, 3e-3, 1), fmi2OK);
+        // the first step of several sample periods is done with a warning (once)
+        assert_eq!(fmi::fmi2DoStep(a, 0.0, 3e-3, 1), fmi2Warning);
+        assert_eq!(fmi::fmi2DoStep(a, 3e-3, 3e-3, 1), fmi2OK);
+        assert_eq!(fmi::fmi2DoStep(a, 6e-3, 1e-3, 1), fmi2OK);
         for k in 0..3 {
+            assert_eq!(fmi::fmi2DoStep(b, k as f64 * 1e-3, 1e-3, 1), fmi2OK);
+        }
+        for k in 3..7 {
             assert_eq!(fmi::fmi2DoStep(b, k as f64 * 1e-3, 1e-3, 1), fmi2OK);
         }
         fmi::fmi2GetReal(a, outputs().as_ptr(), 4, fa.as_mut_ptr());

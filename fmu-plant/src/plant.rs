@@ -6,6 +6,7 @@ use crate::variables::{param_mut, spec, Binding, METHOD_EXACT, METHOD_RK4};
 use fmi_cs::spec::BaseType;
 use fmi_cs::{
     ByteReader, ByteWrite, Described, FmuModel, InstanceContext, Log, ModelError, StepError,
+    StepStatus,
 };
 use nalgebra::{DMatrix, DVector};
 use vehicle_model::{LinearPlant, PlantParams, Rk4, ZohDiscretization, INPUT_F, N_INPUTS};
@@ -272,7 +273,7 @@ impl FmuModel for Plant {
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64, _log: &Log) -> Result<(), StepError> {
+    fn do_step(&mut self, _t: f64, h: f64, _log: &Log) -> Result<StepStatus, StepError> {
         let method = self.method;
         let sim = self.sim.as_mut().ok_or(StepError::Error(NOT_BUILT))?;
         if method == METHOD_RK4 {
@@ -336,7 +337,7 @@ impl FmuModel for Plant {
                 what: "a sensor output",
             }));
         }
-        Ok(())
+        Ok(StepStatus::Ok)
     }
 
     fn partial_derivative(&mut self, unknown: Binding, known: Binding) -> Result<f64, ModelError> {
@@ -485,7 +486,7 @@ mod tests {
         let mut discarded = false;
         for _ in 0..10 {
             match p.do_step(0.0, 1.0, &log) {
-                Ok(()) => {}
+                Ok(_) => {}
                 Err(StepError::Discard(ModelError::NotFinite { .. })) => {
                     discarded = true;
                     break;

@@ -6,7 +6,7 @@ use crate::analysis::{
 };
 use crate::plant::{generalized_continuous, generalized_discrete, Design};
 use crate::robustness::{
-    corner_stats, dc_gain, delay_stats, grid_stability, DelayStats, GridStats, DELAYS,
+    corner_stats, dc_gain, delay_stats, grid_stability, CornerStats, DelayStats, GridStats, DELAYS,
 };
 use crate::weights::Weights;
 use hinf::{balance_states, c2d_zoh, HinfError, HinfSolution, IterRecord, Options, StateSpace};
@@ -76,7 +76,7 @@ pub struct DesignRecord {
     pub car_grid: Option<Vec<GridStats>>,
     /// Sampled loop only: head-1 Wk RMS and RMS force at the 16 vehicle corners of the grid
     /// (nominal delay; None where unstable).
-    pub car_corners: Option<Vec<(String, Option<(f64, f64)>)>>,
+    pub car_corners: Option<Vec<CornerStats>>,
     pub synthesis_seconds: f64,
     /// The syntheses of the K_w1 tuning that produced this design (empty for a design at a
     /// fixed K_w1).

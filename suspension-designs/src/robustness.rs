@@ -180,14 +180,26 @@ pub fn grid_stability(
     Ok(out)
 }
 
-/// Head-1 Wk RMS [m/s²] and RMS force [N] at the nominal delay for the 16 vehicle corners of
-/// [`car_grid`] (None where that loop is unstable).
+/// One vehicle corner of the grid at the nominal delay.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CornerStats {
+    pub car: String,
+    /// Spectral radius of the sampled loop.
+    pub spectral_radius: f64,
+    /// Head-1 Wk-weighted RMS [m/s²] (None if unstable).
+    pub head1_weighted_rms: Option<f64>,
+    /// RMS force [N] (None if unstable).
+    pub rms_force_n: Option<f64>,
+}
+
+/// Head-1 Wk RMS and RMS force at the nominal delay for the 16 vehicle corners of
+/// [`car_grid`].
 pub fn corner_stats(
     w: &Weights,
     wk: &StateSpace,
     k: &StateSpace,
     dt: f64,
-) -> Result<Vec<(String, Option<(f64, f64)>)>, HinfError> {
+) -> Result<Vec<CornerStats>, HinfError> {
     let head1 = SIGNALS
         .iter()
         .position(|s| *s == "head1.az")
@@ -198,13 +210,18 @@ pub fn corner_stats(
         .map(|car| {
             let eval = evaluation_system(&car.params, w, Some(wk))?;
             let lp = SampledLoop::new(&eval, k, dt)?;
-            let v = if lp.spectral_radius()? < 1.0 {
-                let st = lp.stats(true)?;
-                Some((st.weighted_rms[head1], st.rms_force_n))
+            let rho = lp.spectral_radius()?;
+            let st = if rho < 1.0 {
+                Some(lp.stats(true)?)
             } else {
                 None
             };
-            Ok((car.name, v))
+            Ok(CornerStats {
+                car: car.name,
+                spectral_radius: rho,
+                head1_weighted_rms: st.as_ref().map(|s| s.weighted_rms[head1]),
+                rms_force_n: st.as_ref().map(|s| s.rms_force_n),
+            })
         })
         .collect()
 }

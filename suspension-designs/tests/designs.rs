@@ -211,6 +211,8 @@ fn robust_to_loop_delay_sensor_bias_and_the_car() {
         }
         let corners = s.car_corners.as_ref().unwrap();
         assert_eq!(corners.len(), 16);
-        assert!(corners.iter().all(|(_, v)| v.is_some()));
+        assert!(corners
+            .iter()
+            .all(|c| c.spectral_radius < 1.0 && c.head1_weighted_rms.is_some()));
     }
 }
