@@ -4,7 +4,7 @@
 use fmi_cs::ffi::{fmi2CallbackFunctions, fmi2Component, fmi2Status};
 use fmi_cs::spec::{Causality, Initial, Kind, Variability};
 use fmi_cs::*;
-use std::ffi::CString;
+use std::ffi::{c_char, CString};
 use std::ptr::{null, null_mut};
 use std::sync::OnceLock;
 
@@ -314,7 +314,7 @@ fn fmu_state_round_trip_and_rejection() {
         assert_eq!(get(c, 1).1, y2);
         let mut n = 0;
         assert_eq!(f::fmi2SerializedFMUstateSize(c, s, &mut n), fmi2OK);
-        let mut buf = vec![0i8; n];
+        let mut buf: Vec<c_char> = vec![0; n];
         assert_eq!(
             f::fmi2SerializeFMUstate(c, s, buf.as_mut_ptr(), n - 1),
             fmi2Error,
@@ -323,7 +323,7 @@ fn fmu_state_round_trip_and_rejection() {
         assert_eq!(f::fmi2Reset(c), fmi2OK);
         assert_eq!(f::fmi2SerializeFMUstate(c, s, buf.as_mut_ptr(), n), fmi2OK);
         let mut s2 = null_mut();
-        let junk: Vec<i8> = (0..n).map(|i| (i * 7919 % 251) as i8).collect();
+        let junk: Vec<c_char> = (0..n).map(|i| (i * 7919 % 251) as u8 as c_char).collect();
         assert_eq!(
             f::fmi2DeSerializeFMUstate(c, junk.as_ptr(), n, &mut s2),
             fmi2Error
@@ -390,7 +390,7 @@ fn generated_xml_is_valid_and_lists_the_table() {
 
 /// A serialized state of a fresh, initialized instance with one field overwritten and the
 /// checksum recomputed (what a corrupted-but-consistent or hand-made buffer looks like).
-fn crafted_state(patch: impl Fn(&mut Vec<u8>, usize)) -> Vec<i8> {
+fn crafted_state(patch: impl Fn(&mut Vec<u8>, usize)) -> Vec<c_char> {
     let c = new();
     init(c);
     unsafe {
@@ -398,7 +398,7 @@ fn crafted_state(patch: impl Fn(&mut Vec<u8>, usize)) -> Vec<i8> {
         assert_eq!(f::fmi2GetFMUstate(c, &mut s), fmi2OK);
         let mut n = 0;
         assert_eq!(f::fmi2SerializedFMUstateSize(c, s, &mut n), fmi2OK);
-        let mut buf = vec![0i8; n];
+        let mut buf: Vec<c_char> = vec![0; n];
         assert_eq!(f::fmi2SerializeFMUstate(c, s, buf.as_mut_ptr(), n), fmi2OK);
         assert_eq!(f::fmi2FreeFMUstate(c, &mut s), fmi2OK);
         f::fmi2FreeInstance(c);
@@ -410,11 +410,11 @@ fn crafted_state(patch: impl Fn(&mut Vec<u8>, usize)) -> Vec<i8> {
         let body = b.len() - 8;
         let sum = fmi_cs::bytes::fnv1a(&b[..body]);
         b[body..].copy_from_slice(&sum.to_le_bytes());
-        b.iter().map(|x| *x as i8).collect()
+        b.iter().map(|x| *x as c_char).collect()
     }
 }
 
-fn deserialize(c: fmi2Component, buf: &[i8]) -> fmi2Status {
+fn deserialize(c: fmi2Component, buf: &[c_char]) -> fmi2Status {
     let mut s = null_mut();
     let st = unsafe { f::fmi2DeSerializeFMUstate(c, buf.as_ptr(), buf.len(), &mut s) };
     if !s.is_null() {

@@ -5,7 +5,7 @@
 use fmi_cs::ffi::{fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status};
 use fmu_controller::__fmi2_exports as fmi;
 use fmu_controller::variables::spec;
-use std::ffi::{CStr, CString};
+use std::ffi::{c_char, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::ptr::{null, null_mut};
 use std::sync::OnceLock;
@@ -263,10 +263,10 @@ fn fmu_state_round_trip_continues_identically() {
     };
     let first = cont(c);
     let mut n = 0;
-    let mut buf;
+    let mut buf: Vec<c_char>;
     unsafe {
         assert_eq!(fmi::fmi2SerializedFMUstateSize(c, s, &mut n), fmi2OK);
-        buf = vec![0i8; n];
+        buf = vec![0; n];
         assert_eq!(
             fmi::fmi2SerializeFMUstate(c, s, buf.as_mut_ptr(), n),
             fmi2OK

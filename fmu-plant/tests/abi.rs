@@ -4,7 +4,7 @@
 use fmi_cs::ffi::{fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status};
 use fmu_plant::__fmi2_exports as fmi;
 use fmu_plant::variables::spec;
-use std::ffi::{CStr, CString};
+use std::ffi::{c_char, CStr, CString};
 use std::ptr::{null, null_mut};
 
 use fmi2Status::*;
@@ -304,7 +304,7 @@ fn state_get_set_serialize_continues_bit_identically() {
     let mut n = 0usize;
     let bytes = unsafe {
         assert_eq!(fmi::fmi2SerializedFMUstateSize(f.c, s, &mut n), fmi2OK);
-        let mut buf = vec![0i8; n];
+        let mut buf: Vec<c_char> = vec![0; n];
         assert_eq!(
             fmi::fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr(), n),
             fmi2OK

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, DateTime, ZipArchive, ZipWriter};
 
-use crate::{binary_entry, Error};
+use crate::{binary_entry_for, Error, Platform};
 
 /// Deflate level used for every entry (fixed for reproducibility).
 pub const DEFLATE_LEVEL: i64 = 6;
@@ -22,8 +22,9 @@ pub struct FmuContents {
     pub model_identifier: String,
     /// Written as `modelDescription.xml`, byte for byte.
     pub model_description_xml: String,
-    /// Written as `binaries/linux64/<modelIdentifier>.so`.
-    pub binary: Vec<u8>,
+    /// One shared library per platform, written as
+    /// `binaries/<platform folder>/<modelIdentifier>.<so|dll>`.
+    pub binaries: BTreeMap<Platform, Vec<u8>>,
     /// Written as `documentation/index.html` when `Some`.
     pub documentation_html: Option<String>,
     /// Files below `resources/`: path relative to `resources/` with `/`
@@ -39,10 +40,12 @@ impl FmuContents {
             "modelDescription.xml".into(),
             (self.model_description_xml.as_bytes(), FILE_MODE),
         );
-        e.insert(
-            binary_entry(&self.model_identifier),
-            (&self.binary, BINARY_MODE),
-        );
+        for (platform, binary) in &self.binaries {
+            e.insert(
+                binary_entry_for(*platform, &self.model_identifier),
+                (binary, BINARY_MODE),
+            );
+        }
         if let Some(html) = &self.documentation_html {
             e.insert(
                 "documentation/index.html".into(),
@@ -176,7 +179,14 @@ mod tests {
         FmuContents {
             model_identifier: "demo".into(),
             model_description_xml: "<fmiModelDescription/>\n".into(),
-            binary: (0..5000u32).map(|i| (i % 251) as u8).collect(),
+            binaries: [
+                (
+                    Platform::Linux64,
+                    (0..5000u32).map(|i| (i % 251) as u8).collect(),
+                ),
+                (Platform::Win64, b"MZ".to_vec()),
+            ]
+            .into(),
             documentation_html: Some("<html></html>".into()),
             resources,
         }
@@ -197,7 +207,7 @@ mod tests {
         assert_eq!(std::fs::read(&p1).unwrap(), a);
         // changing content changes the archive
         let mut c = contents();
-        c.binary[0] ^= 1;
+        c.binaries.get_mut(&Platform::Linux64).unwrap()[0] ^= 1;
         assert_ne!(c.to_zip_bytes().unwrap(), a);
     }
 
@@ -212,6 +222,7 @@ mod tests {
             names,
             vec![
                 "binaries/linux64/demo.so",
+                "binaries/win64/demo.dll",
                 "documentation/index.html",
                 "modelDescription.xml",
                 "resources/sub/table.csv",
@@ -233,7 +244,11 @@ mod tests {
         }
         let entries = read_zip_entries(&bytes).unwrap();
         assert_eq!(entries["resources/sub/table.csv"], b"t,x\n0,1\n");
-        assert_eq!(entries["binaries/linux64/demo.so"], contents().binary);
+        assert_eq!(
+            entries["binaries/linux64/demo.so"],
+            contents().binaries[&Platform::Linux64]
+        );
+        assert_eq!(entries["binaries/win64/demo.dll"], b"MZ");
     }
 
     #[test]

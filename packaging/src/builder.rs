@@ -1,13 +1,15 @@
 //! `packaging build`: cargo build, then check and package each FMU library.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use crate::archive::{read_resources, FmuContents};
+use crate::binary::check_binary;
 use crate::check::{check_guid, check_library, check_model_description};
 use crate::html::render_documentation;
 use crate::library::FmuLibrary;
-use crate::{Error, FmuCrate, FMU_CRATES};
+use crate::{binary_entry_for, Error, FmuCrate, Platform, FMU_CRATES};
 
 /// Cargo profile of the libraries to package.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -48,6 +50,12 @@ pub struct BuildOptions {
     pub only: Option<String>,
     /// Run `cargo build` first (`false` with `--no-cargo`).
     pub run_cargo: bool,
+    /// Directories holding the libraries built for each platform (`--platform-dir
+    /// PLATFORM=DIR`); linux64 defaults to `<target>/<profile>/`. Every platform listed is
+    /// packaged.
+    pub platform_dirs: BTreeMap<Platform, PathBuf>,
+    /// The highest `GLIBC_` symbol version the Linux libraries may need (`None`: any).
+    pub max_glibc: Option<(u32, u32)>,
 }
 
 impl BuildOptions {
@@ -61,6 +69,8 @@ impl BuildOptions {
             dist: workspace.join("dist"),
             only: None,
             run_cargo: true,
+            platform_dirs: BTreeMap::new(),
+            max_glibc: Some(crate::binary::GLIBC_BASELINE),
         }
     }
 }
@@ -159,12 +169,15 @@ pub fn run_cargo_build(
 
 /// Checks one built FMU library and writes `<dist>/<modelIdentifier>.fmu`.
 ///
-/// Steps: dlopen, `fmi2csModelDescription()`, parse + `validate()`, all
-/// required `fmi2*` symbols, GUID = `guid_from_content`, generate
-/// `documentation/index.html`, collect
+/// Steps: dlopen the linux64 library `lib_path`, `fmi2csModelDescription()`, parse +
+/// `validate()`, all required `fmi2*` symbols, GUID = `guid_from_content`, the static
+/// checks of [`check_binary`] for it and for each library of `others` (the same crate built
+/// for other platforms), generate `documentation/index.html`, collect
 /// `<resources_root>/<modelIdentifier>/**`, write the deterministic zip.
 pub fn package_library(
     lib_path: &Path,
+    others: &BTreeMap<Platform, PathBuf>,
+    max_glibc: Option<(u32, u32)>,
     resources_root: &Path,
     dist: &Path,
 ) -> Result<Packaged, Error> {
@@ -184,13 +197,36 @@ pub fn package_library(
         .model_identifier()
         .ok_or_else(|| Error::Other(format!("{context}: no CoSimulation/@modelIdentifier")))?
         .to_string();
-    let binary = std::fs::read(lib_path).map_err(|e| Error::io(lib_path, e))?;
+    let mut binaries = BTreeMap::new();
+    binaries.insert(
+        Platform::Linux64,
+        std::fs::read(lib_path).map_err(|e| Error::io(lib_path, e))?,
+    );
+    for (platform, path) in others {
+        if *platform != Platform::Linux64 {
+            binaries.insert(
+                *platform,
+                std::fs::read(path).map_err(|e| Error::io(path, e))?,
+            );
+        }
+    }
+    for (platform, data) in &binaries {
+        problems.extend(check_binary(
+            *platform,
+            &binary_entry_for(*platform, &id),
+            data,
+            max_glibc,
+        ));
+    }
+    if !problems.is_empty() {
+        return Err(Error::Problems { context, problems });
+    }
     let resources = read_resources(&resources_root.join(&id))?;
     let resource_count = resources.len();
     let contents = FmuContents {
         model_identifier: id.clone(),
         model_description_xml: xml,
-        binary,
+        binaries,
         documentation_html: Some(render_documentation(&md)),
         resources,
     };
@@ -224,11 +260,31 @@ pub fn build(opts: &BuildOptions, log: &mut dyn FnMut(&str)) -> Result<Vec<Packa
         ));
         run_cargo_build(&opts.workspace, &opts.target_dir, opts.profile, &crates)?;
     }
-    let lib_dir = opts.target_dir.join(opts.profile.dir());
+    let lib_dir = opts
+        .platform_dirs
+        .get(&Platform::Linux64)
+        .cloned()
+        .unwrap_or_else(|| opts.target_dir.join(opts.profile.dir()));
     let resources_root = opts.target_dir.join("fmu-resources");
     let mut out = Vec::new();
     for c in crates {
         let lib_path = lib_dir.join(c.lib_file);
+        let mut others = BTreeMap::new();
+        for (platform, dir) in &opts.platform_dirs {
+            if *platform == Platform::Linux64 {
+                continue;
+            }
+            let p = dir.join(c.lib_file_for(*platform));
+            if !p.is_file() {
+                return Err(Error::Other(format!(
+                    "{}: {} library {} not found",
+                    c.name,
+                    platform.folder(),
+                    p.display()
+                )));
+            }
+            others.insert(*platform, p);
+        }
         if !lib_path.is_file() {
             return Err(Error::Other(format!(
                 "{}: library {} not found{}",
@@ -241,12 +297,22 @@ pub fn build(opts: &BuildOptions, log: &mut dyn FnMut(&str)) -> Result<Vec<Packa
                 }
             )));
         }
-        let p = package_library(&lib_path, &resources_root, &opts.dist)?;
+        let p = package_library(
+            &lib_path,
+            &others,
+            opts.max_glibc,
+            &resources_root,
+            &opts.dist,
+        )?;
+        let platforms: Vec<&str> = std::iter::once("linux64")
+            .chain(others.keys().map(|p| p.folder()))
+            .collect();
         log(&format!(
-            "{}: {} variables, {} resource file(s) -> {}",
+            "{}: {} variables, {} resource file(s), binaries {} -> {}",
             c.name,
             p.model_description.model_variables.variables.len(),
             p.resource_count,
+            platforms.join(" "),
             p.fmu_path.display()
         ));
         out.push(p);
@@ -302,7 +368,14 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("libfmu_plant.so");
         std::fs::write(&p, b"junk").unwrap();
-        let err = package_library(&p, dir.path(), &dir.path().join("dist")).unwrap_err();
+        let err = package_library(
+            &p,
+            &BTreeMap::new(),
+            None,
+            dir.path(),
+            &dir.path().join("dist"),
+        )
+        .unwrap_err();
         assert!(err.to_string().contains("cannot load library"), "{err}");
         assert!(!dir.path().join("dist").exists());
     }

@@ -7,8 +7,9 @@ use std::path::Path;
 use modeldescription::{guid_from_content, Causality, FmiModelDescription};
 
 use crate::archive::{check_entry_name, read_zip_entries};
+use crate::binary::check_binary;
 use crate::library::FmuLibrary;
-use crate::{binary_entry, Error};
+use crate::{binary_entry, binary_entry_for, Error, Platform};
 
 /// Outcome of a check: errors make it fail, warnings are only reported.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -17,6 +18,8 @@ pub struct Report {
     pub warnings: Vec<String>,
     /// The parsed description, if it could be parsed.
     pub model_description: Option<FmiModelDescription>,
+    /// The platforms the archive carries a binary for.
+    pub platforms: Vec<Platform>,
 }
 
 impl Report {
@@ -89,9 +92,11 @@ pub fn check_library(lib: &FmuLibrary, expected_xml: Option<&str>) -> Vec<String
     problems
 }
 
-/// Checks the entries of an archive without loading the binary: entry names,
+/// Checks the entries of an archive without loading a binary: entry names,
 /// `modelDescription.xml` (parse, validate, GUID), the binary
-/// `binaries/linux64/<modelIdentifier>.so`, `documentation/index.html`.
+/// `binaries/linux64/<modelIdentifier>.so` (required), every file below `binaries/` (a
+/// known platform folder and the library name of that platform), `documentation/index.html`.
+/// The binaries themselves are checked by [`check_binaries`].
 pub fn check_entries(entries: &BTreeMap<String, Vec<u8>>) -> Report {
     let mut r = Report::default();
     for name in entries.keys() {
@@ -130,12 +135,31 @@ pub fn check_entries(entries: &BTreeMap<String, Vec<u8>>) -> Report {
     }
     if let Some(id) = md.model_identifier() {
         let bin = binary_entry(id);
-        match entries.get(&bin) {
-            None => r.errors.push(format!("the archive has no {bin}")),
-            Some(b) if b.is_empty() => r.errors.push(format!("{bin} is empty")),
-            Some(_) => {}
+        if !entries.contains_key(&bin) {
+            r.errors.push(format!("the archive has no {bin}"));
+        }
+        for (name, data) in entries.range("binaries/".to_string()..) {
+            let Some(rest) = name.strip_prefix("binaries/") else {
+                break;
+            };
+            let platform = rest
+                .split_once('/')
+                .and_then(|(folder, _)| Platform::from_folder(folder));
+            match platform {
+                Some(p) if *name == binary_entry_for(p, id) => {
+                    if data.is_empty() {
+                        r.errors.push(format!("{name} is empty"));
+                    }
+                    r.platforms.push(p);
+                }
+                _ => r.errors.push(format!(
+                    "unexpected archive entry {name} (binaries are \
+                     binaries/{{linux64,win64,aarch64-linux}}/{id}.{{so,dll}})"
+                )),
+            }
         }
     }
+    r.platforms.sort();
     if !entries.contains_key("documentation/index.html") {
         r.warnings
             .push("the archive has no documentation/index.html".into());
@@ -144,13 +168,46 @@ pub fn check_entries(entries: &BTreeMap<String, Vec<u8>>) -> Report {
     r
 }
 
-/// Full check of an `.fmu` file: [`check_entries`], then (if `load_binary`)
+/// Static checks of every binary of the archive (after [`check_entries`] found them), without
+/// loading any: [`check_binary`] (object format and architecture of the folder, exported
+/// functions, imported libraries, glibc symbol versions).
+pub fn check_binaries(
+    entries: &BTreeMap<String, Vec<u8>>,
+    max_glibc: Option<(u32, u32)>,
+    r: &mut Report,
+) {
+    let Some(id) = r
+        .model_description
+        .as_ref()
+        .and_then(|m| m.model_identifier())
+    else {
+        return;
+    };
+    let mut problems = Vec::new();
+    for p in &r.platforms {
+        let name = binary_entry_for(*p, id);
+        if let Some(data) = entries.get(&name).filter(|d| !d.is_empty()) {
+            problems.extend(check_binary(*p, &name, data, max_glibc));
+        }
+    }
+    r.errors.extend(problems);
+}
+
+/// Full check of an `.fmu` file: [`check_entries`], [`check_binaries`] (glibc versions up
+/// to `max_glibc`), then (if `load_binary`)
 /// extract the binary into a temporary directory, `dlopen` it and
 /// [`check_library`] against the archive's XML.
-pub fn check_fmu_file(path: &Path, load_binary: bool) -> Result<Report, Error> {
+pub fn check_fmu_file(
+    path: &Path,
+    load_binary: bool,
+    max_glibc: Option<(u32, u32)>,
+) -> Result<Report, Error> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let entries = read_zip_entries(&bytes)?;
     let mut r = check_entries(&entries);
+    if r.is_ok() {
+        check_binaries(&entries, max_glibc, &mut r);
+    }
     if !load_binary || !r.is_ok() {
         return Ok(r);
     }
@@ -309,7 +366,7 @@ pub(crate) mod tests {
         FmuContents {
             model_identifier: "fixture".into(),
             model_description_xml: fixture_xml(),
-            binary: b"\x7fELF not really a library".to_vec(),
+            binaries: [(Platform::Linux64, b"\x7fELF not really a library".to_vec())].into(),
             documentation_html: Some(render_documentation(&md)),
             resources: [("data.txt".to_string(), b"1 2 3".to_vec())].into(),
         }
@@ -418,21 +475,59 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn binaries_of_all_platforms_are_listed_and_others_rejected() {
+        let mut e = entries(&fixture_contents());
+        e.insert("binaries/win64/fixture.dll".into(), b"MZ".to_vec());
+        e.insert("binaries/aarch64-linux/fixture.so".into(), b"x".to_vec());
+        let r = check_entries(&e);
+        assert!(r.is_ok(), "{r:#?}");
+        assert_eq!(r.platforms, Platform::ALL.to_vec());
+        let mut r2 = r.clone();
+        check_binaries(&e, None, &mut r2);
+        for f in [
+            "linux64/fixture.so",
+            "win64/fixture.dll",
+            "aarch64-linux/fixture.so",
+        ] {
+            assert!(
+                r2.errors
+                    .iter()
+                    .any(|m| m.contains(f) && m.contains("not an object file")),
+                "{f}: {r2:#?}"
+            );
+        }
+        // a folder no tool of ours knows, and a wrong file name in a known folder
+        for bad in ["binaries/linux32/fixture.so", "binaries/win64/fixture.so"] {
+            let mut e2 = e.clone();
+            e2.insert(bad.into(), b"x".to_vec());
+            let r = check_entries(&e2);
+            assert!(
+                r.errors
+                    .iter()
+                    .any(|m| m.contains("unexpected archive entry") && m.contains(bad)),
+                "{bad}: {r:#?}"
+            );
+        }
+    }
+
+    #[test]
     fn check_fmu_file_without_and_with_binary() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("fixture.fmu");
         fixture_contents().write_to(&p).unwrap();
-        let r = check_fmu_file(&p, false).unwrap();
-        assert!(r.is_ok(), "{r:#?}");
-        // the synthetic binary is not a real library: a clear error, no panic
-        let r = check_fmu_file(&p, true).unwrap();
+        // the synthetic binary is not a real library: a clear error, no panic, from the
+        // static check already (without loading) and from both
+        let r = check_fmu_file(&p, false, None).unwrap();
+        assert_eq!(r.platforms, vec![Platform::Linux64]);
         assert!(
-            r.errors.iter().any(|m| m.contains("cannot load library")),
+            r.errors.iter().any(|m| m.contains("not an object file")),
             "{r:#?}"
         );
-        assert!(check_fmu_file(&dir.path().join("absent.fmu"), true).is_err());
+        let r = check_fmu_file(&p, true, None).unwrap();
+        assert!(!r.is_ok(), "{r:#?}");
+        assert!(check_fmu_file(&dir.path().join("absent.fmu"), true, None).is_err());
         std::fs::write(dir.path().join("junk.fmu"), b"no zip").unwrap();
-        assert!(check_fmu_file(&dir.path().join("junk.fmu"), true).is_err());
+        assert!(check_fmu_file(&dir.path().join("junk.fmu"), true, None).is_err());
     }
 
     /// With `PACKAGING_TEST_LIB` set to a real FMU library, assemble an FMU
@@ -449,21 +544,21 @@ pub(crate) mod tests {
         let c = FmuContents {
             model_identifier: md.model_identifier().unwrap().to_string(),
             model_description_xml: xml,
-            binary: std::fs::read(&lib).unwrap(),
+            binaries: [(Platform::Linux64, std::fs::read(&lib).unwrap())].into(),
             documentation_html: Some(render_documentation(&md)),
             resources: BTreeMap::new(),
         };
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("x.fmu");
         c.write_to(&p).unwrap();
-        let r = check_fmu_file(&p, true).unwrap();
+        let r = check_fmu_file(&p, true, None).unwrap();
         assert!(r.is_ok(), "{r:#?}");
 
         // an archive whose XML differs from the library's text fails
         let mut tampered = c.clone();
         tampered.model_description_xml.push('\n');
         tampered.write_to(&p).unwrap();
-        let r = check_fmu_file(&p, true).unwrap();
+        let r = check_fmu_file(&p, true, None).unwrap();
         assert!(
             r.errors
                 .iter()

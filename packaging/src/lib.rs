@@ -9,6 +9,7 @@
 use std::path::PathBuf;
 
 pub mod archive;
+pub mod binary;
 pub mod builder;
 pub mod check;
 pub mod html;
@@ -20,11 +21,13 @@ pub const FMU_CRATES: &[FmuCrate] = &[
         name: "fmu-plant",
         dir: "fmu-plant",
         lib_file: "libfmu_plant.so",
+        lib_name: "fmu_plant",
     },
     FmuCrate {
         name: "fmu-controller",
         dir: "fmu-controller",
         lib_file: "libfmu_controller.so",
+        lib_name: "fmu_controller",
     },
 ];
 
@@ -35,8 +38,20 @@ pub struct FmuCrate {
     pub name: &'static str,
     /// Directory relative to the workspace root.
     pub dir: &'static str,
-    /// File name of the built library in `target/<profile>/`.
+    /// File name of the built library in `target/<profile>/` (linux64).
     pub lib_file: &'static str,
+    /// Cargo's library name (`lib<name>.so` on Linux, `<name>.dll` on Windows).
+    pub lib_name: &'static str,
+}
+
+impl FmuCrate {
+    /// File name of the library cargo builds for `platform`.
+    pub fn lib_file_for(&self, platform: Platform) -> String {
+        match platform {
+            Platform::Linux64 | Platform::Aarch64Linux => format!("lib{}.so", self.lib_name),
+            Platform::Win64 => format!("{}.dll", self.lib_name),
+        }
+    }
 }
 
 /// The non-standard symbol returning the NUL-terminated modelDescription.xml.
@@ -95,12 +110,73 @@ pub const REQUIRED_SYMBOLS: &[&str] = &[
     "fmi2GetNominalsOfContinuousStates",
 ];
 
-/// Platform directory inside the archive.
+/// Platform directory of the host binary (the one `packaging` dlopens).
 pub const PLATFORM: &str = "linux64";
 
-/// Path of the binary inside the archive for a model identifier.
+/// A platform the FMUs ship a binary for.
+///
+/// FMI 2.0.4 (section 2.3, "FMU Distribution") standardizes the folders `win32`, `win64`,
+/// `linux32`, `linux64`, `darwin32`, `darwin64` and lets vendors introduce further names.
+/// 64-bit ARM Linux has no standard FMI 2.0 folder (`linux64` means x86-64 to every tool
+/// that reads it), so its binary goes into `aarch64-linux`, the FMI 3.0 platform tuple of
+/// that machine (FMI 3.0 section 2.5.1.4), the name the FMI Reference FMUs use as well.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Platform {
+    /// x86-64 Linux, glibc 2.17 or newer.
+    Linux64,
+    /// x86-64 Windows (a DLL that imports only system DLLs).
+    Win64,
+    /// 64-bit ARM Linux, glibc 2.17 or newer.
+    Aarch64Linux,
+}
+
+impl Platform {
+    pub const ALL: [Platform; 3] = [Platform::Linux64, Platform::Win64, Platform::Aarch64Linux];
+
+    /// Folder below `binaries/` in the archive.
+    pub fn folder(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "linux64",
+            Platform::Win64 => "win64",
+            Platform::Aarch64Linux => "aarch64-linux",
+        }
+    }
+
+    /// File extension of the shared library.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Platform::Linux64 | Platform::Aarch64Linux => "so",
+            Platform::Win64 => "dll",
+        }
+    }
+
+    /// The platform of a `binaries/` folder name.
+    pub fn from_folder(folder: &str) -> Option<Platform> {
+        Platform::ALL.into_iter().find(|p| p.folder() == folder)
+    }
+
+    /// Cargo's target triple of the platform.
+    pub fn rust_target(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "x86_64-unknown-linux-gnu",
+            Platform::Win64 => "x86_64-pc-windows-gnu",
+            Platform::Aarch64Linux => "aarch64-unknown-linux-gnu",
+        }
+    }
+}
+
+/// Path of the binary inside the archive for a platform and a model identifier.
+pub fn binary_entry_for(platform: Platform, model_identifier: &str) -> String {
+    format!(
+        "binaries/{}/{model_identifier}.{}",
+        platform.folder(),
+        platform.extension()
+    )
+}
+
+/// Path of the linux64 binary inside the archive for a model identifier.
 pub fn binary_entry(model_identifier: &str) -> String {
-    format!("binaries/{PLATFORM}/{model_identifier}.so")
+    binary_entry_for(Platform::Linux64, model_identifier)
 }
 
 /// Errors of the packaging library.

@@ -6,18 +6,38 @@ use std::process::ExitCode;
 use anyhow::{anyhow, bail, Context, Result};
 use packaging::builder::{build, find_workspace_root, BuildOptions, Profile};
 use packaging::check::{check_fmu_file, summary};
+use packaging::Platform;
 
 const USAGE: &str = "\
 usage:
   packaging build [--profile release|debug] [--dist DIR] [--only CRATE]
                   [--no-cargo] [--target-dir DIR] [--workspace DIR]
-  packaging check [--no-load] FILE.fmu...
+                  [--platform-dir PLATFORM=DIR]... [--max-glibc X.Y|any]
+  packaging check [--no-load] [--max-glibc X.Y|any] FILE.fmu...
 
 build: cargo-builds the FMU crates, checks each library (modelDescription
        from fmi2csModelDescription(), validation, exported fmi2* functions,
-       GUID) and writes dist/<modelIdentifier>.fmu.
-check: checks archive entries, the modelDescription.xml, and (unless
-       --no-load) dlopens the binary and compares its description.";
+       GUID) and writes dist/<modelIdentifier>.fmu. --platform-dir adds the
+       libraries built for PLATFORM (linux64, win64, aarch64-linux) from DIR
+       (linux64 defaults to <target>/<profile>).
+check: checks archive entries, the modelDescription.xml, every binary
+       statically (format, exported fmi2* functions, imported libraries,
+       glibc versions), and (unless --no-load) dlopens the linux64 binary and
+       compares its description. --max-glibc: the highest GLIBC_ symbol
+       version a Linux binary may need (default 2.17; any: not checked).";
+
+fn parse_glibc(v: &str) -> Result<Option<(u32, u32)>> {
+    if v == "any" {
+        return Ok(None);
+    }
+    let (a, b) = v
+        .split_once('.')
+        .ok_or_else(|| anyhow!("--max-glibc needs X.Y or any, not {v:?}"))?;
+    Ok(Some((
+        a.parse().context("--max-glibc major")?,
+        b.parse().context("--max-glibc minor")?,
+    )))
+}
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -56,6 +76,8 @@ fn cmd_build(args: &[String]) -> Result<ExitCode> {
     let mut run_cargo = true;
     let mut target_dir: Option<PathBuf> = None;
     let mut workspace: Option<PathBuf> = None;
+    let mut platform_dirs = std::collections::BTreeMap::new();
+    let mut max_glibc = Some(packaging::binary::GLIBC_BASELINE);
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -69,6 +91,19 @@ fn cmd_build(args: &[String]) -> Result<ExitCode> {
             "--no-cargo" => run_cargo = false,
             "--target-dir" => target_dir = Some(value(&mut it, a)?.into()),
             "--workspace" => workspace = Some(value(&mut it, a)?.into()),
+            "--platform-dir" => {
+                let v = value(&mut it, a)?;
+                let (name, dir) = v
+                    .split_once('=')
+                    .ok_or_else(|| anyhow!("--platform-dir needs PLATFORM=DIR, not {v:?}"))?;
+                let platform = Platform::from_folder(name).ok_or_else(|| {
+                    anyhow!(
+                        "--platform-dir: unknown platform {name:?} (linux64, win64, aarch64-linux)"
+                    )
+                })?;
+                platform_dirs.insert(platform, PathBuf::from(dir));
+            }
+            "--max-glibc" => max_glibc = parse_glibc(value(&mut it, a)?)?,
             _ => bail!("unknown argument {a:?}\n{USAGE}"),
         }
     }
@@ -88,6 +123,11 @@ fn cmd_build(args: &[String]) -> Result<ExitCode> {
     if let Some(t) = target_dir {
         opts.target_dir = cwd.join(t);
     }
+    opts.platform_dirs = platform_dirs
+        .into_iter()
+        .map(|(p, d)| (p, cwd.join(d)))
+        .collect();
+    opts.max_glibc = max_glibc;
     let built = build(&opts, &mut |line| eprintln!("{line}"))?;
     for p in &built {
         println!("{}", p.fmu_path.display());
@@ -98,9 +138,12 @@ fn cmd_build(args: &[String]) -> Result<ExitCode> {
 fn cmd_check(args: &[String]) -> Result<ExitCode> {
     let mut load = true;
     let mut files = Vec::new();
-    for a in args {
+    let mut max_glibc = Some(packaging::binary::GLIBC_BASELINE);
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
         match a.as_str() {
             "--no-load" => load = false,
+            "--max-glibc" => max_glibc = parse_glibc(value(&mut it, a)?)?,
             s if s.starts_with('-') => bail!("unknown argument {a:?}\n{USAGE}"),
             _ => files.push(PathBuf::from(a)),
         }
@@ -110,12 +153,14 @@ fn cmd_check(args: &[String]) -> Result<ExitCode> {
     }
     let mut failed = false;
     for f in &files {
-        let report =
-            check_fmu_file(f, load).with_context(|| format!("cannot check {}", f.display()))?;
+        let report = check_fmu_file(f, load, max_glibc)
+            .with_context(|| format!("cannot check {}", f.display()))?;
         println!("== {}", f.display());
         if let Some(md) = &report.model_description {
             print!("{}", summary(md));
         }
+        let folders: Vec<&str> = report.platforms.iter().map(|p| p.folder()).collect();
+        println!("platforms:   {}", folders.join(" "));
         for w in &report.warnings {
             println!("warning: {w}");
         }
