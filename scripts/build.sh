@@ -4,19 +4,51 @@
 # resources), and the checked .fmu archives.
 # DESIGNS_ARGS adds options of suspension-designs (e.g. "--fixed-kw1 300" for a quick
 # development build without tuning).
+#
+# Platforms (docs/platforms.md): without options the FMUs carry binaries/linux64 only, built
+# for glibc >= 2.17 with cargo-zigbuild (.venv, tests/requirements.txt); without zig it falls
+# back to this machine's glibc and says so.
+#   --all-platforms   also win64 and aarch64-linux (installs the Debian cross toolchains
+#                     with apt-get if missing; cold builds take minutes each)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-target=${CARGO_TARGET_DIR:-target}
+all_platforms=0
+for a in "$@"; do
+  case $a in
+    --all-platforms) all_platforms=1 ;;
+    *) echo "usage: bash scripts/build.sh [--all-platforms]" >&2; exit 2 ;;
+  esac
+done
+source scripts/platforms.sh
 start=$(date +%s)
 cargo build --release --workspace
 "$target/release/suspension-designs" --resources "$target/fmu-resources/HinfController" --designs dist/designs ${DESIGNS_ARGS:-}
-cargo run --release --quiet -p packaging -- build --no-cargo
+if [ $all_platforms = 1 ] && ! have_zigbuild; then
+  bash scripts/setup-venv.sh
+fi
+pack=(--no-cargo)
+check=()
+if have_zigbuild; then
+  t=$(date +%s); build_linux64; echo "linux64 (glibc 2.17) built in $(( $(date +%s) - t )) s"
+  pack+=(--platform-dir "linux64=$target/platforms/linux64")
+else
+  echo "NOTICE: zig/cargo-zigbuild not in .venv (bash scripts/setup-venv.sh installs them):" >&2
+  echo "NOTICE: binaries/linux64 is built against this machine's glibc, not the 2.17 baseline" >&2
+  pack+=(--max-glibc any)
+  check+=(--max-glibc any)
+fi
+if [ $all_platforms = 1 ]; then
+  t=$(date +%s); build_win64; echo "win64 built in $(( $(date +%s) - t )) s"
+  t=$(date +%s); build_aarch64; echo "aarch64-linux built in $(( $(date +%s) - t )) s"
+  pack+=(--platform-dir "win64=$target/platforms/win64" --platform-dir "aarch64-linux=$target/platforms/aarch64-linux")
+fi
+cargo run --release --quiet -p packaging -- build "${pack[@]}"
 # the SSP archive of the closed loop (both FMUs, connections, one parameter set per design)
 if [ -x .venv/bin/python ]; then
   .venv/bin/python tests/cosim/ssp.py
 fi
 for f in dist/*.fmu; do
-  cargo run --release --quiet -p packaging -- check "$f" > /dev/null
+  cargo run --release --quiet -p packaging -- check "${check[@]}" "$f" > /dev/null
   echo "checked $f"
 done
 echo "build finished in $(( $(date +%s) - start )) s"

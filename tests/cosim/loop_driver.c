@@ -22,7 +22,7 @@
  *   statuses of these reads (-1 if not done), A the non-finite values they gave with fmi2OK).
  * exit status: 0 ran (see the line), 2 usage or loading error.
  */
-#include <dlfcn.h>
+#include "../include/dynload.h" /* dlopen/dlsym, or LoadLibrary on Windows */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Builds the FMUs for every platform into dist/ and runs each binary on its platform
+# (docs/platforms.md): installs what it needs (apt-get, pip into .venv; idempotent), then
+#   1. bash scripts/build.sh --all-platforms (linux64 glibc 2.17, win64, aarch64-linux;
+#      packaging check of every binary)
+#   2. tests/python/test_platforms.py with FMU_PLATFORMS_REQUIRED=1: embedded descriptions,
+#      the 10 s closed loop of every design under Wine and qemu against linux64, the
+#      resource URI forms under Wine and natively
+#   3. the Rust tests of fmi-cs, fmu-plant and fmu-controller built for
+#      aarch64-unknown-linux-gnu and run under qemu-aarch64
+# Prints the duration of each step.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/platforms.sh
+ensure_apt rustc-web cargo-web rust-web-src gcc-mingw-w64-x86-64 binutils-mingw-w64-x86-64 \
+  gcc-aarch64-linux-gnu libc6-dev-arm64-cross wine64 qemu-user
+bash scripts/setup-venv.sh
+t=$(date +%s)
+bash scripts/build.sh --all-platforms
+echo "== all-platform build: $(( $(date +%s) - t )) s"
+t=$(date +%s)
+FMU_PLATFORMS_REQUIRED=1 .venv/bin/python -m pytest -q tests/python/test_platforms.py
+echo "== platform tests (native, Wine, qemu): $(( $(date +%s) - t )) s"
+t=$(date +%s)
+RUSTC=$DEB_RUSTC RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR="${AARCH64_TARGET_DIR:-$target/aarch64-linux}" \
+  CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER=aarch64-linux-gnu-gcc \
+  CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_RUNNER="qemu-aarch64 -L /usr/aarch64-linux-gnu" \
+  $DEB_CARGO test --release -Zbuild-std=std,panic_unwind --target aarch64-unknown-linux-gnu \
+  -p fmi-cs -p fmu-plant -p fmu-controller
+echo "== Rust tests of the FMU crates under qemu-aarch64: $(( $(date +%s) - t )) s"
