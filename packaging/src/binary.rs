@@ -83,12 +83,8 @@ pub fn inspect(data: &[u8]) -> Result<BinaryInfo, String> {
                     .insert(String::from_utf8_lossy(i.library()).into_owned());
             }
         }
-        BinaryFormat::Elf => {
-            // 32-bit files are none of our platforms (`platform == None`)
-            if file.is_64() {
-                read_elf64(data, &mut info)?;
-            }
-        }
+        // 32-bit files are none of our platforms (`platform == None`)
+        BinaryFormat::Elf if file.is_64() => read_elf64(data, &mut info)?,
         _ => {}
     }
     Ok(info)
