@@ -9,7 +9,7 @@ natively, win64 under Wine, aarch64-linux under qemu-aarch64 (tests/platforms/ru
   archive's modelDescription.xml byte for byte, on each platform.
 * the closed loop (tests/cosim/loop_driver.c compiled for the platform), 10 s of an ISO 8608
   class C road, every design: win64 and aarch64-linux agree with linux64 within
-  LOOP_RTOL (measured differences: see the constant).
+  LOOP_RTOL[platform] (measured differences: see the constant).
 * the controller finds its resources from every URI form an importer may pass: on Windows
   file:///Z:/..., file:/Z:/... and a percent-encoded path with a space; on Linux the same
   forms without the drive.
@@ -34,12 +34,14 @@ from ridecomfort.iso8608 import road_profile  # noqa: E402
 
 REQUIRED = os.environ.get("FMU_PLATFORMS_REQUIRED") == "1"
 STEPS = 10_001  # 10 s of 1 ms steps
-# Agreement of win64 / aarch64-linux with linux64 over the 10 s closed loop, relative to the
-# largest magnitude of each signal (head1.az, F1..F4). Measured on the build machine (2-vCPU
-# Intel Xeon VM) with `pytest tests/python/test_platforms.py -s`: aarch64-linux under qemu
-# bit-identical (0); win64 under Wine up to MEASURED_WIN64 (msvcrt's libm rounds exp/sin/cos
-# differently from glibc's in the last bit; the loop carries the differences on).
-LOOP_RTOL = 1e-9
+# Agreement with linux64 over the 10 s closed loop, as max |y - y_linux64| / max |y_linux64| of
+# each signal (head1.az, F1..F4). Measured with `FMU_PLATFORMS_REQUIRED=1 pytest -s
+# tests/python/test_platforms.py` on the build machine (2-vCPU Intel Xeon VM, 2.6 GHz, 24 GiB):
+# win64 under Wine 8.0 bit-identical for all three designs (0); aarch64-linux under qemu 7.2
+# differs from step 2 on, at most 2.6e-13 (Passenger head1.az; SeatPosition 2.1e-13, VehicleCoG
+# 1.3e-13): another rounding of the same arithmetic on that machine (cause not traced: fused
+# multiply-add or libm). The bound keeps a factor ~4 over the measured maximum.
+LOOP_RTOL = {"win64": 0.0, "aarch64-linux": 1e-12}
 
 
 def _carries(fmu, platform):
@@ -148,7 +150,7 @@ def test_closed_loop_agrees_with_linux64(platform, design, plant_fmu, controller
     first = int(np.argmax(np.any(y != ref, axis=1))) if np.any(y != ref) else None
     print(f"\n{platform} {design}: {info['seconds']:.2f} s for {STEPS} steps; max |diff|/max|ref| per column "
           f"(head1.az, F1..F4) {np.array2string(rel, precision=3)}; first differing step {first}")
-    assert np.all(rel <= LOOP_RTOL), rel
+    assert np.all(rel <= LOOP_RTOL[platform]), rel
 
 
 def _uri_forms(platform, resources: pathlib.Path, spaced: pathlib.Path):
@@ -173,7 +175,8 @@ def test_resource_uri_forms(platform, plant_fmu, controller_fmu, extracted, road
     for name, uri in _uri_forms(platform, ctl.resources, spaced):
         info, y = plat.run_loop(platform, exe, plant, ctl, road[:n], "Passenger", uri=uri, work=work)
         assert (info["steps"], info["status"]) == (n, 0), (name, uri, info)
-        assert np.abs(y - ref).max() <= LOOP_RTOL * np.abs(ref).max(), (name, uri)
+        # the same binaries as the loop test: bit-identical to linux64 (win64 measured 0)
+        assert np.array_equal(y, ref), (name, uri)
     # and a folder that does not exist is refused (the forms above were really read)
     bad = plat.resource_uri(platform, work / "absent" / "resources")
     with pytest.raises(RuntimeError, match="fmi2Instantiate returned NULL|status"):
