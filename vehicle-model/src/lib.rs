@@ -1,6 +1,6 @@
 //! Linear vehicle–passenger plant of Suzuki & Takahashi, "Robust Active Suspension Control
 //! for Vibration Reduction of Passenger's Body" (§2), with the corrections of the project's
-//! NOTES.md. Plain Rust on nalgebra; the single source of the plant matrices.
+//! MODEL.md. Plain Rust on nalgebra; the single source of the plant matrices.
 //!
 //! * [`PlantParams`] (vehicle + 4 seats) → [`PlantParams::build`] → [`LinearPlant`]
 //!   with `ẋ = A x + B u`, `y = C x + D u`, named states/inputs/outputs and the structural

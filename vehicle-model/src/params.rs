@@ -1,4 +1,4 @@
-//! Parameters of the vehicle–passenger plant (paper Tables 1, 2 and 4, corrected per NOTES.md).
+//! Parameters of the vehicle–passenger plant (paper Tables 1, 2 and 4, corrected as MODEL.md says).
 
 use crate::error::ModelError;
 
@@ -21,9 +21,9 @@ pub struct VehicleParams {
     pub kr: f64,
     /// Tire stiffness [N/m] (`Kt`).
     pub kt: f64,
-    /// Front passive damper [N s/m] (`Cf`); not in the paper, default 2000 (NOTES.md).
+    /// Front passive damper [N s/m] (`Cf`); not in the paper, default 2000 (MODEL.md).
     pub cf: f64,
-    /// Rear passive damper [N s/m] (`Cr`); not in the paper, default 2000 (NOTES.md).
+    /// Rear passive damper [N s/m] (`Cr`); not in the paper, default 2000 (MODEL.md).
     pub cr: f64,
     /// Distance CoG – front axle [m] (`Lf`).
     pub lf: f64,
@@ -64,7 +64,7 @@ impl Default for VehicleParams {
     }
 }
 
-/// Parameters of one seated passenger (paper Table 2, §2.2, corrected per NOTES.md).
+/// Parameters of one seated passenger (paper Table 2, §2.2, corrected as MODEL.md says).
 ///
 /// Index `i` of `kp`, `cp`, `r` is the paper's `k_p(i+1)`, `c_p(i+1)`, `r_(i+1)`.
 /// Units: `kp[1]`, `kp[5]` in N m/rad, the others in N/m; `cp[1]`, `cp[5]` in N m s/rad,
@@ -102,7 +102,7 @@ impl Default for PassengerParams {
     }
 }
 
-/// Passenger presets of the paper's Table 4 (corrected per NOTES.md: the paper's
+/// Passenger presets of the paper's Table 4 (corrected as MODEL.md says: the paper's
 /// `960000` is a typo for Table 2's `96000`, and the subjects scale accordingly).
 /// Only `kp3` / `cp3` (the seat–trunk vertical spring and damper) differ.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

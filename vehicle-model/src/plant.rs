@@ -93,7 +93,7 @@ pub struct SeatDrivenPassenger {
 }
 
 /// Rows of the passenger accelerations `q̈_p = L w` over
-/// `w = [q_p (6), q̇_p (6), s (3), ṡ (3)]`, eqs (7)–(12) with the NOTES.md fixes.
+/// `w = [q_p (6), q̇_p (6), s (3), ṡ (3)]`, eqs (7)–(12) with the corrections of MODEL.md.
 type PassengerRows = [[f64; 18]; NP];
 
 fn passenger_rows(p: &PassengerParams) -> PassengerRows {

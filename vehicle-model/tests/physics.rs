@@ -189,7 +189,7 @@ fn direct_feedthrough_is_exact_and_structural() {
     // Rear force F3 at corner 1: 1/Mb + (Tf/2)(Tr/2)/Ir − Lf Lr/Ip.
     let d13 = 1.0 / v.mb + v.tf * v.tr / 4.0 / v.ir - v.lf * v.lr / v.ip;
     assert!((plant.d[(a1, 6)] - d13).abs() < 1e-18);
-    // seat 1 vertical: z_p = zcg + py φ − px θ; F2 contribution nearly cancels (NOTES).
+    // seat 1 vertical: z_p = zcg + py φ − px θ; F2 contribution nearly cancels (MODEL.md).
     let s1 = plant.output_index("seat1.az").unwrap();
     let ds12 = 1.0 / v.mb - 0.4 * v.tf / 2.0 / v.ir - (0.04) * (-v.lf) / v.ip;
     assert!((plant.d[(s1, 5)] - ds12).abs() < 1e-18);
