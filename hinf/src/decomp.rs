@@ -525,26 +525,15 @@ pub fn eigvals_robust(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
 
 /// Eigenvalues of a general real square matrix.
 ///
-/// # Purpose
-/// The eigenvalue routine of the crate (stability margins, pole bounds, spectral radius and
-/// abscissa). Returned in no particular order; complex pairs come as (λ, λ̄).
-///
-/// # Method
-/// Diagonal balancing ([`balance`], exact powers of 2), then faer's eigenvalue routine
-/// (`faer::Mat::eigenvalues`, faer 0.19: Householder reduction to Hessenberg form and the
-/// Francis double-shift / multishift QR iteration with aggressive early deflation on the
-/// real Schur form, as LAPACK DHSEQR; pure Rust). Balancing is not optional: on badly
-/// scaled matrices faer alone loses all accuracy (see the README's eigenvalue section). If
-/// faer's result is not finite, or faer panics, [`eigvals_robust`] is used instead.
-///
-/// # References
-/// B. N. Parlett, C. Reinsch, Numer. Math. 13 (1969) 293–304; K. Braman, R. Byers,
-/// R. Mathias, SIAM J. Matrix Anal. Appl. 23 (2002) 929–947 and 948–973 (multishift QR,
-/// aggressive early deflation); faer, <https://faer-rs.github.io>.
-///
-/// # Errors
-/// [`HinfError::Dimension`] for non-square input, [`HinfError::InvalidArgument`] for
-/// non-finite entries, errors of [`eigvals_robust`] on the fallback path.
+/// Method: Parlett–Reinsch balancing (nalgebra), Householder reduction to upper Hessenberg
+/// form (nalgebra), then the Francis implicit double-shift QR iteration with exceptional
+/// shifts (EISPACK `hqr`, Wilkinson & Reinsch 1971, Handbook for Automatic Computation II),
+/// with an iteration cap of 60 per eigenvalue; if it does not converge, [`eigvals_robust`]
+/// (complex Schur QR, also capped). faer's real Schur QR is measured against it in
+/// `examples/eigen_compare.rs` (hinf README) but not used: faer 0.19 has no iteration cap and
+/// was seen to spin for minutes in its aggressive early deflation on the Hamiltonians of
+/// the H∞ norm of the washout designs, and a routine the FMUs call at initialization must
+/// end.
 pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
     let n = a.nrows();
     if a.ncols() != n {
@@ -562,17 +551,211 @@ pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
     if n == 0 {
         return Ok(Vec::new());
     }
-    let (b, _) = balance(a);
-    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| b[(i, j)]);
-    let ev = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        m.eigenvalues::<faer::complex_native::c64>()
-    }));
-    match ev {
-        Ok(v) if v.len() == n && v.iter().all(|z| z.re.is_finite() && z.im.is_finite()) => {
-            Ok(v.iter().map(|z| C64::new(z.re, z.im)).collect())
-        }
+    if n == 1 {
+        return Ok(vec![C64::new(a[(0, 0)], 0.0)]);
+    }
+    let mut m = a.clone();
+    let _d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
+    let h = nalgebra::linalg::Hessenberg::new(m).unpack_h();
+    match hqr(h) {
+        Ok(v) if v.iter().all(|z| z.re.is_finite() && z.im.is_finite()) => Ok(v),
         _ => eigvals_robust(a),
     }
+}
+
+/// Eigenvalues by faer's real Schur QR after [`balance`] (for the comparison in
+/// `examples/eigen_compare.rs`; see [`eigvals`] for why it is not the default).
+pub fn eigvals_faer(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
+    let n = a.nrows();
+    if a.ncols() != n || a.iter().any(|x| !x.is_finite()) {
+        return Err(HinfError::InvalidArgument(
+            "eigvals_faer: a finite square matrix is required".into(),
+        ));
+    }
+    let (b, _) = balance(a);
+    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| b[(i, j)]);
+    let v = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        m.eigenvalues::<faer::complex_native::c64>()
+    }))
+    .map_err(|_| HinfError::NoConvergence("faer eigenvalues panicked".into()))?;
+    Ok(v.iter().map(|z| C64::new(z.re, z.im)).collect())
+}
+
+fn hqr(h: DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
+    let n = h.nrows();
+    // 1-based accessors over a column-major copy
+    let mut a = vec![0.0f64; (n + 1) * (n + 1)];
+    let idx = |i: usize, j: usize| i * (n + 1) + j;
+    for i in 1..=n {
+        for j in 1..=n {
+            a[idx(i, j)] = if i > j + 1 { 0.0 } else { h[(i - 1, j - 1)] };
+        }
+    }
+    let mut wr = vec![0.0f64; n + 1];
+    let mut wi = vec![0.0f64; n + 1];
+    let mut anorm = 0.0;
+    for i in 1..=n {
+        for j in (i.max(2) - 1)..=n {
+            anorm += a[idx(i, j)].abs();
+        }
+    }
+    if anorm == 0.0 {
+        return Ok(vec![C64::new(0.0, 0.0); n]);
+    }
+    let sign = |a: f64, b: f64| if b >= 0.0 { a.abs() } else { -a.abs() };
+    let mut nn = n;
+    let mut t = 0.0;
+    let mut its = 0usize;
+    while nn >= 1 {
+        let mut l = nn;
+        while l >= 2 {
+            let mut s = a[idx(l - 1, l - 1)].abs() + a[idx(l, l)].abs();
+            if s == 0.0 {
+                s = anorm;
+            }
+            if a[idx(l, l - 1)].abs() <= EPS * s {
+                a[idx(l, l - 1)] = 0.0;
+                break;
+            }
+            l -= 1;
+        }
+        let mut x = a[idx(nn, nn)];
+        if l == nn {
+            wr[nn] = x + t;
+            wi[nn] = 0.0;
+            nn -= 1;
+            its = 0;
+            continue;
+        }
+        let mut y = a[idx(nn - 1, nn - 1)];
+        let mut w = a[idx(nn, nn - 1)] * a[idx(nn - 1, nn)];
+        if l == nn - 1 {
+            let p = 0.5 * (y - x);
+            let q = p * p + w;
+            let mut z = q.abs().sqrt();
+            x += t;
+            if q >= 0.0 {
+                z = p + sign(z, p);
+                wr[nn - 1] = x + z;
+                wr[nn] = x + z;
+                if z != 0.0 {
+                    wr[nn] = x - w / z;
+                }
+                wi[nn - 1] = 0.0;
+                wi[nn] = 0.0;
+            } else {
+                wr[nn - 1] = x + p;
+                wr[nn] = x + p;
+                wi[nn - 1] = -z;
+                wi[nn] = z;
+            }
+            if nn < 2 {
+                break;
+            }
+            nn -= 2;
+            its = 0;
+            continue;
+        }
+        if its >= 60 {
+            return Err(HinfError::NoConvergence(format!(
+                "QR eigenvalue iteration (hqr) did not converge for eigenvalue {nn} of {n}"
+            )));
+        }
+        if its > 0 && its.is_multiple_of(10) {
+            t += x;
+            for i in 1..=nn {
+                a[idx(i, i)] -= x;
+            }
+            let s = a[idx(nn, nn - 1)].abs() + a[idx(nn - 1, nn - 2)].abs();
+            x = 0.75 * s;
+            y = x;
+            w = -0.4375 * s * s;
+        }
+        its += 1;
+        let mut m = nn - 2;
+        let (mut p, mut q, mut r);
+        loop {
+            let z = a[idx(m, m)];
+            let r0 = x - z;
+            let s0 = y - z;
+            p = (r0 * s0 - w) / a[idx(m + 1, m)] + a[idx(m, m + 1)];
+            q = a[idx(m + 1, m + 1)] - z - r0 - s0;
+            r = a[idx(m + 2, m + 1)];
+            let s = p.abs() + q.abs() + r.abs();
+            p /= s;
+            q /= s;
+            r /= s;
+            if m == l {
+                break;
+            }
+            let u = a[idx(m, m - 1)].abs() * (q.abs() + r.abs());
+            let v = p.abs() * (a[idx(m - 1, m - 1)].abs() + z.abs() + a[idx(m + 1, m + 1)].abs());
+            if u <= EPS * v {
+                break;
+            }
+            m -= 1;
+        }
+        for i in (m + 2)..=nn {
+            a[idx(i, i - 2)] = 0.0;
+            if i != m + 2 {
+                a[idx(i, i - 3)] = 0.0;
+            }
+        }
+        let mut k = m;
+        while k < nn {
+            if k != m {
+                p = a[idx(k, k - 1)];
+                q = a[idx(k + 1, k - 1)];
+                r = 0.0;
+                if k != nn - 1 {
+                    r = a[idx(k + 2, k - 1)];
+                }
+                x = p.abs() + q.abs() + r.abs();
+                if x != 0.0 {
+                    p /= x;
+                    q /= x;
+                    r /= x;
+                }
+            }
+            let s = sign((p * p + q * q + r * r).sqrt(), p);
+            if s != 0.0 {
+                if k == m {
+                    if l != m {
+                        a[idx(k, k - 1)] = -a[idx(k, k - 1)];
+                    }
+                } else {
+                    a[idx(k, k - 1)] = -s * x;
+                }
+                p += s;
+                x = p / s;
+                y = q / s;
+                let z = r / s;
+                q /= p;
+                r /= p;
+                for j in k..=nn {
+                    let mut pp = a[idx(k, j)] + q * a[idx(k + 1, j)];
+                    if k != nn - 1 {
+                        pp += r * a[idx(k + 2, j)];
+                        a[idx(k + 2, j)] -= pp * z;
+                    }
+                    a[idx(k + 1, j)] -= pp * y;
+                    a[idx(k, j)] -= pp * x;
+                }
+                let mmin = if nn < k + 3 { nn } else { k + 3 };
+                for i in l..=mmin {
+                    let mut pp = x * a[idx(i, k)] + y * a[idx(i, k + 1)];
+                    if k != nn - 1 {
+                        pp += z * a[idx(i, k + 2)];
+                        a[idx(i, k + 2)] -= pp * r;
+                    }
+                    a[idx(i, k + 1)] -= pp * q;
+                    a[idx(i, k)] -= pp;
+                }
+            }
+            k += 1;
+        }
+    }
+    Ok((1..=n).map(|i| C64::new(wr[i], wi[i])).collect())
 }
 
 /// Spectral radius ρ(A) = max |λ_i(A)| (0 for an empty matrix), from [`eigvals`].

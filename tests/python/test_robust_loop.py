@@ -158,3 +158,29 @@ def test_passenger_on_three_sensors_without_force_limit_diverges(plant_fmu, cont
     except (FMICallException, AssertionError):
         grew = True
     assert grew
+
+
+@pytest.mark.parametrize("h", [2e-3, 5e-3, 10e-3])
+def test_coarse_master_steps(plant_fmu, controller_fmu, h):
+    """A master with communication steps of 2, 5 and 10 ms: with the shipped 1 ms controller the
+    first step returns fmi2Warning (the message names the sample_period to set), later ones
+    fmi2OK; with sample_period = h the FMU synthesizes a controller for that loop, which is then
+    stable on the class C road (10 s) at an RMS force near the design's."""
+    from python.cosim import Slave
+    from ridecomfort.iso8608 import road_profile
+    s = Slave(controller_fmu, "controller", {"design": "Passenger"})
+    try:
+        st = [s.fmu.fmi2DoStep(s.fmu.component, k * h, h, 1) for k in range(3)]
+    finally:
+        s.free()
+    assert st == [1, 0, 0], st  # fmi2Warning, then fmi2OK
+    _, road = road_profile("C", speed=16.6, duration=10.0, dt=h, seed=5)
+    names, y = run_loop(str(plant_fmu), str(controller_fmu), road, "Passenger", dt=h, record=REC,
+                        controller_params={"sample_period": h})
+    assert np.all(np.isfinite(y))
+    F = y[int(2.0 / h):, -4:]
+    rms = float(np.sqrt(np.mean(F ** 2)))
+    first, last = (float(np.sqrt(np.mean(F[sl] ** 2))) for sl in (slice(0, len(F) // 2), slice(len(F) // 2, None)))
+    print(f"\nPassenger synthesized for {1e3 * h:g} ms steps: RMS force {rms:.0f} N "
+          f"(first/second half {first:.0f}/{last:.0f} N), peak {np.abs(F).max():.0f} N")
+    assert 300 < rms < 3000 and last < 2 * first
