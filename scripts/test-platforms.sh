@@ -6,8 +6,9 @@
 #   2. tests/python/test_platforms.py with FMU_PLATFORMS_REQUIRED=1: embedded descriptions,
 #      the 10 s closed loop of every design under Wine and qemu against linux64, the
 #      resource URI forms under Wine and natively
-#   3. the Rust tests of fmi-cs, fmu-plant and fmu-controller built for
-#      aarch64-unknown-linux-gnu and run under qemu-aarch64
+#   3. the Rust tests of fmi-cs and fmu-plant and the unit tests of fmu-controller built for
+#      aarch64-unknown-linux-gnu and run under qemu-aarch64 (FMU_QEMU_FULL=1: all of
+#      fmu-controller's too)
 # Prints the duration of each step.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,9 +23,19 @@ t=$(date +%s)
 FMU_PLATFORMS_REQUIRED=1 .venv/bin/python -m pytest -q tests/python/test_platforms.py
 echo "== platform tests (native, Wine, qemu): $(( $(date +%s) - t )) s"
 t=$(date +%s)
-RUSTC=$DEB_RUSTC RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR="${AARCH64_TARGET_DIR:-$target/aarch64-linux}" \
-  CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER=aarch64-linux-gnu-gcc \
-  CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_RUNNER="qemu-aarch64 -L /usr/aarch64-linux-gnu" \
-  $DEB_CARGO test --release -Zbuild-std=std,panic_unwind --target aarch64-unknown-linux-gnu \
-  -p fmi-cs -p fmu-plant -p fmu-controller
+qemu_test() {
+  RUSTC=$DEB_RUSTC RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR="${AARCH64_TARGET_DIR:-$target/aarch64-linux}" \
+    CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER=aarch64-linux-gnu-gcc \
+    CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_RUNNER="qemu-aarch64 -L /usr/aarch64-linux-gnu" \
+    $DEB_CARGO test --release -Zbuild-std=std,panic_unwind --target aarch64-unknown-linux-gnu "$@"
+}
+# fmi-cs and fmu-plant whole; fmu-controller's unit tests (its ABI integration test re-synthesizes
+# controllers, about 6 minutes under emulation: FMU_QEMU_FULL=1 runs it too; the controller's
+# closed loop runs under qemu in test_platforms.py above)
+qemu_test -p fmi-cs -p fmu-plant
+if [ "${FMU_QEMU_FULL:-0}" = 1 ]; then
+  qemu_test -p fmu-controller
+else
+  qemu_test -p fmu-controller --lib
+fi
 echo "== Rust tests of the FMU crates under qemu-aarch64: $(( $(date +%s) - t )) s"
