@@ -532,8 +532,8 @@ pub fn eigvals_robust(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
 /// (complex Schur QR, also capped). faer's real Schur QR is measured against it in
 /// `examples/eigen_compare.rs` (hinf README) but not used: faer 0.19 has no iteration cap and
 /// was seen to spin for minutes in its aggressive early deflation on the Hamiltonians of
-/// the H∞ norm of the washout designs, and a routine the FMUs call at initialization must
-/// end.
+/// the H∞ norm of designs with a washout on their measurements, and a routine the FMUs call
+/// at initialization must end.
 pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
     let n = a.nrows();
     if a.ncols() != n {
