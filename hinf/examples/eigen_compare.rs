@@ -1,9 +1,9 @@
 //! Accuracy and speed of the eigenvalue routines of the workspace against `faer`.
 //!
 //! Routines compared on each matrix:
-//! * `eigvals`  — [`hinf::decomp::eigvals`] (Parlett–Reinsch balancing + EISPACK hqr; also behind
+//! * `eigvals`  — [`hinf::decomp::eigvals`] ([`hinf::decomp::balance`] + EISPACK hqr; also behind
 //!   [`hinf::decomp::spectral_radius`] and [`hinf::decomp::spectral_abscissa`]);
-//! * `faer_bal` — [`hinf::decomp::eigvals_faer`] ([`hinf::decomp::balance`] + faer);
+//! * `faer_bal` — faer after [`hinf::decomp::balance`];
 //! * `robust`   — [`hinf::decomp::eigvals_robust`] (balancing + complex Schur, ZLAHQR);
 //! * `vm`       — [`vehicle_model::eigenvalues`] (nalgebra balancing + faer);
 //! * `faer`     — `faer::Mat::eigenvalues` alone (faer 0.19, no balancing).
@@ -195,7 +195,7 @@ fn run(r: &str, a: &DMatrix<f64>) -> Result<Spectrum, String> {
     let e = |e: &dyn std::fmt::Display| e.to_string();
     Ok(match r {
         "eigvals" => hinf::decomp::eigvals(a).map_err(|x| e(&x))?,
-        "faer_bal" => hinf::decomp::eigvals_faer(a).map_err(|x| e(&x))?,
+        "faer_bal" => faer_eig(&hinf::decomp::balance(a).0)?,
         "robust" => hinf::decomp::eigvals_robust(a).map_err(|x| e(&x))?,
         "vm" => vehicle_model::eigenvalues(a).map_err(|x| e(&x))?,
         "faer" => faer_eig(a)?,

@@ -1,7 +1,7 @@
 //! Matrix decompositions: diagonal balancing, complex Schur form, eigenvalue reordering
 //! and eigenvalues.
 //!
-//! This module depends only on [`crate::error`] (and on `faer` for [`eigvals`]); the
+//! This module depends only on [`crate::error`] (and nalgebra); the
 //! equation solvers built on it are [`crate::lyap::lyap_schur`] (Bartels–Stewart) and
 //! [`crate::riccati::care`] (Laub's Schur method). The README section "Eigenvalues: what
 //! is used and why" has the measured accuracy and speed of the eigenvalue routines.
@@ -12,7 +12,7 @@
 //! * [`complex_schur_balanced`] — the same after balancing, `A = D Q T Qᴴ D⁻¹`;
 //! * [`reorder_schur`] — move selected eigenvalues to the leading block (LAPACK ZTRSEN /
 //!   ZTREXC logic);
-//! * [`eigvals`] — eigenvalues by faer's real Schur form after [`balance`];
+//! * [`eigvals`] — eigenvalues by EISPACK `hqr` after [`balance`];
 //! * [`eigvals_robust`] — eigenvalues from the balanced complex Schur form;
 //! * [`spectral_radius`], [`spectral_abscissa`] — max |λ| and max Re λ from [`eigvals`].
 //!
@@ -525,13 +525,13 @@ pub fn eigvals_robust(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
 
 /// Eigenvalues of a general real square matrix.
 ///
-/// Method: Parlett–Reinsch balancing (nalgebra), Householder reduction to upper Hessenberg
+/// Method: [`balance`] (powers of 2, LAPACK xGEBAL), Householder reduction to upper Hessenberg
 /// form (nalgebra), then the Francis implicit double-shift QR iteration with exceptional
 /// shifts (EISPACK `hqr`, Wilkinson & Reinsch 1971, Handbook for Automatic Computation II),
 /// with an iteration cap of 60 per eigenvalue; if it does not converge, [`eigvals_robust`]
 /// (complex Schur QR, also capped). faer's real Schur QR is measured against it in
-/// `examples/eigen_compare.rs` (hinf README) but not used: faer 0.19 has no iteration cap and
-/// was seen to spin for minutes in its aggressive early deflation on the Hamiltonians of
+/// `examples/eigen_compare.rs` (hinf README) but not used by the crate: faer 0.19 has no
+/// iteration cap and was seen to spin for minutes in its aggressive early deflation on the Hamiltonians of
 /// the H∞ norm of designs with a washout on their measurements, and a routine the FMUs call
 /// at initialization must end.
 pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
@@ -554,31 +554,12 @@ pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
     if n == 1 {
         return Ok(vec![C64::new(a[(0, 0)], 0.0)]);
     }
-    let mut m = a.clone();
-    let _d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
+    let (m, _) = balance(a);
     let h = nalgebra::linalg::Hessenberg::new(m).unpack_h();
     match hqr(h) {
         Ok(v) if v.iter().all(|z| z.re.is_finite() && z.im.is_finite()) => Ok(v),
         _ => eigvals_robust(a),
     }
-}
-
-/// Eigenvalues by faer's real Schur QR after [`balance`] (for the comparison in
-/// `examples/eigen_compare.rs`; see [`eigvals`] for why it is not the default).
-pub fn eigvals_faer(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
-    let n = a.nrows();
-    if a.ncols() != n || a.iter().any(|x| !x.is_finite()) {
-        return Err(HinfError::InvalidArgument(
-            "eigvals_faer: a finite square matrix is required".into(),
-        ));
-    }
-    let (b, _) = balance(a);
-    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| b[(i, j)]);
-    let v = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        m.eigenvalues::<faer::complex_native::c64>()
-    }))
-    .map_err(|_| HinfError::NoConvergence("faer eigenvalues panicked".into()))?;
-    Ok(v.iter().map(|z| C64::new(z.re, z.im)).collect())
 }
 
 fn hqr(h: DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
