@@ -51,6 +51,28 @@ class Extracted:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
+def driver_args(plant_lib, plant_guid, ctl_lib, ctl_guid, resource_uri, design, force_limit, road_in, n, out,
+                outputs):
+    """loop_driver.c's command-line arguments after the program (paths as the program sees them)."""
+    return [str(plant_lib), plant_guid, str(ctl_lib), ctl_guid, resource_uri, str(DESIGN_VALUE[design]),
+            repr(float(force_limit)), str(road_in), str(n), str(out), ",".join(map(str, outputs))]
+
+
+def parse_summary(stdout, stderr=""):
+    """loop_driver.c's summary line: {steps, status, failed_call, nonfinite_ok, seconds} and, where
+    printed, after_get_status and after_nonfinite_ok."""
+    m = re.search(r"steps=(\d+) status=(\d+) failed_call=(\S*) nonfinite_ok=(\d+) seconds=([\d.]+)", stdout)
+    if m is None:
+        raise RuntimeError(f"loop_driver printed no summary: {stdout[-500:]!r} {stderr[-500:]!r}")
+    info = {"steps": int(m.group(1)), "status": int(m.group(2)), "failed_call": m.group(3),
+            "nonfinite_ok": int(m.group(4)), "seconds": float(m.group(5)), "stderr": stderr[-2000:]}
+    m = re.search(r"after_get_status=(-?\d+),(-?\d+) after_nonfinite_ok=(\d+)", stdout)
+    if m:
+        info["after_get_status"] = (int(m.group(1)), int(m.group(2)))
+        info["after_nonfinite_ok"] = int(m.group(3))
+    return info
+
+
 def run(plant, controller, road, design="Passenger", force_limit=0.0, exe=None, workdir=None):
     """Runs len(road) steps. ``plant``/``controller``: Extracted. Returns (info, y) with info
     the driver's summary {steps, status, failed_call, nonfinite_ok, seconds} and y (steps, 5)
@@ -62,18 +84,12 @@ def run(plant, controller, road, design="Passenger", force_limit=0.0, exe=None, 
     assert road.ndim == 2 and road.shape[1] == 4
     rin, rout = work / "road.f64", work / "out.f64"
     road.tofile(rin)
-    cmd = [str(exe), str(plant.lib), plant.guid, str(controller.lib), controller.guid, controller.resource_uri,
-           str(DESIGN_VALUE[design]), repr(float(force_limit)), str(rin), str(len(road)), str(rout),
-           ",".join(map(str, plant.outputs))]
+    cmd = [str(exe)] + driver_args(plant.lib, plant.guid, controller.lib, controller.guid, controller.resource_uri,
+                                   design, force_limit, rin, len(road), rout, plant.outputs)
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"loop_driver failed ({r.returncode}): {r.stderr.strip()}")
-    m = re.search(r"steps=(\d+) status=(\d+) failed_call=(.*) nonfinite_ok=(\d+) seconds=([\d.]+) after_get_status=(-?\d+),(-?\d+) "
-                  r"after_nonfinite_ok=(\d+)", r.stdout)
-    info = {"steps": int(m.group(1)), "status": int(m.group(2)), "failed_call": m.group(3),
-            "nonfinite_ok": int(m.group(4)), "seconds": float(m.group(5)),
-            "after_get_status": (int(m.group(6)), int(m.group(7))), "after_nonfinite_ok": int(m.group(8)),
-            "stderr": r.stderr[-2000:]}
+    info = parse_summary(r.stdout, r.stderr)
     y = np.fromfile(rout, dtype=np.float64).reshape(-1, 5)
     rin.unlink()
     rout.unlink()

@@ -14,9 +14,9 @@ from __future__ import annotations
 import hashlib
 import os
 import pathlib
-import re
 import shutil
 import subprocess
+import sys
 import tempfile
 import zipfile
 
@@ -24,13 +24,15 @@ import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
+if str(ROOT / "tests") not in sys.path:
+    sys.path.insert(0, str(ROOT / "tests"))
+from cosim.native import driver_args, parse_summary  # noqa: E402
 TARGET = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
 LOOP = ROOT / "tests" / "cosim" / "loop_driver.c"
 DESCRIBE = HERE / "describe.c"
 STUB = HERE / "bcryptprimitives_stub.c"
 PLATFORMS = ("linux64", "win64", "aarch64-linux")
 EXT = {"linux64": "so", "win64": "dll", "aarch64-linux": "so"}
-DESIGN_VALUE = {"Passenger": 1, "SeatPosition": 2, "VehicleCoG": 3}
 CFLAGS = ["-O2", "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Werror"]
 CC = {
     "linux64": (["cc"], ["-ldl", "-lm"], ""),
@@ -147,15 +149,13 @@ def run_loop(platform: str, exe: pathlib.Path, plant: Extracted, ctl: Extracted,
     rin, rout = work / f"road-{platform}.f64", work / f"out-{platform}.f64"
     road.tofile(rin)
     argv, env, cwd = command(platform, exe)
-    args = [host_path(platform, plant.lib(platform)), plant.guid, host_path(platform, ctl.lib(platform)), ctl.guid,
-            uri or resource_uri(platform, ctl.resources), str(DESIGN_VALUE[design]), repr(float(force_limit)),
-            host_path(platform, rin), str(len(road)), host_path(platform, rout), ",".join(map(str, plant.outputs))]
+    args = driver_args(host_path(platform, plant.lib(platform)), plant.guid, host_path(platform, ctl.lib(platform)),
+                       ctl.guid, uri or resource_uri(platform, ctl.resources), design, force_limit,
+                       host_path(platform, rin), len(road), host_path(platform, rout), plant.outputs)
     r = subprocess.run([*argv, *args], capture_output=True, text=True, env=env, cwd=cwd, timeout=1800)
     if r.returncode != 0:
         raise RuntimeError(f"loop_driver on {platform} failed ({r.returncode}): {r.stderr.strip()[-2000:]}")
-    m = re.search(r"steps=(\d+) status=(\d+) failed_call=(\S*) nonfinite_ok=(\d+) seconds=([\d.]+)", r.stdout)
-    info = {"steps": int(m.group(1)), "status": int(m.group(2)), "failed_call": m.group(3),
-            "nonfinite_ok": int(m.group(4)), "seconds": float(m.group(5)), "stderr": r.stderr[-2000:]}
+    info = parse_summary(r.stdout, r.stderr)
     y = np.fromfile(rout, dtype=np.float64).reshape(-1, 5)
     rin.unlink()
     rout.unlink()
