@@ -1,9 +1,20 @@
 //! Little-endian byte encoding for FMU states (`fmi2SerializeFMUstate`).
 
-use crate::model::ModelError;
+/// A truncated or malformed buffer. This module sits below the model trait, so it has its
+/// own error; the layer reports it as `ModelError::InvalidState` (a `From` conversion).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BytesError(pub String);
 
-fn invalid(reason: String) -> ModelError {
-    ModelError::InvalidState { reason }
+impl std::fmt::Display for BytesError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BytesError {}
+
+fn invalid(reason: String) -> BytesError {
+    BytesError(reason)
 }
 
 /// Appends values to a byte buffer.
@@ -42,7 +53,7 @@ impl ByteWrite for Vec<u8> {
 }
 
 /// Reads values written by [`ByteWrite`]; every read checks the remaining length (errors are
-/// [`ModelError::InvalidState`]).
+/// [`BytesError`]s).
 #[derive(Debug)]
 pub struct ByteReader<'a> {
     data: &'a [u8],
@@ -58,7 +69,7 @@ impl<'a> ByteReader<'a> {
         self.data.len() - self.pos
     }
 
-    pub fn take(&mut self, n: usize) -> Result<&'a [u8], ModelError> {
+    pub fn take(&mut self, n: usize) -> Result<&'a [u8], BytesError> {
         if n > self.remaining() {
             return Err(invalid(format!(
                 "state buffer truncated: needed {n} more bytes at offset {}, {} left",
@@ -71,29 +82,29 @@ impl<'a> ByteReader<'a> {
         Ok(s)
     }
 
-    pub fn u8(&mut self) -> Result<u8, ModelError> {
+    pub fn u8(&mut self) -> Result<u8, BytesError> {
         Ok(self.take(1)?[0])
     }
 
-    pub fn u32(&mut self) -> Result<u32, ModelError> {
+    pub fn u32(&mut self) -> Result<u32, BytesError> {
         let mut b = [0u8; 4];
         b.copy_from_slice(self.take(4)?);
         Ok(u32::from_le_bytes(b))
     }
 
-    pub fn u64(&mut self) -> Result<u64, ModelError> {
+    pub fn u64(&mut self) -> Result<u64, BytesError> {
         let mut b = [0u8; 8];
         b.copy_from_slice(self.take(8)?);
         Ok(u64::from_le_bytes(b))
     }
 
-    pub fn f64(&mut self) -> Result<f64, ModelError> {
+    pub fn f64(&mut self) -> Result<f64, BytesError> {
         let mut b = [0u8; 8];
         b.copy_from_slice(self.take(8)?);
         Ok(f64::from_le_bytes(b))
     }
 
-    fn len(&mut self, elem: usize) -> Result<usize, ModelError> {
+    fn len(&mut self, elem: usize) -> Result<usize, BytesError> {
         let n = self.u64()?;
         let n =
             usize::try_from(n).map_err(|_| invalid("state buffer: length out of range".into()))?;
@@ -106,7 +117,7 @@ impl<'a> ByteReader<'a> {
     }
 
     /// Reads a vector of f64 written by `put_f64s`, checking it has `expected` elements.
-    pub fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), ModelError> {
+    pub fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), BytesError> {
         let n = self.len(8)?;
         if n != out.len() {
             return Err(invalid(format!(
@@ -121,12 +132,12 @@ impl<'a> ByteReader<'a> {
     }
 
     /// Reads a vector of f64 of any length.
-    pub fn f64s(&mut self) -> Result<Vec<f64>, ModelError> {
+    pub fn f64s(&mut self) -> Result<Vec<f64>, BytesError> {
         let n = self.len(8)?;
         (0..n).map(|_| self.f64()).collect()
     }
 
-    pub fn str(&mut self) -> Result<String, ModelError> {
+    pub fn str(&mut self) -> Result<String, BytesError> {
         let n = self.len(1)?;
         let b = self.take(n)?;
         String::from_utf8(b.to_vec()).map_err(|_| invalid("state buffer: invalid UTF-8".into()))
@@ -162,14 +173,14 @@ mod tests {
         r.u32().unwrap();
         assert!(matches!(
             r.f64s(),
-            Err(ModelError::InvalidState { reason }) if reason.contains("truncated")
+            Err(BytesError(reason)) if reason.contains("truncated")
         ));
         // A huge length must not allocate or overflow.
         let mut w = Vec::new();
         w.put_u64(u64::MAX);
         assert!(matches!(
             ByteReader::new(&w).f64s(),
-            Err(ModelError::InvalidState { reason }) if reason.contains("exceeds the buffer")
+            Err(BytesError(reason)) if reason.contains("exceeds the buffer")
         ));
     }
 }

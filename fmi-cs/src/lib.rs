@@ -37,7 +37,7 @@ pub mod model;
 pub mod spec;
 pub mod uri;
 
-pub use bytes::{ByteReader, ByteWrite};
+pub use bytes::{ByteReader, ByteWrite, BytesError};
 pub use describe::Described;
 pub use log::Log;
 pub use model::{Experiment, FmuModel, InstanceContext, ModelError, StepError, StepStatus};

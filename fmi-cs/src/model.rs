@@ -123,6 +123,12 @@ impl std::fmt::Display for ModelError {
 
 impl std::error::Error for ModelError {}
 
+impl From<crate::bytes::BytesError> for ModelError {
+    fn from(e: crate::bytes::BytesError) -> Self {
+        ModelError::InvalidState { reason: e.0 }
+    }
+}
+
 /// The outcome of a completed `doStep`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepStatus {

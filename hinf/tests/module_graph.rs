@@ -1,11 +1,13 @@
-//! The crate's module graph is acyclic: every `crate::<module>` path in the non-test,
-//! non-comment code of `src/<module>.rs` is an edge, and a depth-first search finds no
-//! cycle. The layering is listed in the README's "Architecture" section.
+//! The module graphs of this crate and of the FMI layer (`fmi-cs`) are acyclic: every
+//! `crate::<module>` path in the non-test, non-comment code of `src/<module>.rs` is an edge,
+//! and a depth-first search finds no cycle. hinf's layering is listed in its README's
+//! "Architecture" section.
 
 use std::collections::BTreeMap;
 
-fn edges() -> BTreeMap<String, Vec<String>> {
-    let dir = format!("{}/src", env!("CARGO_MANIFEST_DIR"));
+/// The module graph of the crate whose `src` is `crate_dir/src` (relative to this crate).
+fn edges_of(crate_dir: &str) -> BTreeMap<String, Vec<String>> {
+    let dir = format!("{}/{crate_dir}/src", env!("CARGO_MANIFEST_DIR"));
     let mut g = BTreeMap::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
@@ -85,7 +87,7 @@ fn find_cycle(g: &BTreeMap<String, Vec<String>>) -> Option<Vec<String>> {
 
 #[test]
 fn module_graph_is_acyclic() {
-    let g = edges();
+    let g = edges_of(".");
     for (m, d) in &g {
         println!("{m} -> {}", d.join(", "));
     }
@@ -103,6 +105,23 @@ fn module_graph_is_acyclic() {
             "ss must not depend on the equation solvers ({d})"
         );
     }
+}
+
+#[test]
+fn fmi_layer_module_graph_is_acyclic() {
+    let g = edges_of("../fmi-cs");
+    for (m, d) in &g {
+        println!("{m} -> {}", d.join(", "));
+    }
+    assert!(g.contains_key("spec") && g.contains_key("describe") && g.contains_key("abi"));
+    if let Some(c) = find_cycle(&g) {
+        panic!("import cycle in fmi-cs: {}", c.join(" -> "));
+    }
+    // the variable table knows nothing of the XML generated from it
+    assert!(
+        !g["spec"].iter().any(|d| d == "describe"),
+        "spec depends on describe"
+    );
 }
 
 #[test]
