@@ -484,36 +484,4 @@ mod ill_conditioned {
         assert!(d.closed_loop_abscissa < 0.0);
         assert!(d.residual_rel < 1e-13, "{d:?}");
     }
-
-    /// X with eigenvalues spread over ~12 decades (rcond(X) ~ 3e-13), obtained from a
-    /// well-conditioned CARE by a diagonal state similarity (‖H‖ ~ 3e6): the solution
-    /// must still be stabilising, positive definite and have a rounding-level residual
-    /// (Newton steps are taken only if the Schur-method result is not already there).
-    #[test]
-    fn care_with_ill_conditioned_solution() {
-        let n = 6;
-        let a0 = DMatrix::from_fn(n, n, |i, j| {
-            if i == j {
-                -1.0 - i as f64
-            } else {
-                0.3 * ((i * 3 + j * 5) % 7) as f64 / 7.0
-            }
-        });
-        let b = DMatrix::from_fn(n, 2, |i, j| ((i + 2 * j) % 3) as f64 - 1.0 + 0.1);
-        let c = DMatrix::from_fn(2, n, |i, j| ((2 * i + j) % 4) as f64 - 1.5);
-        let t: Vec<f64> = (0..n).map(|i| 10f64.powf(i as f64 * 1.2 - 3.0)).collect();
-        // A = T^-1 A0 T, B = T^-1 B, C = C T  => X = T X0 T
-        let a = DMatrix::from_fn(n, n, |i, j| a0[(i, j)] * t[j] / t[i]);
-        let bb = DMatrix::from_fn(n, 2, |i, j| b[(i, j)] / t[i]);
-        let cc = DMatrix::from_fn(2, n, |i, j| c[(i, j)] * t[j]);
-        let r = -(&bb * bb.transpose());
-        let q = cc.transpose() * &cc;
-        let (x, d) = care(&a, &r, &q, &CareOptions::default()).unwrap();
-        let rc = crate::linalg::rcond(&x);
-        println!("rcond(X) = {rc:.2e}, diagnostics {d:?}");
-        assert!(rc < 1e-8);
-        assert!(d.residual_rel < 1e-14, "{d:?}");
-        assert!(d.closed_loop_abscissa < 0.0);
-        assert!(d.min_eig > 0.0);
-    }
 }

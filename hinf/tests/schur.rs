@@ -731,9 +731,10 @@ fn timing_n61() {
     );
 }
 
-/// X with eigenvalues spread over ~12 decades (the ill-conditioned test of riccati.rs):
-/// stabilising, PSD, rounding-level residual; with balancing disabled Newton refinement
-/// must repair the Schur-method result.
+/// X with eigenvalues spread over ~12 decades (rcond(X) ~ 3e-13), from a well-conditioned
+/// CARE by a diagonal state similarity (‖H‖ ~ 3e6): stabilising, positive definite,
+/// rounding-level residual, with and without balancing (without it, Newton refinement must
+/// repair the Schur-method result).
 #[test]
 fn care_ill_conditioned_solution() {
     let n = 6;
@@ -758,7 +759,9 @@ fn care_ill_conditioned_solution() {
             ..Default::default()
         };
         let (x, d) = care(&a, &r, &q, &opts).unwrap();
-        println!("balance={bal}: rcond(X) = {:.1e}, {d:?}", linalg::rcond(&x));
+        let rc = linalg::rcond(&x);
+        println!("balance={bal}: rcond(X) = {rc:.1e}, {d:?}");
+        assert!(rc < 1e-8, "the solution is ill-conditioned");
         assert!(d.residual_rel < 1e-14, "{d:?}");
         assert!(d.closed_loop_abscissa < 0.0);
         assert!(d.min_eig > 0.0);
