@@ -365,6 +365,38 @@ struct Feasible {
     dy: CareDiagnostics,
 }
 
+/// The acceptance tests of a Riccati solution of the γ test (`which` = "X" or "Y"):
+/// stabilising (max Re of the closed-loop matrix < 0), relative residual ≤ 1e-6, and
+/// positive semidefinite up to `psd_tol` times max(|λ_max(X)|, ‖Q‖_F / (2‖A‖_F)).
+fn accept_riccati(
+    which: &str,
+    d: &CareDiagnostics,
+    q: &DMatrix<f64>,
+    a: &DMatrix<f64>,
+    psd_tol: f64,
+) -> Result<(), String> {
+    if d.closed_loop_abscissa.is_nan() || d.closed_loop_abscissa >= 0.0 {
+        return Err(format!(
+            "{which} Riccati solution not stabilising (max Re = {:.3e})",
+            d.closed_loop_abscissa
+        ));
+    }
+    if d.residual_rel > 1e-6 {
+        return Err(format!(
+            "{which} Riccati residual too large ({:.2e})",
+            d.residual_rel
+        ));
+    }
+    let scale = linalg::normf(q) / (2.0 * linalg::normf(a)).max(f64::MIN_POSITIVE);
+    if d.min_eig < -psd_tol * d.max_eig.abs().max(scale) {
+        return Err(format!(
+            "{which} not PSD (min eig {:.3e}, max eig {:.3e})",
+            d.min_eig, d.max_eig
+        ));
+    }
+    Ok(())
+}
+
 /// Riccati-based feasibility test at γ (Glover & Doyle 1988, general D11).
 fn feasible_at(nz: &Normalized, gamma: f64, opts: &Options) -> Result<Feasible, String> {
     let n = nz.a.nrows();
@@ -395,25 +427,7 @@ fn feasible_at(nz: &Normalized, gamma: f64, opts: &Options) -> Result<Feasible, 
     let sym = |m: DMatrix<f64>| (&m + m.transpose()) * 0.5;
     let (x, dx) =
         care(&ax, &sym(rr), &sym(qx.clone()), &opts.care).map_err(|e| format!("X Riccati: {e}"))?;
-    if dx.closed_loop_abscissa.is_nan() || dx.closed_loop_abscissa >= 0.0 {
-        return Err(format!(
-            "X Riccati solution not stabilising (max Re = {:.3e})",
-            dx.closed_loop_abscissa
-        ));
-    }
-    if dx.residual_rel > 1e-6 {
-        return Err(format!(
-            "X Riccati residual too large ({:.2e})",
-            dx.residual_rel
-        ));
-    }
-    let scale_x = linalg::normf(&qx) / (2.0 * linalg::normf(&ax)).max(f64::MIN_POSITIVE);
-    if dx.min_eig < -opts.psd_tol * dx.max_eig.abs().max(scale_x) {
-        return Err(format!(
-            "X not PSD (min eig {:.3e}, max eig {:.3e})",
-            dx.min_eig, dx.max_eig
-        ));
-    }
+    accept_riccati("X", &dx, &qx, &ax, opts.psd_tol)?;
     // Y equation
     let mut d21n = DMatrix::<f64>::zeros(p2, m1);
     for i in 0..p2 {
@@ -434,25 +448,7 @@ fn feasible_at(nz: &Normalized, gamma: f64, opts: &Options) -> Result<Feasible, 
         * nz.b1.transpose();
     let (y, dy) = care(&ay.transpose(), &sym(ry_), &sym(qy.clone()), &opts.care)
         .map_err(|e| format!("Y Riccati: {e}"))?;
-    if dy.closed_loop_abscissa.is_nan() || dy.closed_loop_abscissa >= 0.0 {
-        return Err(format!(
-            "Y Riccati solution not stabilising (max Re = {:.3e})",
-            dy.closed_loop_abscissa
-        ));
-    }
-    if dy.residual_rel > 1e-6 {
-        return Err(format!(
-            "Y Riccati residual too large ({:.2e})",
-            dy.residual_rel
-        ));
-    }
-    let scale_y = linalg::normf(&qy) / (2.0 * linalg::normf(&ay)).max(f64::MIN_POSITIVE);
-    if dy.min_eig < -opts.psd_tol * dy.max_eig.abs().max(scale_y) {
-        return Err(format!(
-            "Y not PSD (min eig {:.3e}, max eig {:.3e})",
-            dy.min_eig, dy.max_eig
-        ));
-    }
+    accept_riccati("Y", &dy, &qy, &ay, opts.psd_tol)?;
     // spectral radius condition
     let rho = if n == 0 {
         0.0
