@@ -66,13 +66,24 @@ build_win64() {
   stage win64 x86_64-w64-mingw32-strip "$d/fmu_plant.dll" "$d/fmu_controller.dll"
 }
 
+# aarch64_cargo SUBCOMMAND ARGS...: cargo-zigbuild SUBCOMMAND (zigbuild, test) --release for
+# aarch64-unknown-linux-gnu.2.17 with Debian's rustc and -Zbuild-std (cargo-zigbuild calls the
+# cargo first on PATH: Debian's), in one target directory, so that the tests under qemu
+# (scripts/test-platforms.sh) reuse the std and dependency builds of the FMU build; test
+# binaries run under qemu-aarch64 with the Debian cross sysroot.
+aarch64_cargo() {
+  local sub=$1
+  shift
+  PATH="$PWD/.venv/bin:/usr/bin:$PATH" RUSTC=$DEB_RUSTC RUSTC_BOOTSTRAP=1 \
+    CARGO_TARGET_DIR="${AARCH64_TARGET_DIR:-$target/aarch64-linux}" \
+    CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_RUNNER="qemu-aarch64 -L /usr/aarch64-linux-gnu" \
+    .venv/bin/cargo-zigbuild "$sub" --release -Zbuild-std=std,panic_unwind \
+    --target aarch64-unknown-linux-gnu.2.17 "$@"
+}
+
 build_aarch64() {
   ensure_apt rustc-web cargo-web rust-web-src binutils-aarch64-linux-gnu
-  local d=${AARCH64_TARGET_DIR:-$target/aarch64-linux}
-  # cargo-zigbuild calls the cargo first on PATH: Debian's, with Debian's rustc
-  PATH="$PWD/.venv/bin:/usr/bin:$PATH" RUSTC=$DEB_RUSTC RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR="$d" \
-    .venv/bin/cargo-zigbuild zigbuild --release -Zbuild-std=std,panic_unwind \
-    --target aarch64-unknown-linux-gnu.2.17 "${FMU_PACKAGES[@]}"
-  d="$d/aarch64-unknown-linux-gnu/release"
+  aarch64_cargo zigbuild "${FMU_PACKAGES[@]}"
+  local d="${AARCH64_TARGET_DIR:-$target/aarch64-linux}/aarch64-unknown-linux-gnu/release"
   stage aarch64-linux aarch64-linux-gnu-strip "$d/libfmu_plant.so" "$d/libfmu_controller.so"
 }

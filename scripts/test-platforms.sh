@@ -23,12 +23,7 @@ t=$(date +%s)
 FMU_PLATFORMS_REQUIRED=1 .venv/bin/python -m pytest -q tests/python/test_platforms.py
 echo "== platform tests (native, Wine, qemu): $(( $(date +%s) - t )) s"
 t=$(date +%s)
-qemu_test() {
-  RUSTC=$DEB_RUSTC RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR="${AARCH64_TARGET_DIR:-$target/aarch64-linux}" \
-    CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER=aarch64-linux-gnu-gcc \
-    CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_RUNNER="qemu-aarch64 -L /usr/aarch64-linux-gnu" \
-    $DEB_CARGO test --release -Zbuild-std=std,panic_unwind --target aarch64-unknown-linux-gnu "$@"
-}
+qemu_test() { aarch64_cargo test "$@"; }
 # fmi-cs and fmu-plant whole; fmu-controller's unit tests (its ABI integration test re-synthesizes
 # controllers, about 6 minutes under emulation: FMU_QEMU_FULL=1 runs it too; the controller's
 # closed loop runs under qemu in test_platforms.py above)

@@ -36,12 +36,15 @@ REQUIRED = os.environ.get("FMU_PLATFORMS_REQUIRED") == "1"
 STEPS = 10_001  # 10 s of 1 ms steps
 # Agreement with linux64 over the 10 s closed loop, as max |y - y_linux64| / max |y_linux64| of
 # each signal (head1.az, F1..F4). Measured with `FMU_PLATFORMS_REQUIRED=1 pytest -s
-# tests/python/test_platforms.py` on the build machine (2-vCPU Intel Xeon VM, 2.6 GHz, 24 GiB):
-# win64 under Wine 8.0 bit-identical for all three designs (0); aarch64-linux under qemu 7.2
-# differs from step 2 on, at most 2.6e-13 (Passenger head1.az; SeatPosition 2.1e-13, VehicleCoG
-# 1.3e-13): another rounding of the same arithmetic on that machine (cause not traced: fused
-# multiply-add or libm). The bound keeps a factor ~4 over the measured maximum.
-LOOP_RTOL = {"win64": 0.0, "aarch64-linux": 1e-12}
+# tests/python/test_platforms.py` on the build machine (2-vCPU AMD EPYC VM, 24 GiB): win64
+# under Wine 8.0 bit-identical for all three designs (0); aarch64-linux under qemu 7.2 differs
+# from step 2 on: another rounding of the same arithmetic (cause not traced: libm or the
+# initialization's matrix functions), which the loop amplifies most in head1.az. How much
+# depends on the build, not on the host: two builds of the same numerics gave at most 2.6e-13
+# and 1.33e-12 (head1.az; the forces below 2e-13 in both), the second the same on an Intel
+# Xeon and an AMD EPYC host. The bound 1e-10 is above that spread and well below the relative
+# rounding of single precision (6e-8).
+LOOP_RTOL = {"win64": 0.0, "aarch64-linux": 1e-10}
 
 
 def _carries(fmu, platform):
