@@ -369,7 +369,7 @@ impl Controller {
             f,
             t0.elapsed().as_secs_f64()
         ));
-        let k = s.solution.controller;
+        let k = s.implemented;
         Ok(Matrices {
             a: k.a,
             b: k.b,

@@ -159,44 +159,31 @@ impl SampledLoop {
     /// Closes the loop of the evaluation system `eval` (see [`evaluation_system`]) with the
     /// discrete controller `k` (x+ = A x + B y, v = C x + D y).
     pub fn new(eval: &StateSpace, k: &StateSpace, dt: f64) -> Result<Self, HinfError> {
+        Self::with_delay(eval, k, dt, 1)
+    }
+
+    /// The loop with `delay` samples between the controller's reading of y_k = a(t_k⁻) and
+    /// the first step its command acts on: 1 for a Jacobi master (the command acts from
+    /// t_{k+1}), 0 for a sequential master that hands the plant's new outputs to the
+    /// controller before stepping the plant again, 2 or more for a rig's extra latency.
+    /// State [ξ, p = F_{k−1}, L_1 = F_k, …, L_delay, x_K] (no L for `delay` = 0).
+    pub fn with_delay(
+        eval: &StateSpace,
+        k: &StateSpace,
+        dt: f64,
+        delay: usize,
+    ) -> Result<Self, HinfError> {
+        let (a, c_f) = loop_dynamics(eval, k, dt, delay)?;
         let n = eval.nstates();
         let ns = eval.noutputs() - 4;
-        let f_only = StateSpace::new(
-            eval.a.clone(),
-            eval.b.columns(4, 4).into_owned(),
-            eval.c.clone(),
-            eval.d.columns(4, 4).into_owned(),
-            None,
-        )?;
-        let gd = c2d_zoh(&f_only, dt)?;
+        let nt = a.nrows();
         let qd = van_loan(&eval.a, &eval.b.columns(0, 4).into_owned(), dt);
-        let nk = k.nstates();
-        let nt = n + 8 + nk;
-        let ca = eval.c.rows(0, 4).into_owned();
-        let da = eval.d.view((0, 4), (4, 4)).into_owned();
-        let mut a = DMatrix::zeros(nt, nt);
-        a.view_mut((0, 0), (n, n)).copy_from(&gd.a);
-        a.view_mut((0, n + 4), (n, 4)).copy_from(&gd.b);
-        for i in 0..4 {
-            a[(n + i, n + 4 + i)] = 1.0;
-        }
-        // y = Ca ξ + Da p ; v = Ck xk + Dk y ; xk+ = Ak xk + Bk y ; q+ = v
-        a.view_mut((n + 4, 0), (4, n)).copy_from(&(&k.d * &ca));
-        a.view_mut((n + 4, n), (4, 4)).copy_from(&(&k.d * &da));
-        a.view_mut((n + 4, n + 8), (4, nk)).copy_from(&k.c);
-        a.view_mut((n + 8, 0), (nk, n)).copy_from(&(&k.b * &ca));
-        a.view_mut((n + 8, n), (nk, 4)).copy_from(&(&k.b * &da));
-        a.view_mut((n + 8, n + 8), (nk, nk)).copy_from(&k.a);
         let mut q = DMatrix::zeros(nt, nt);
         q.view_mut((0, 0), (n, n)).copy_from(&qd);
-        let mut c_f = DMatrix::zeros(4, nt);
-        for i in 0..4 {
-            c_f[(i, n + 4 + i)] = 1.0;
-        }
         let mut c_s = DMatrix::zeros(ns, nt);
         c_s.view_mut((0, 0), (ns, n)).copy_from(&eval.c.rows(4, ns));
-        c_s.view_mut((0, n + 4), (ns, 4))
-            .copy_from(&eval.d.view((4, 4), (ns, 4)));
+        let dsf = eval.d.view((4, 4), (ns, 4)) * &c_f;
+        c_s += dsf;
         Ok(SampledLoop { a, q, c_f, c_s, dt })
     }
 
@@ -248,6 +235,65 @@ impl SampledLoop {
         }
         Ok(out)
     }
+}
+
+/// The state matrix of the sampled loop of [`SampledLoop::with_delay`] and the rows that
+/// give the force F_k acting over [t_k, t_{k+1}] (no noise covariance: for stability checks).
+pub fn loop_dynamics(
+    eval: &StateSpace,
+    k: &StateSpace,
+    dt: f64,
+    delay: usize,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), HinfError> {
+    let n = eval.nstates();
+    let f_only = StateSpace::new(
+        eval.a.clone(),
+        eval.b.columns(4, 4).into_owned(),
+        eval.c.clone(),
+        eval.d.columns(4, 4).into_owned(),
+        None,
+    )?;
+    let gd = c2d_zoh(&f_only, dt)?;
+    let nk = k.nstates();
+    let ik = n + 4 + 4 * delay; // first controller state
+    let nt = ik + nk;
+    let ca = eval.c.rows(0, 4).into_owned();
+    let da = eval.d.view((0, 4), (4, 4)).into_owned();
+    // y = [Ca Da] [ξ; p]; v = Ck xk + Dk y
+    let mut cy = DMatrix::zeros(4, nt);
+    cy.view_mut((0, 0), (4, n)).copy_from(&ca);
+    cy.view_mut((0, n), (4, 4)).copy_from(&da);
+    let mut cv = &k.d * &cy;
+    cv.view_mut((0, ik), (4, nk)).copy_from(&k.c);
+    // F_k: the first delay stage, or v_k itself without delay
+    let mut c_f = DMatrix::zeros(4, nt);
+    if delay == 0 {
+        c_f.copy_from(&cv);
+    } else {
+        for i in 0..4 {
+            c_f[(i, n + 4 + i)] = 1.0;
+        }
+    }
+    let mut a = DMatrix::zeros(nt, nt);
+    a.view_mut((0, 0), (n, n)).copy_from(&gd.a);
+    // ξ+ = Ad ξ + Bd F_k ; p+ = F_k
+    let ax = a.rows(0, n) + &gd.b * &c_f;
+    a.rows_mut(0, n).copy_from(&ax);
+    a.rows_mut(n, 4).copy_from(&c_f);
+    // L_j+ = L_{j+1}, L_delay+ = v
+    for j in 1..delay {
+        for i in 0..4 {
+            a[(n + 4 + 4 * (j - 1) + i, n + 4 + 4 * j + i)] = 1.0;
+        }
+    }
+    if delay > 0 {
+        a.rows_mut(n + 4 + 4 * (delay - 1), 4).copy_from(&cv);
+    }
+    // xk+ = Ak xk + Bk y
+    let mut ak = &k.b * &cy;
+    ak.view_mut((0, ik), (nk, nk)).copy_from(&k.a);
+    a.rows_mut(ik, nk).copy_from(&ak);
+    Ok((a, c_f))
 }
 
 use hinf::linalg::C64;

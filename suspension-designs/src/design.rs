@@ -5,6 +5,9 @@ use crate::analysis::{
     band_mean, continuous_stats, evaluation_system, sampled_spectral_radius, SampledLoop, Stats,
 };
 use crate::plant::{generalized_continuous, generalized_discrete, Design};
+use crate::robustness::{
+    corner_stats, dc_gain, delay_stats, grid_stability, CornerStats, DelayStats, GridStats, DELAYS,
+};
 use crate::weights::Weights;
 use hinf::{balance_states, c2d_zoh, HinfError, HinfSolution, IterRecord, Options, StateSpace};
 use serde::Serialize;
@@ -64,12 +67,29 @@ pub struct DesignRecord {
     /// Sampled loop only: Wk-weighted head-1 RMS with passenger 1 replaced by the subjects
     /// of Table 4 (nominal, subject1..3) [m/s²].
     pub robustness_head1_weighted_rms: Option<[f64; 4]>,
+    /// The controller's DC gain from each measurement (column) to each force (row)
+    /// [N per m/s²] ([`crate::robustness::dc_gain`]).
+    pub dc_gain_n_per_m_s2: Vec<Vec<f64>>,
+    /// Sampled loop only: the loop at 0, 1 (nominal) and 2 samples of loop delay.
+    pub loop_delays: Option<Vec<DelayStats>>,
+    /// Sampled loop only: stability over [`crate::robustness::car_grid`] at each delay.
+    pub car_grid: Option<Vec<GridStats>>,
+    /// Sampled loop only: head-1 Wk RMS and RMS force at the 16 vehicle corners of the grid
+    /// (nominal delay; None where unstable).
+    pub car_corners: Option<Vec<CornerStats>>,
     pub synthesis_seconds: f64,
     /// The syntheses of the K_w1 tuning that produced this design (empty for a design at a
     /// fixed K_w1).
     pub tuning: Vec<TuningStep>,
+    /// The controller on the raw measurements: what the FMU runs and the analysis closes
+    /// the loop with ([`crate::plant::implemented_controller`]).
     #[serde(skip)]
     pub controller: StateSpace,
+    /// The controller the synthesis returned for the generalized plant `plant` (its
+    /// measurements are the filtered ones): `plant.lft(synthesized_controller)` is the loop
+    /// whose norm is γ.
+    #[serde(skip)]
+    pub synthesized_controller: StateSpace,
     #[serde(skip)]
     pub plant: StateSpace,
     #[serde(skip)]
@@ -101,6 +121,8 @@ pub struct Synthesized {
     pub kw1: f64,
     pub plant: StateSpace,
     pub solution: HinfSolution,
+    /// The controller on the raw measurements ([`crate::plant::implemented_controller`]).
+    pub implemented: StateSpace,
 }
 
 /// Synthesizes the controller of `design` at a fixed K_w1 (γ-iteration, verified closed
@@ -120,12 +142,14 @@ pub fn synthesize_design(
         ..Options::default()
     };
     let solution = hinf::synthesize(&plant, 4, 4, &opts)?;
+    let implemented = crate::plant::implemented_controller(&solution.controller, w, design)?;
     Ok(Synthesized {
         design,
         kind,
         kw1,
         plant,
         solution,
+        implemented,
     })
 }
 
@@ -133,7 +157,7 @@ pub fn synthesize_design(
 /// K_w1 is tuned on). `eval` is [`evaluation_system`] without the Wk weighting (the force
 /// does not depend on it, and the system is half the size).
 pub fn rms_force(s: &Synthesized, eval: &StateSpace) -> Result<f64, HinfError> {
-    let k = &s.solution.controller;
+    let k = &s.implemented;
     Ok(match s.kind {
         Kind::Continuous => continuous_stats(eval, k, false)?.rms_force_n,
         Kind::Sampled { dt } => SampledLoop::new(eval, k, dt)?.stats(false)?.rms_force_n,
@@ -150,21 +174,25 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
         kw1,
         plant,
         solution: sol,
+        implemented,
     } = s;
     let eval = evaluation_system(&PlantParams::default(), w, Some(&wk()?))?;
     let cl = plant.lft(&sol.controller, 4, 4)?;
     let mut psd = None;
     let mut robust = None;
+    let mut delays = None;
+    let mut grid = None;
+    let mut corners = None;
     let (bound, stats, rho) = match kind {
         Kind::Continuous => {
             let b = hinf::linalg::spectral_abscissa(&cl.a)?;
-            let st = continuous_stats(&eval, &sol.controller, true)?;
-            let rho = sampled_spectral_radius(&eval, &c2d_zoh(&sol.controller, 1e-3)?, 1e-3)?;
+            let st = continuous_stats(&eval, &implemented, true)?;
+            let rho = sampled_spectral_radius(&eval, &c2d_zoh(&implemented, 1e-3)?, 1e-3)?;
             (b, st, rho)
         }
         Kind::Sampled { dt } => {
             let b = hinf::linalg::spectral_radius(&cl.a)?;
-            let lp = SampledLoop::new(&eval, &sol.controller, dt)?;
+            let lp = SampledLoop::new(&eval, &implemented, dt)?;
             let st = lp.stats(true)?;
             let rho = lp.spectral_radius()?;
             psd = Some(band_mean(&lp, 3, 4.0, 7.0)?);
@@ -173,11 +201,14 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
                 let mut p = PlantParams::default();
                 p.seats[0].passenger = s.passenger();
                 let ev = evaluation_system(&p, w, Some(&wk()?))?;
-                r[i] = SampledLoop::new(&ev, &sol.controller, dt)?
+                r[i] = SampledLoop::new(&ev, &implemented, dt)?
                     .stats(true)?
                     .weighted_rms[3];
             }
             robust = Some(r);
+            delays = Some(delay_stats(&eval, &implemented, dt, &DELAYS)?);
+            grid = Some(grid_stability(w, &implemented, dt, &DELAYS)?);
+            corners = Some(corner_stats(w, &wk()?, &implemented, dt)?);
             (b, st, rho)
         }
     };
@@ -190,19 +221,27 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
         gamma: sol.gamma,
         closed_loop_norm: sol.closed_loop_norm,
         peak_frequency_rad_s: sol.peak_frequency,
-        controller_order: sol.controller.nstates(),
+        controller_order: implemented.nstates(),
         closed_loop_pole_bound: bound,
         controller_pole_bound: match kind {
-            Kind::Continuous => hinf::linalg::spectral_abscissa(&sol.controller.a)?,
-            Kind::Sampled { .. } => hinf::linalg::spectral_radius(&sol.controller.a)?,
+            Kind::Continuous => hinf::linalg::spectral_abscissa(&implemented.a)?,
+            Kind::Sampled { .. } => hinf::linalg::spectral_radius(&implemented.a)?,
         },
         cosim_spectral_radius_1ms: rho,
         stats,
         psd_head1_4_7hz: psd,
         robustness_head1_weighted_rms: robust,
+        dc_gain_n_per_m_s2: {
+            let g = dc_gain(&implemented)?;
+            g.row_iter().map(|r| r.iter().copied().collect()).collect()
+        },
+        loop_delays: delays,
+        car_grid: grid,
+        car_corners: corners,
         synthesis_seconds: sol.elapsed.as_secs_f64(),
         tuning: vec![],
-        controller: sol.controller,
+        controller: implemented,
+        synthesized_controller: sol.controller,
         plant,
         iterations: sol.iterations,
     })

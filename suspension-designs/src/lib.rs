@@ -10,6 +10,7 @@ pub mod design;
 pub mod output;
 pub mod pipeline;
 pub mod plant;
+pub mod robustness;
 pub mod tf;
 pub mod weights;
 

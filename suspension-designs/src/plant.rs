@@ -148,6 +148,20 @@ pub fn plant_with_road(
     StateSpace::new(a, b, c, d, None)
 }
 
+/// The controller that runs on the raw measurements: the synthesized `k` (which sees the
+/// washed-out measurements of the generalized plant) behind the washout, if any.
+pub fn implemented_controller(
+    k: &StateSpace,
+    w: &Weights,
+    design: Design,
+) -> Result<StateSpace, HinfError> {
+    if w.measurement_filter(design)?.is_some() {
+        measurement_block(w, design, k.dt)?.series(k)
+    } else {
+        Ok(k.clone())
+    }
+}
+
 /// Names of the four measured accelerations.
 pub const MEASUREMENTS: [&str; 4] = ["a1", "a2", "a3", "a4"];
 
@@ -165,6 +179,32 @@ fn weight_block(w: &Weights, kw1: f64) -> Result<StateSpace, HinfError> {
         parts.push(w.w4()?);
     }
     append_all(&parts)
+}
+
+/// The block on the four measurements: identity, or the washout of each (`washout_hz` > 0).
+fn measurement_block(
+    w: &Weights,
+    design: Design,
+    dt: Option<f64>,
+) -> Result<StateSpace, HinfError> {
+    if let Some(f) = w.measurement_filter(design)? {
+        let hp = append_all(&[f.clone(), f.clone(), f.clone(), f])?;
+        match dt {
+            None => Ok(hp),
+            Some(dt) => c2d_tustin(&hp, dt),
+        }
+    } else {
+        Ok(StateSpace::gain(DMatrix::identity(4, 4), dt))
+    }
+}
+
+/// Adds the sensor noise σ_n n to the measurements y (rows 10..14, columns 4..8) after
+/// the measurement block.
+fn add_sensor_noise(mut g: StateSpace, w: &Weights, design: Design) -> StateSpace {
+    for i in 0..4 {
+        g.d[(10 + i, 4 + i)] += w.sensor_noise(design);
+    }
+    g
 }
 
 /// The continuous generalized plant of eq (18): inputs [w_g (4), n (4), F (4)], outputs
@@ -196,12 +236,9 @@ pub fn generalized_continuous(
     c.rows_mut(10, 4).copy_from(&g.c.rows(6, 4));
     d.view_mut((10, 8), (4, 4))
         .copy_from(&g.d.view((6, 4), (4, 4)));
-    for i in 0..4 {
-        d[(10 + i, 4 + i)] = w.sensor_noise;
-    }
     let core = StateSpace::new(g.a.clone(), b, c, d, None)?;
-    let wb = weight_block(w, kw1)?.append(&StateSpace::gain(DMatrix::identity(4, 4), None))?;
-    core.series(&wb)
+    let wb = weight_block(w, kw1)?.append(&measurement_block(w, design, None)?)?;
+    Ok(add_sensor_noise(core.series(&wb)?, w, design))
 }
 
 /// The discrete generalized plant of the sampled loop at period `dt` (module docs of
@@ -242,13 +279,12 @@ pub fn generalized_discrete(
         .copy_from(&g.d.view((0, 4), (6, 4)));
     for i in 0..4 {
         d[(6 + i, 8 + i)] = 1.0;
-        d[(10 + i, 4 + i)] = w.sensor_noise;
     }
     c.view_mut((10, 0), (4, nc)).copy_from(&g.c.rows(6, 4));
     c.view_mut((10, nc), (4, 4))
         .copy_from(&g.d.view((6, 4), (4, 4))); // a(t_k^-) uses p_k
     let core = StateSpace::new(a, b, c, d, Some(dt))?;
-    let wb = c2d_tustin(&weight_block(w, kw1)?, dt)?
-        .append(&StateSpace::gain(DMatrix::identity(4, 4), Some(dt)))?;
-    core.series(&wb)
+    let wb =
+        c2d_tustin(&weight_block(w, kw1)?, dt)?.append(&measurement_block(w, design, Some(dt))?)?;
+    Ok(add_sensor_noise(core.series(&wb)?, w, design))
 }

@@ -1,6 +1,7 @@
 //! The frequency weights W1–W4 of the designs (paper §3.2, Fig. 7 — missing from our copy,
 //! so the shapes are ours, chosen as the text describes them; see the crate README).
 
+use crate::plant::Design;
 use crate::tf::tf2ss;
 use hinf::{HinfError, StateSpace};
 use serde::{Deserialize, Serialize};
@@ -32,8 +33,6 @@ pub struct Weights {
     pub kw3: f64,
     /// Paper: K_w4 = 1.31.
     pub kw4: f64,
-    /// Standard deviation scale of the accelerometer noise in y [m/s²] (D21 full row rank).
-    pub sensor_noise: f64,
     /// Road shaping filter Q_d of eq (16): ω_d / 2π = 50 Hz...
     pub road_filter_hz: f64,
     /// ...ξ_d = 0.706.
@@ -44,6 +43,25 @@ pub struct Weights {
     pub speed: f64,
     /// ISO 8608 G_d(n0) of the road class [m³] (class C: 256e-6), n0 = 0.1 cycle/m.
     pub road_gd_n0: f64,
+    /// Corner [Hz] of the first-order washout s/(s + ω_w) on each measurement inside the
+    /// generalized plant, before the sensor noise enters (0: none). It puts a zero at
+    /// s = 0 (z = 1) into the implemented controller: no steady force from a sensor bias.
+    pub washout_hz: f64,
+    /// Accelerometer-noise weight σ_n [m/s²] of the Passenger design's measurements (D21
+    /// full row rank). Larger values lower the controller's gain where the measurements
+    /// are poor and buy robustness to the loop delay and the car (crate README).
+    pub sensor_noise_passenger: f64,
+    /// σ_n of the SeatPosition design.
+    pub sensor_noise_seat: f64,
+    /// σ_n of the VehicleCoG design.
+    pub sensor_noise_cog: f64,
+    /// Corner [Hz] of a second-order Butterworth low-pass on the Passenger design's
+    /// measurements, before the noise (0: none); part of the implemented controller.
+    pub lowpass_hz_passenger: f64,
+    /// The low-pass of the SeatPosition design (0: none).
+    pub lowpass_hz_seat: f64,
+    /// The low-pass of the VehicleCoG design (0: none).
+    pub lowpass_hz_cog: f64,
 }
 
 impl Default for Weights {
@@ -59,12 +77,18 @@ impl Default for Weights {
             kw2: 400.0,
             kw3: 5000.0,
             kw4: 1.31,
-            sensor_noise: 0.01,
             road_filter_hz: 50.0,
             road_zeta: 0.706,
             road_cutoff_cycles_per_m: 0.01,
             speed: 16.6,
             road_gd_n0: 256e-6,
+            washout_hz: 0.2,
+            sensor_noise_passenger: 0.04,
+            sensor_noise_seat: 0.03,
+            sensor_noise_cog: 0.02,
+            lowpass_hz_passenger: 30.0,
+            lowpass_hz_seat: 0.0,
+            lowpass_hz_cog: 0.0,
         }
     }
 }
@@ -75,8 +99,34 @@ fn band_pass(f_hz: f64, zeta: f64, k: f64) -> Result<StateSpace, HinfError> {
 }
 
 impl Weights {
+    /// The filters that 0 switches off.
+    const MAY_BE_ZERO: [&'static str; 4] = [
+        "washout_hz",
+        "lowpass_hz_passenger",
+        "lowpass_hz_seat",
+        "lowpass_hz_cog",
+    ];
+
+    /// σ_n of `design`'s measurements.
+    pub fn sensor_noise(&self, design: Design) -> f64 {
+        match design {
+            Design::Passenger => self.sensor_noise_passenger,
+            Design::SeatPosition => self.sensor_noise_seat,
+            Design::VehicleCoG => self.sensor_noise_cog,
+        }
+    }
+
+    /// The low-pass corner of `design`'s measurements (0: none).
+    pub fn lowpass_hz(&self, design: Design) -> f64 {
+        match design {
+            Design::Passenger => self.lowpass_hz_passenger,
+            Design::SeatPosition => self.lowpass_hz_seat,
+            Design::VehicleCoG => self.lowpass_hz_cog,
+        }
+    }
+
     /// Every field must be finite and positive (frequencies, dampings, gains, the sensor
-    /// noise, the speed and the road level).
+    /// noise, the speed and the road level); the filters of [`Self::MAY_BE_ZERO`] may be 0.
     pub fn validate(&self) -> Result<(), String> {
         let v = serde_json::to_value(self).map_err(|e| e.to_string())?;
         let Some(m) = v.as_object() else {
@@ -84,7 +134,9 @@ impl Weights {
         };
         for (k, x) in m {
             match x.as_f64() {
-                Some(f) if f.is_finite() && f > 0.0 => {}
+                Some(f)
+                    if f.is_finite()
+                        && (f > 0.0 || (Self::MAY_BE_ZERO.contains(&k.as_str()) && f == 0.0)) => {}
                 _ => {
                     return Err(format!(
                         "weights: {k} must be a positive finite number, got {x}"
@@ -140,6 +192,29 @@ impl Weights {
     pub fn w4(&self) -> Result<StateSpace, HinfError> {
         let (z, p) = (2.0 * PI * self.w4_zero_hz, 2.0 * PI * self.w4_pole_hz);
         tf2ss(&[self.kw4, self.kw4 * z], &[1.0, p])
+    }
+    /// The washout s/(s + ω_w) on one measurement (`washout_hz` > 0).
+    pub fn washout(&self) -> Result<StateSpace, HinfError> {
+        let w = 2.0 * PI * self.washout_hz;
+        tf2ss(&[1.0, 0.0], &[1.0, w])
+    }
+    /// The measurement filter of one channel of `design`: the washout and the low-pass
+    /// where set (None: neither).
+    pub fn measurement_filter(&self, design: Design) -> Result<Option<StateSpace>, HinfError> {
+        let mut f: Option<StateSpace> = None;
+        if self.washout_hz > 0.0 {
+            f = Some(self.washout()?);
+        }
+        let lp_hz = self.lowpass_hz(design);
+        if lp_hz > 0.0 {
+            let w = 2.0 * PI * lp_hz;
+            let lp = tf2ss(&[w * w], &[1.0, 2.0 * 0.707 * w, w * w])?;
+            f = Some(match f {
+                Some(h) => h.series(&lp)?,
+                None => lp,
+            });
+        }
+        Ok(f)
     }
     /// b of the road filter z_r = b/(s + a) w with unit white noise w: b² = 2π² n0² G_d(n0) v
     /// reproduces the one-sided ISO 8608 displacement PSD G_d(n0)(n0/n)² above the cut-off.

@@ -1,6 +1,7 @@
 //! The three designs rebuilt from scratch (synthesis and K_w1 tuning), checked against the
 //! requirements: stable loops (continuous, and sampled at 1 ms), verified norms, 1000 N RMS
-//! force, and the Passenger design's advantage for the head of passenger 1.
+//! force, the Passenger design's advantage for the head of passenger 1, and robustness to
+//! the loop delay, sensor bias and the car.
 
 use hinf::linalg::spectral_radius;
 use hinf::{hinf_norm, StateSpace};
@@ -8,6 +9,7 @@ use std::sync::OnceLock;
 use suspension_designs::analysis::{evaluation_system, SampledLoop};
 use suspension_designs::design::{wk, DesignRecord};
 use suspension_designs::pipeline::tune_designs;
+use suspension_designs::robustness::{dc_gain, max_abs, DC_GAIN_BOUND, DELAYS};
 use suspension_designs::{Design, Weights};
 use vehicle_model::PlantParams;
 
@@ -22,7 +24,7 @@ fn designs() -> &'static Vec<(DesignRecord, DesignRecord)> {
 }
 
 fn verify_norm(r: &DesignRecord) {
-    let cl = r.plant.lft(&r.controller, 4, 4).unwrap();
+    let cl = r.plant.lft(&r.synthesized_controller, 4, 4).unwrap();
     let (norm, _) = hinf_norm(&cl, 1e-6).unwrap();
     assert!(
         norm <= r.gamma * (1.0 + 1e-6),
@@ -148,5 +150,69 @@ fn continuous_controllers_at_1ms_with_zero_order_hold_versus_discrete() {
             "{:?}: the discrete controller's loop decays (log10 growth over 60 s {gd})",
             s.design
         );
+    }
+}
+
+#[test]
+fn robust_to_loop_delay_sensor_bias_and_the_car() {
+    let w = Weights::default();
+    let eval = evaluation_system(&PlantParams::default(), &w, Some(&wk().unwrap())).unwrap();
+    for (_, s) in designs() {
+        let delays = s.loop_delays.as_ref().unwrap();
+        assert_eq!(delays.iter().map(|d| d.delay).collect::<Vec<_>>(), DELAYS);
+        for d in delays {
+            assert!(
+                d.spectral_radius < 1.0,
+                "{:?}: unstable with a loop delay of {} samples (ρ = {})",
+                s.design,
+                d.delay,
+                d.spectral_radius
+            );
+            // the loop at another delay uses the same controller: the force stays near 1000 N
+            let f = d.rms_force_n.unwrap();
+            assert!(
+                (f - 1000.0).abs() < 100.0,
+                "{:?} delay {}: {f} N",
+                s.design,
+                d.delay
+            );
+        }
+        // the nominal delay is the loop the design was tuned on
+        let nominal = &delays[1];
+        assert!((nominal.rms_force_n.unwrap() - s.stats.rms_force_n).abs() < 1e-9 * 1000.0);
+        let lp = SampledLoop::with_delay(&eval, &s.controller, DT, 1).unwrap();
+        assert_eq!(lp.a, SampledLoop::new(&eval, &s.controller, DT).unwrap().a);
+        // zero at DC: a sensor bias commands no steady force
+        let dc = max_abs(&dc_gain(&s.controller).unwrap());
+        assert!(
+            dc < DC_GAIN_BOUND,
+            "{:?}: DC gain {dc} N per m/s² (bound {DC_GAIN_BOUND})",
+            s.design
+        );
+        // the car: stable over the grid for the masters users run (Jacobi and sequential)
+        for g in s.car_grid.as_ref().unwrap() {
+            eprintln!(
+                "{:?}: car grid at delay {}: worst ρ {:.6} ({}), {} unstable",
+                s.design,
+                g.delay,
+                g.worst_spectral_radius,
+                g.worst_car,
+                g.unstable.len()
+            );
+            if g.delay <= 1 {
+                assert!(
+                    g.unstable.is_empty(),
+                    "{:?} delay {}: unstable for {:?}",
+                    s.design,
+                    g.delay,
+                    g.unstable
+                );
+            }
+        }
+        let corners = s.car_corners.as_ref().unwrap();
+        assert_eq!(corners.len(), 16);
+        assert!(corners
+            .iter()
+            .all(|c| c.spectral_radius < 1.0 && c.head1_weighted_rms.is_some()));
     }
 }

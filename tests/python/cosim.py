@@ -67,12 +67,29 @@ class Port:
         self.fmu.fmi2SetReal(self.fmu.component, self.vr, self.n, self.buf)
 
 
+#: The masters run_loop can be: how the plant's and the controller's steps are ordered.
+#: "jacobi" and "gauss-seidel" exchange every value before stepping either FMU (the loop the
+#: designs were synthesized for: one sample between reading a and the force it commands);
+#: "plant-first" steps the plant, hands its new outputs to the controller and steps it, then
+#: hands the new forces to the plant; "controller-first" steps the controller on the plant's
+#: outputs and hands its new forces to the plant before stepping it. Both sequential orders
+#: remove the sample of delay (loop delay 0).
+ORDERS = ("jacobi", "gauss-seidel", "plant-first", "controller-first")
+
+
 def run_loop(plant_fmu, controller_fmu, road, design, dt=1e-3, order="jacobi", record=None,
-             plant_params=None, controller_params=None):
+             plant_params=None, controller_params=None, latency=0, sensor=None):
     """Runs the loop over the road samples (N, 4). Returns (names, array (N, len(names))),
     recorded at each communication point t_k: plant outputs as the mean of their values
     just before and just after the exchange (they jump where they depend directly on the held
-    inputs), F the forces applied from t_k. design None: passive car (no controller, F = 0)."""
+    inputs), F the forces applied from t_k. design None: passive car (no controller, F = 0).
+
+    order: one of ORDERS. latency: extra samples between the controller's forces and the
+    plant (a rig's transport delay; the loop delay becomes 1 + latency for Jacobi).
+    sensor: None or f(k, a) -> a', what the controller reads instead of the plant's
+    sensor.a1..4 at step k (bias, drift, a lost sample)."""
+    if order not in ORDERS:
+        raise ValueError(f"order {order!r}: one of {ORDERS}")
     plant = Slave(plant_fmu, "plant", plant_params)
     ctl = None
     if design is not None:
@@ -90,22 +107,39 @@ def run_loop(plant_fmu, controller_fmu, road, design, dt=1e-3, order="jacobi", r
     out = np.zeros((n, len(names) + 4))
     pstep, pc = plant.fmu.fmi2DoStep, plant.fmu.component
     cstep, cc = (ctl.fmu.fmi2DoStep, ctl.fmu.component) if ctl else (None, None)
+    corrupt = sensor or (lambda k, a: a)
+    pipe = [np.zeros(4) for _ in range(latency)]  # forces on their way to the plant
+
+    def to_plant(f):
+        pipe.append(np.array(f, dtype=float))
+        return pipe.pop(0)
+
     for k in range(n):
         t = k * dt
         left = rec.get().copy()  # y(t_k^-): state at t_k, inputs of the step just ended
         if ctl is not None and order == "jacobi":
             # read every output, then set every input, then step every FMU
             f = cf.get().copy()
-            a = sens.get().copy()
+            a = corrupt(k, sens.get().copy())
             zr.set(road[k])
-            pf.set(f)
+            pf.set(to_plant(f))
             ca.set(a)
-        elif ctl is not None:
+        elif ctl is not None and order == "gauss-seidel":
             # Gauss-Seidel exchange: controller -> plant, then the plant's outputs read after
             # its new inputs are set -> controller
             zr.set(road[k])
-            pf.set(cf.get())
-            ca.set(sens.get())
+            pf.set(to_plant(cf.get()))
+            ca.set(corrupt(k, sens.get().copy()))
+        elif ctl is not None and order == "controller-first":
+            # the controller steps first on a(t_k^-); its new forces act over [t_k, t_k+1]
+            ca.set(corrupt(k, sens.get().copy()))
+            cstep(cc, t, dt, 1)
+            zr.set(road[k])
+            pf.set(to_plant(cf.get()))
+        elif ctl is not None:
+            # plant-first: the forces computed at the end of the last step act over this one
+            zr.set(road[k])
+            pf.set(to_plant(cf.get()))
         else:
             zr.set(road[k])
         # Outputs with direct feedthrough (body-point accelerations, tire deformations) jump
@@ -116,7 +150,10 @@ def run_loop(plant_fmu, controller_fmu, road, design, dt=1e-3, order="jacobi", r
         if ctl is not None:
             out[k, -4:] = pf.view
         pstep(pc, t, dt, 1)
-        if ctl is not None:
+        if ctl is not None and order == "plant-first":
+            ca.set(corrupt(k + 1, sens.get().copy()))
+            cstep(cc, t, dt, 1)
+        elif ctl is not None and order in ("jacobi", "gauss-seidel"):
             cstep(cc, t, dt, 1)
     plant.free()
     if ctl is not None:

@@ -144,6 +144,45 @@ fn run(a: Args) -> Result<(), String> {
             );
         }
     }
+    println!(
+        "{:<13} {:>6} {:>9} {:>9} {:>9} {:>10} {:>10}  car grid worst rho (delay 0/1/2)",
+        "robustness", "delay", "rho", "F_rms N", "head1 Wk", "|K(1)| max", ""
+    );
+    for (_, s) in &results {
+        let dc =
+            suspension_designs::robustness::max_abs(&nalgebra::DMatrix::from_fn(4, 4, |i, j| {
+                s.dc_gain_n_per_m_s2[i][j]
+            }));
+        for d in s.loop_delays.iter().flatten() {
+            let grid = s
+                .car_grid
+                .iter()
+                .flatten()
+                .find(|g| g.delay == d.delay)
+                .map(|g| {
+                    format!(
+                        "{:.6}{}",
+                        g.worst_spectral_radius,
+                        if g.unstable.is_empty() {
+                            String::new()
+                        } else {
+                            format!(" ({} unstable, worst {})", g.unstable.len(), g.worst_car)
+                        }
+                    )
+                })
+                .unwrap_or_default();
+            println!(
+                "{:<13} {:>6} {:>9.6} {:>9.1} {:>9.4} {:>10.3e} {:>10}  {grid}",
+                s.design.fmu_name(),
+                d.delay,
+                d.spectral_radius,
+                d.rms_force_n.unwrap_or(f64::NAN),
+                d.weighted_rms.as_ref().map_or(f64::NAN, |v| v[3]),
+                dc,
+                ""
+            );
+        }
+    }
     let (ps, ppsd, prob) = passive(&w, a.dt).map_err(|e| format!("passive car: {e}"))?;
     println!(
         "{:<13} {:<10} {:>10} {:>10} {:>10} {:>6} {:>9.1} {:>9.4} {:>9.4}",

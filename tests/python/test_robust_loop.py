@@ -1,0 +1,186 @@
+"""The controllers under the masters, sensors and cars that users have, through fmpy, every
+design (see suspension-designs/README.md, "Robustness"):
+
+* sequential masters (plant first, controller first: loop delay 0) and a rig's extra sample of
+  latency (loop delay 2) beside Jacobi (1): bounded over 300 s, and RMS force and head-1
+  Wk-weighted RMS within 3 % of the design record's analytic values for that delay;
+* imperfect sensors on a Jacobi loop: a constant bias of 0.1 m/s² on every measurement, a slow
+  drift, a step in one sensor, one sensor lost (reading 0) for 0.1 s and for good.
+"""
+import json
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
+from python.cosim import DESIGNS, run_loop  # noqa: E402
+from reproduce.sim import matched_road  # noqa: E402
+from ridecomfort import iso2631  # noqa: E402
+
+FS = 1000.0
+KEY = {"Passenger": "passenger", "SeatPosition": "seat", "VehicleCoG": "cog"}
+LONG = 300.0  # s
+DISCARD = 5.0  # s: start-up and the Wk filter
+REC = ["head1.az", "zs1", "zs2", "zs3", "zs4"]
+
+
+def record(plant_fmu, design):
+    path = pathlib.Path(plant_fmu).parent / "designs" / f"{KEY[design]}.json"
+    return json.loads(path.read_text())["discrete"]["record"]
+
+
+@pytest.fixture(scope="module")
+def long_road(plant_fmu):
+    w = record(plant_fmu, "Passenger")["weights"]
+    n = int(LONG * FS)
+    return matched_road(LONG, 13, w["road_cutoff_cycles_per_m"], w["road_gd_n0"], w["speed"])[:n]
+
+
+@pytest.mark.parametrize("design", DESIGNS)
+@pytest.mark.parametrize("order,latency,delay", [("plant-first", 0, 0), ("controller-first", 0, 0),
+                                                 ("jacobi", 1, 2)])
+def test_other_masters_match_the_analytic_loop_at_their_delay(plant_fmu, controller_fmu, long_road,
+                                                              design, order, latency, delay):
+    rec = record(plant_fmu, design)
+    at = {d["delay"]: d for d in rec["loop_delays"]}[delay]
+    assert at["spectral_radius"] < 1.0
+    names, y = run_loop(str(plant_fmu), str(controller_fmu), long_road, design, order=order,
+                        latency=latency, record=REC)
+    assert np.all(np.isfinite(y))
+    n0 = int(DISCARD * FS)
+    F = y[n0:, -4:]
+    assert np.abs(F).max() < 2e4
+    first, last = np.sqrt(np.mean(F[:60_000] ** 2)), np.sqrt(np.mean(F[-60_000:] ** 2))
+    assert 0.7 < last / first < 1.4, ("no growth", first, last)
+    rms_force = float(np.sqrt(np.mean(F ** 2)))
+    head1 = float(iso2631.weighted_rms(y[:, 0], FS, "Wk", discard=DISCARD))
+    e_f = rms_force / at["rms_force_n"] - 1
+    e_h = head1 / at["weighted_rms"][3] - 1
+    print(f"\n{design} {order} latency {latency} (loop delay {delay}), {LONG:.0f} s: RMS force "
+          f"{rms_force:.1f} N vs analytic {at['rms_force_n']:.1f} ({100 * e_f:+.2f} %), head-1 Wk "
+          f"{head1:.4f} vs {at['weighted_rms'][3]:.4f} m/s2 ({100 * e_h:+.2f} %)")
+    assert abs(e_f) < 0.03 and abs(e_h) < 0.03
+
+
+def sensor_run(plant_fmu, controller_fmu, design, sensor, seconds=60.0, road=None, params=None):
+    n = int(seconds * FS)
+    road = np.zeros((n, 4)) if road is None else road[:n]
+    names, y = run_loop(str(plant_fmu), str(controller_fmu), road, design, record=REC,
+                        sensor=sensor, controller_params=params)
+    assert np.all(np.isfinite(y)), "finite outputs and forces"
+    return y
+
+
+def steady(y, seconds=1.0):
+    """Mean |force| and |stroke| over the last `seconds`: (max over wheels) in N and m."""
+    tail = y[-int(seconds * FS):]
+    return float(np.abs(tail[:, -4:].mean(axis=0)).max()), float(np.abs(tail[:, 1:5].mean(axis=0)).max())
+
+
+@pytest.mark.parametrize("design", DESIGNS)
+def test_sensor_bias_commands_no_steady_force(plant_fmu, controller_fmu, design):
+    y = sensor_run(plant_fmu, controller_fmu, design, lambda k, a: a + 0.1)
+    f, zs = steady(y)
+    print(f"\n{design}: bias 0.1 m/s2 on every sensor, after 60 s: force {f:.3g} N, stroke {1e3 * zs:.3g} mm "
+          f"(peak force {np.abs(y[:, -4:]).max():.1f} N)")
+    assert f < 50.0 and zs < 1e-3
+
+
+@pytest.mark.parametrize("design", DESIGNS)
+def test_slow_sensor_drift(plant_fmu, controller_fmu, design):
+    # 0 -> 0.1 m/s2 over 60 s on every sensor (a temperature drift)
+    y = sensor_run(plant_fmu, controller_fmu, design, lambda k, a: a + 0.1 * k / 60_000)
+    f, zs = steady(y)
+    print(f"\n{design}: drift 0 -> 0.1 m/s2 in 60 s: force {f:.3g} N, stroke {1e3 * zs:.3g} mm")
+    assert f < 50.0 and zs < 1e-3
+
+
+@pytest.mark.parametrize("design", DESIGNS)
+def test_step_in_one_sensor(plant_fmu, controller_fmu, design):
+    y = sensor_run(plant_fmu, controller_fmu, design,
+                   lambda k, a: a + np.array([0.1, 0, 0, 0]) * (k >= 5000))
+    f, zs = steady(y)
+    peak = np.abs(y[:, -4:]).max()
+    print(f"\n{design}: sensor 1 steps by 0.1 m/s2 at 5 s: peak force {peak:.1f} N, after 60 s "
+          f"{f:.3g} N, stroke {1e3 * zs:.3g} mm")
+    assert peak < 5e3 and f < 50.0 and zs < 1e-3
+
+
+@pytest.fixture(scope="module")
+def road60(plant_fmu):
+    w = record(plant_fmu, "Passenger")["weights"]
+    return matched_road(60.0, 17, w["road_cutoff_cycles_per_m"], w["road_gd_n0"], w["speed"])[:60_000]
+
+
+@pytest.mark.parametrize("design", DESIGNS)
+def test_sensor_lost_for_a_tenth_of_a_second_recovers(plant_fmu, controller_fmu, design, road60):
+    ref = sensor_run(plant_fmu, controller_fmu, design, None, road=road60)
+    y = sensor_run(plant_fmu, controller_fmu, design,
+                   lambda k, a: a * np.array([0.0, 1, 1, 1]) if 5000 <= k < 5100 else a, road=road60)
+    tail = slice(-20_000, None)
+    f, fref = (float(np.sqrt(np.mean(v[tail, -4:] ** 2))) for v in (y, ref))
+    peak = np.abs(y[:, -4:]).max()
+    print(f"\n{design}: sensor 1 reads 0 for 0.1 s at 5 s: peak force {peak:.0f} N; RMS force over "
+          f"the last 20 s {f:.1f} N vs {fref:.1f} N without the dropout")
+    assert peak < 2e4
+    assert abs(f / fref - 1) < 0.02, "the loop recovers"
+
+
+@pytest.mark.parametrize("design", DESIGNS)
+def test_sensor_lost_for_good_stays_bounded(plant_fmu, controller_fmu, design, road60):
+    """Seat and CoG run stable controllers and stay bounded on three sensors. The Passenger
+    controller is open-loop unstable (|z| ≈ 1.02, dist/designs/passenger.json): on three
+    sensors its loop diverges, so a rig sets force_limit, whose anti-windup observer keeps the
+    controller's state bounded (the FMU's documentation says so)."""
+    params = {"force_limit": 3000.0} if design == "Passenger" else None
+    y = sensor_run(plant_fmu, controller_fmu, design,
+                   lambda k, a: a * np.array([0.0, 1, 1, 1]) if k >= 5000 else a, road=road60,
+                   params=params)
+    F = y[:, -4:]
+    first, last = (float(np.sqrt(np.mean(F[s] ** 2))) for s in (slice(5000, 25_000), slice(-20_000, None)))
+    print(f"\n{design}: sensor 1 reads 0 from 5 s on (force_limit {params}): peak force "
+          f"{np.abs(F).max():.0f} N, RMS force 5-25 s {first:.0f} N, last 20 s {last:.0f} N")
+    assert np.abs(F).max() < 2e4
+    assert last < 2.0 * first, "no growth"
+
+
+def test_passenger_on_three_sensors_without_force_limit_diverges(plant_fmu, controller_fmu, road60):
+    """What the force_limit above is for: without it, the lost sensor makes the open-loop
+    unstable Passenger controller's loop grow (the FMU stops it with fmi2Discard once its
+    state is no longer finite, or the forces grow past 1e6 N)."""
+    from fmpy.fmi2 import FMICallException
+    try:
+        y = sensor_run(plant_fmu, controller_fmu, "Passenger",
+                       lambda k, a: a * np.array([0.0, 1, 1, 1]) if k >= 5000 else a, road=road60)
+        grew = np.abs(y[:, -4:]).max() > 1e6
+    except (FMICallException, AssertionError):
+        grew = True
+    assert grew
+
+
+@pytest.mark.parametrize("h", [2e-3, 5e-3, 10e-3])
+def test_coarse_master_steps(plant_fmu, controller_fmu, h):
+    """A master with communication steps of 2, 5 and 10 ms: with the shipped 1 ms controller the
+    first step returns fmi2Warning (the message names the sample_period to set), later ones
+    fmi2OK; with sample_period = h the FMU synthesizes a controller for that loop, which is then
+    stable on the class C road (10 s) at an RMS force near the design's."""
+    from python.cosim import Slave
+    from ridecomfort.iso8608 import road_profile
+    s = Slave(controller_fmu, "controller", {"design": "Passenger"})
+    try:
+        st = [s.fmu.fmi2DoStep(s.fmu.component, k * h, h, 1) for k in range(3)]
+    finally:
+        s.free()
+    assert st == [1, 0, 0], st  # fmi2Warning, then fmi2OK
+    _, road = road_profile("C", speed=16.6, duration=10.0, dt=h, seed=5)
+    names, y = run_loop(str(plant_fmu), str(controller_fmu), road, "Passenger", dt=h, record=REC,
+                        controller_params={"sample_period": h})
+    assert np.all(np.isfinite(y))
+    F = y[int(2.0 / h):, -4:]
+    rms = float(np.sqrt(np.mean(F ** 2)))
+    first, last = (float(np.sqrt(np.mean(F[sl] ** 2))) for sl in (slice(0, len(F) // 2), slice(len(F) // 2, None)))
+    print(f"\nPassenger synthesized for {1e3 * h:g} ms steps: RMS force {rms:.0f} N "
+          f"(first/second half {first:.0f}/{last:.0f} N), peak {np.abs(F).max():.0f} N")
+    assert 300 < rms < 3000 and last < 2 * first
