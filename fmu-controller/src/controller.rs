@@ -1,5 +1,6 @@
 //! The `HinfController` model: a discrete state-space controller run at its sample period.
 
+use crate::anti_windup::{needs_anti_windup, ModelRecovery};
 use crate::variables::{design_of, spec, Binding, DEFAULT_SAMPLE_PERIOD};
 use fmi_cs::spec::BaseType;
 use fmi_cs::{
@@ -118,29 +119,6 @@ impl Resources {
     }
 }
 
-/// Relative state weight q of the anti-windup observer gain ([`hinf::observer::observer_gain`]).
-/// Chosen from closed-loop runs of the Passenger design (ISO 8608 class C at 16.6 m/s, 20 s,
-/// three seeds) with force limits 1500 / 500 / 50 N: head-1 Wk RMS 0.58–0.68 / 0.63–0.68 /
-/// 0.87–0.89 m/s² (passive 0.92; unlimited 0.14). Small q only mirrors the unstable pole and
-/// gives a limit cycle worse than the passive car (q = 1e-3: 2.45 at 1500 N; 1e-6: 6.2);
-/// q = 1e2…1e4 behaved alike, and q = 1e3 also suits the design with W1 ζ = 0.5 (0.60 / 0.57
-/// at 1500 / 500 N).
-pub const ANTI_WINDUP_Q: f64 = 1e3;
-
-/// The anti-windup gain L (n × 4) of a discrete controller at sample period `dt`, or `None`
-/// if the controller is open-loop stable (it cannot wind up without bound, and the observer
-/// correction made the saturated loops of the stable Seat and CoG designs worse: head-1 Wk
-/// RMS 0.78 and 1.41 instead of 0.29 and 0.66 at 1500 N). With the unlimited command v and
-/// the applied u = sat(v): `x⁺ = A x + B y + L (u − v)`; `A − L C` is Schur stable.
-pub fn anti_windup_gain(k: &Matrices, dt: f64) -> Result<Option<DMatrix<f64>>, hinf::HinfError> {
-    let rho = hinf::linalg::spectral_radius(&k.a)?;
-    if rho < 1.0 {
-        return Ok(None);
-    }
-    let sys = hinf::StateSpace::new(k.a.clone(), k.b.clone(), k.c.clone(), k.d.clone(), Some(dt))?;
-    hinf::observer::observer_gain(&sys, ANTI_WINDUP_Q).map(Some)
-}
-
 /// The controller in real Schur coordinates x̃ = Qᵀx: `(T, QᵀB, CQ, D)` with `T = QᵀAQ`
 /// quasi-upper-triangular (nalgebra's real Schur form; the entries below the first
 /// subdiagonal, rounding residue, must be below 1e-13·‖A‖_F and are set to zero), or `None`
@@ -189,21 +167,20 @@ struct Running {
     w: Vec<f64>,
     /// `[v; x̃⁺]`.
     out: Vec<f64>,
-    /// Anti-windup gain in running coordinates (n × 4) when force_limit > 0 and anti_windup
-    /// is on.
-    aw: Option<DMatrix<f64>>,
-    /// Q of the Schur coordinates (x = Q x̃), if used.
-    q: Option<DMatrix<f64>>,
+    /// The measurements y of the communication step (held over its samples).
+    y: [f64; 4],
+    /// Model-recovery anti-windup ([`crate::anti_windup`]) when force_limit > 0, anti_windup is
+    /// on and the controller is open-loop unstable.
+    aw: Option<ModelRecovery>,
 }
 
 impl Running {
     fn new(k: Matrices) -> Self {
         let n = k.a.nrows();
-        let (q, m) = match schur_coordinates(&k) {
-            Some((q, m)) => (Some(q), m),
-            None => (None, k.clone()),
+        let (tri, m) = match schur_coordinates(&k) {
+            Some((_, m)) => (true, m),
+            None => (false, k.clone()),
         };
-        let tri = q.is_some();
         let fused = Fused::new(
             4 + n,
             n + 4,
@@ -228,39 +205,31 @@ impl Running {
             fused,
             w,
             out,
+            y: [0.0; 4],
             aw: None,
-            q,
         }
     }
 
-    /// Sets the anti-windup gain, given in the shipped coordinates.
-    fn set_anti_windup(&mut self, l: Option<DMatrix<f64>>) {
-        self.aw = l.map(|l| match &self.q {
-            Some(q) => q.transpose() * l,
-            None => l,
-        });
-    }
-
-    /// One sample: `[v; x⁺] = M [x; y]`, then (limit > 0) the anti-windup correction
-    /// `x⁺ += L (sat(v) − v)`, then x ← x⁺. Returns false on inconsistent buffers.
+    /// One sample: the controller reads `y − ŷ` (ŷ = 0 without anti-windup), `[v; x⁺] = M [x; y −
+    /// ŷ]`, x ← x⁺, then the anti-windup model advances with v and the applied sat(v). Returns
+    /// false on inconsistent buffers.
     fn sample(&mut self, lim: f64) -> bool {
+        let n = self.n();
+        let corr = self.aw.as_ref().map_or([0.0; 4], |m| *m.correction());
+        for ((w, y), c) in self.w[n..n + 4].iter_mut().zip(self.y).zip(corr) {
+            *w = y - c;
+        }
         if !self.fused.apply(&self.w, &mut self.out) {
             return false;
         }
-        if let (true, Some(l)) = (lim > 0.0, &self.aw) {
-            let n = l.nrows();
-            for j in 0..4 {
-                let v = self.out[j];
-                let du = v.clamp(-lim, lim) - v;
-                if du != 0.0 {
-                    for (o, lij) in self.out[4..4 + n].iter_mut().zip(l.column(j).iter()) {
-                        *o += lij * du;
-                    }
-                }
+        self.w[..n].copy_from_slice(&self.out[4..4 + n]);
+        if let (true, Some(m)) = (lim > 0.0, self.aw.as_mut()) {
+            let v: [f64; 4] = std::array::from_fn(|i| self.out[i]);
+            let u = v.map(|x| x.clamp(-lim, lim));
+            if m.advance(&v, &u).is_err() {
+                return false;
             }
         }
-        let n = self.n();
-        self.w[..n].copy_from_slice(&self.out[4..4 + n]);
         true
     }
 
@@ -378,6 +347,17 @@ impl Controller {
         })
     }
 
+    /// The anti-windup's plant model at the sample period.
+    fn plant_model(&self) -> Result<ModelRecovery, ModelError> {
+        ModelRecovery::new(&PlantParams::default(), self.sample_period).map_err(|e| {
+            ModelError::Numerical {
+                reason: format!(
+                    "anti-windup plant model: {e} (set anti_windup = false for plain clipping)"
+                ),
+            }
+        })
+    }
+
     fn start(&mut self, k: Matrices) {
         self.run = Some(Running::new(k));
         self.f = [0.0; 4];
@@ -386,7 +366,7 @@ impl Controller {
 
 impl FmuModel for Controller {
     type Binding = Binding;
-    const STATE_VERSION: u32 = 2;
+    const STATE_VERSION: u32 = 3;
 
     fn spec() -> &'static Described<Binding> {
         spec()
@@ -493,30 +473,28 @@ impl FmuModel for Controller {
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
         let k = self.matrices(log)?;
         let aw = if self.force_limit > 0.0 && self.anti_windup {
-            let l =
-                anti_windup_gain(&k, self.sample_period).map_err(|e| ModelError::Numerical {
-                    reason: format!(
-                        "anti-windup gain: {e} (set anti_windup = false for plain clipping)"
-                    ),
-                })?;
-            match &l {
-                Some(l) => log.info(&format!(
-                    "force_limit {} N with observer-form anti-windup (open-loop unstable controller, |L| = {:.3e})",
-                    self.force_limit,
-                    l.norm()
-                )),
-                None => log.info(&format!(
+            let unstable = needs_anti_windup(&k.a).map_err(|e| ModelError::Numerical {
+                reason: format!("controller eigenvalues: {e}"),
+            })?;
+            if unstable {
+                log.info(&format!(
+                    "force_limit {} N with model-recovery anti-windup (open-loop unstable controller)",
+                    self.force_limit
+                ));
+                Some(self.plant_model()?)
+            } else {
+                log.info(&format!(
                     "force_limit {} N, plain clipping (open-loop stable controller)",
                     self.force_limit
-                )),
+                ));
+                None
             }
-            l
         } else {
             None
         };
         self.start(k);
         if let Some(run) = self.run.as_mut() {
-            run.set_anti_windup(aw);
+            run.aw = aw;
         }
         Ok(())
     }
@@ -551,14 +529,12 @@ impl FmuModel for Controller {
             .ok_or(StepError::Error(ModelError::Internal(
                 "controller not initialized",
             )))?;
-        let nk = run.n();
-        let (_, yin) = run.w.split_at_mut(nk);
-        for (wi, yi) in yin.iter_mut().zip(self.y.iter()) {
+        for (wi, yi) in run.y.iter_mut().zip(self.y.iter()) {
             *wi = *yi;
         }
         let lim = self.force_limit;
         for _ in 0..n as u64 {
-            // [v; x⁺] = [[C, D], [A, B]] [x; y] (input held over the communication step)
+            // [v; x⁺] = [[C, D], [A, B]] [x; y − ŷ] (input held over the communication step)
             if !run.sample(lim) {
                 return Err(StepError::Error(ModelError::Internal(
                     "controller buffers have inconsistent sizes",
@@ -602,11 +578,15 @@ impl FmuModel for Controller {
                     out.put_f64s(m.as_slice());
                 }
                 out.put_f64s(r.x());
+                out.put_f64s(&r.y);
                 match &r.aw {
                     None => out.put_u8(0),
-                    Some(l) => {
+                    Some(m) => {
                         out.put_u8(1);
-                        out.put_f64s(l.as_slice());
+                        out.put_u32(m.n_states() as u32);
+                        for v in m.state() {
+                            out.put_f64(v);
+                        }
                     }
                 }
             }
@@ -650,15 +630,26 @@ impl FmuModel for Controller {
             c.f = f;
             if let Some(run) = c.run.as_mut() {
                 r.f64s_into(run.x_mut())?;
-                run.aw = match r.u8()? {
-                    0 => None,
-                    1 => {
-                        let mut l = DMatrix::zeros(n, 4);
-                        r.f64s_into(l.as_mut_slice())?;
-                        Some(l)
+                r.f64s_into(&mut run.y)?;
+            }
+            let aw = match r.u8()? {
+                0 => None,
+                1 => {
+                    let mut m = c.plant_model()?;
+                    if r.u32()? as usize != m.n_states() {
+                        return Err(invalid("anti-windup model size differs"));
                     }
-                    _ => return Err(invalid("invalid anti-windup marker")),
-                };
+                    let mut s = vec![0.0; m.n_states() + 8];
+                    r.f64s_into(&mut s)?;
+                    if !m.set_state(&s) {
+                        return Err(invalid("anti-windup model state"));
+                    }
+                    Some(m)
+                }
+                _ => return Err(invalid("invalid anti-windup marker")),
+            };
+            if let Some(run) = c.run.as_mut() {
+                run.aw = aw;
             }
         }
         *self = c;
@@ -684,18 +675,53 @@ mod tests {
     fn run(k: &Matrices, lim: f64, aw: bool, steps: usize) -> Vec<[f64; 4]> {
         let mut r = Running::new(k.clone());
         if aw {
-            r.set_anti_windup(anti_windup_gain(k, 1e-3).unwrap());
+            r.aw = Some(ModelRecovery::new(&PlantParams::default(), 1e-3).unwrap());
         }
-        let n = r.n();
         let mut out = vec![];
         for s in 0..steps {
-            for (i, y) in r.w[n..n + 4].iter_mut().enumerate() {
+            for (i, y) in r.y.iter_mut().enumerate() {
                 *y = ((s * 7 + i * 3) as f64 * 0.37).sin();
             }
             assert!(r.sample(lim));
             out.push(std::array::from_fn(|i| r.v()[i].clamp(-lim, lim)));
         }
         out
+    }
+
+    /// The loop of the plant (exact ZOH, a road of four sines) and a controller under a Jacobi
+    /// exchange (the command of sample k applied from t_{k+1}): the unlimited commands v_k.
+    fn plant_loop(k: &Matrices, lim: f64, aw: bool, steps: usize) -> Vec<[f64; 4]> {
+        let p = PlantParams::default();
+        let lin = p.build().unwrap();
+        let zoh = vehicle_model::ZohDiscretization::new(&lin.a, &lin.b, 1e-3).unwrap();
+        let rows: Vec<usize> = (1..=4)
+            .map(|i| lin.output_index(&format!("a{i}")).unwrap())
+            .collect();
+        let mut r = Running::new(k.clone());
+        if aw {
+            r.aw = Some(ModelRecovery::new(&p, 1e-3).unwrap());
+        }
+        let n = lin.a.nrows();
+        let (mut x, mut s) = (DVector::zeros(n), DVector::zeros(n));
+        let mut u = DVector::zeros(8);
+        let mut f = [0.0; 4];
+        let mut vs = vec![];
+        for step in 0..steps {
+            for i in 0..4 {
+                u[i] = 0.01 * ((step as f64) * 0.013 * (i + 1) as f64).sin();
+                u[4 + i] = f[i];
+            }
+            zoh.step(&mut x, &u, &mut s).unwrap();
+            assert!(r.sample(lim));
+            let v: [f64; 4] = std::array::from_fn(|i| r.v()[i]);
+            f = v.map(|x| if lim > 0.0 { x.clamp(-lim, lim) } else { x });
+            vs.push(v);
+            let y = &lin.c * &x + &lin.d * &u;
+            for (yi, &j) in r.y.iter_mut().zip(&rows) {
+                *yi = y[j];
+            }
+        }
+        vs
     }
 
     /// A folder of its own under the system's temporary directory.
@@ -778,54 +804,34 @@ mod tests {
     }
 
     #[test]
-    fn anti_windup_gain_only_for_unstable_controllers() {
-        assert!(anti_windup_gain(&matrices(false), 1e-3).unwrap().is_none());
-        let k = matrices(true);
-        let l = anti_windup_gain(&k, 1e-3).unwrap().unwrap();
-        let rho = hinf::linalg::spectral_radius(&(&k.a - &l * &k.c)).unwrap();
-        assert!(rho < 1.0, "{rho}");
-    }
-
-    #[test]
-    fn anti_windup_is_inactive_without_saturation_and_bounds_the_state_with_it() {
+    fn anti_windup_is_inactive_without_saturation() {
         let k = matrices(true);
         // a limit never reached: the correction is exactly zero (bit-identical outputs)
         let free = run(&k, 1e300, false, 200);
         assert_eq!(run(&k, 1e300, true, 200), free);
-        // saturated: plain clipping lets the unstable mode grow, the anti-windup keeps it bounded
-        let clip = {
-            let mut r = Running::new(k.clone());
-            for _ in 0..2000 {
-                r.w[3..7].copy_from_slice(&[1.0, -1.0, 0.5, 0.2]);
-                assert!(r.sample(1.0));
-            }
-            r.x().iter().fold(0.0_f64, |m, v| {
-                if v.is_finite() {
-                    m.max(v.abs())
-                } else {
-                    f64::INFINITY
-                }
-            })
+    }
+
+    /// What model recovery is: with the plant model equal to the plant, the saturated loop's
+    /// unlimited commands are those of the unconstrained loop (the controller reads the
+    /// measurement the unlimited command would have produced), while plain clipping changes
+    /// them.
+    #[test]
+    fn model_recovery_keeps_the_unconstrained_commands() {
+        let mut k = matrices(false);
+        k.c /= 100.0;
+        let free = plant_loop(&k, 0.0, false, 3000);
+        let peak = free.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let lim = 0.3 * peak;
+        let aw = plant_loop(&k, lim, true, 3000);
+        let clip = plant_loop(&k, lim, false, 3000);
+        let dev = |a: &[[f64; 4]]| {
+            a.iter()
+                .flatten()
+                .zip(free.iter().flatten())
+                .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+                / peak
         };
-        let aw = {
-            let mut r = Running::new(k.clone());
-            r.set_anti_windup(anti_windup_gain(&k, 1e-3).unwrap());
-            for _ in 0..2000 {
-                r.w[3..7].copy_from_slice(&[1.0, -1.0, 0.5, 0.2]);
-                assert!(r.sample(1.0));
-            }
-            r.x().iter().fold(0.0_f64, |m, v| {
-                if v.is_finite() {
-                    m.max(v.abs())
-                } else {
-                    f64::INFINITY
-                }
-            })
-        };
-        assert!(
-            clip >= 1e100,
-            "plain clipping should wind up, max |x| = {clip}"
-        );
-        assert!(aw < 1e3, "anti-windup state max |x| = {aw}");
+        assert!(dev(&aw) < 1e-9, "model recovery: {}", dev(&aw));
+        assert!(dev(&clip) > 1e-2, "plain clipping: {}", dev(&clip));
     }
 }

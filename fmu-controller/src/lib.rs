@@ -10,9 +10,11 @@
 //! master applies to the plant from t_{k+1} on — the one-sample delay the designs model.
 //! The recursion runs in real Schur coordinates of A (same input–output map, half the
 //! multiply–adds). With `force_limit > 0` the outputs are clipped, and an open-loop unstable
-//! controller (the Passenger design) gets the observer-form anti-windup
-//! x_{k+1} += L (sat(v_k) − v_k) unless `anti_windup` is false.
+//! controller (the Passenger design) gets the model-recovery anti-windup of [`anti_windup`]
+//! (it reads its measurements minus a plant model's response to the clipping error) unless
+//! `anti_windup` is false.
 
+pub mod anti_windup;
 pub mod controller;
 pub mod variables;
 

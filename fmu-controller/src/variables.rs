@@ -67,7 +67,7 @@ fn build() -> ModelSpec<Binding> {
     ));
     v.push(Variable {
         name: "anti_windup".into(),
-        description: "With force_limit > 0 and an open-loop unstable controller (the Passenger design): observer-form anti-windup, x+ = A x + B y + L (F - v) with v the unlimited command and L making A - L C stable (filter Riccati equation), so that the controller state follows the applied forces; stable controllers are clipped as they are. false = plain clipping for every design (an open-loop unstable controller then winds up)".into(),
+        description: "With force_limit > 0 and an open-loop unstable controller (the Passenger design): model-recovery anti-windup, the controller reads its measurements minus the response of a plant model (the vehicle at its default parameters) to the clipping error F - v, v the unlimited command, and so runs the unconstrained loop; stable controllers are clipped as they are. false = plain clipping for every design (the saturated Passenger loop then falls into a limit cycle)".into(),
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         initial: Some(Initial::Exact),

@@ -68,7 +68,7 @@ def test_force_limit_with_anti_windup(plant_fmu, controller_fmu, closed_loop_bin
     """force_limit on the class C road: every design runs the 10 s with fmi2OK, |F| <= limit,
     bounded, head-1 Wk RMS below the passive car's, and the FMU equals the monolithic loop with
     the same saturation and anti-windup up to amplified rounding (the open-loop unstable Passenger controller gets the
-    observer-form correction, the stable ones are clipped as they are)."""
+    model-recovery anti-windup, the stable ones are clipped as they are)."""
     from ridecomfort import iso2631
     names_ref, yref = _monolithic(closed_loop_bin, tmp_path, controller_fmu, road, design, force_limit=limit)
     rec = [n for n in names_ref if not n.startswith("F")]
@@ -81,24 +81,39 @@ def test_force_limit_with_anti_windup(plant_fmu, controller_fmu, closed_loop_bin
     act = scale > 0
     rel = np.max(np.abs(y - yref), axis=0)[act] / scale[act]
     # The FMU runs the controller in real Schur coordinates, the monolithic loop in the shipped
-    # ones: ≈ 4e-12 of rounding per sample. Unsaturated loops keep it (< 1e-9 above); the
-    # saturated Passenger loop with anti-windup amplifies it (measured at 1500 N: 6e-13 after 1 s,
-    # 4.8e-10 after 10 s, 2.0e-9 after 30 s; with the anti-windup gain q = 1e-3 and W1
-    # ζ = 0.5: 3.6e-8 after 10 s).
-    assert rel.max() < 1e-7, sorted(zip(rel, np.array(names)[act]))[-3:]
+    # ones: ≈ 4e-12 of rounding per sample, kept by the saturated loops too (measured with
+    # `pytest -s -k force_limit_with_anti_windup` on the 2-vCPU AMD EPYC VM: at most 3.3e-12,
+    # Passenger at 500 N with the model-recovery anti-windup), the bound of the unsaturated ones.
+    assert rel.max() < 1e-9, sorted(zip(rel, np.array(names)[act]))[-3:]
     _, ypas = _monolithic(closed_loop_bin, tmp_path, controller_fmu, road, None)
     h = names.index("head1.az")
     w_ctl = iso2631.weighted_rms(y[:, h], 1000.0, "Wk", discard=2.0)
     w_pas = iso2631.weighted_rms(ypas[:, h], 1000.0, "Wk", discard=2.0)
     print(f"\n{design} force_limit {limit:g} N: RMS F {np.sqrt(np.mean(f[2000:] ** 2)):.1f} N, "
-          f"head1 Wk {w_ctl:.3f} vs passive {w_pas:.3f} m/s2")
+          f"head1 Wk {w_ctl:.3f} vs passive {w_pas:.3f} m/s2; FMU vs monolithic {rel.max():.1e}")
     assert w_ctl < 0.95 * w_pas
 
 
-def test_passenger_winds_up_without_anti_windup(plant_fmu, controller_fmu, road):
-    """anti_windup = false: plain clipping of the open-loop unstable Passenger controller
-    (|z| = 1.88) winds up: its state leaves the floating-point range and the FMU refuses the
-    step (fmi2Discard, which fmpy raises), instead of returning non-finite forces with fmi2OK."""
-    with pytest.raises(Exception, match="(?i)discard|status"):
-        run_loop(plant_fmu, controller_fmu, road, "Passenger",
-                 record=["head1.az"], controller_params={"force_limit": 500.0, "anti_windup": False})
+def test_passenger_limit_cycle_without_anti_windup(plant_fmu, controller_fmu, closed_loop_bin, road, tmp_path):
+    """anti_windup = false: plain clipping of the open-loop unstable Passenger controller (an
+    unstable pair at 14.9 Hz, |z| = 1.024, dist/designs/passenger.json) at 1500 N: the loop
+    falls into a limit cycle near that frequency with every force at the limit most of the
+    time, worse than the passive car; the default model-recovery anti-windup (test above)
+    avoids it."""
+    from ridecomfort import iso2631
+    names, y = run_loop(plant_fmu, controller_fmu, road, "Passenger", record=["head1.az"],
+                        controller_params={"force_limit": 1500.0, "anti_windup": False})
+    assert np.all(np.isfinite(y))
+    f = y[2000:, -4:]
+    at_limit = float(np.mean(np.abs(f) >= 1500.0 * (1 - 1e-12)))
+    spec = np.abs(np.fft.rfft(f[:, 0] - f[:, 0].mean()))
+    freq = np.fft.rfftfreq(len(f), 1e-3)
+    f_peak = float(freq[np.argmax(spec)])
+    names_pas, ypas = _monolithic(closed_loop_bin, tmp_path, controller_fmu, road, None)
+    w_ctl = iso2631.weighted_rms(y[:, names.index("head1.az")], 1000.0, "Wk", discard=2.0)
+    w_pas = iso2631.weighted_rms(ypas[:, names_pas.index("head1.az")], 1000.0, "Wk", discard=2.0)
+    print(f"\nPassenger clipped at 1500 N: {at_limit:.0%} of the samples at the limit, F1 peak at "
+          f"{f_peak:.1f} Hz, head1 Wk {w_ctl:.3f} vs passive {w_pas:.3f} m/s2")
+    assert at_limit > 0.9
+    assert 13.0 < f_peak < 17.0
+    assert w_ctl > w_pas

@@ -104,7 +104,7 @@ def test_extreme_roads_and_force_limits(fmus, driver, design, cls, limit):
     if limit > 0:
         assert np.abs(y[:, 1:]).max() <= limit * (1 + 1e-12)
         # saturated loops stay bounded (the Passenger controller, open-loop unstable, through
-        # its anti-windup; before it, it was refused with fmi2Discard after ~1.1 s)
+        # its model-recovery anti-windup)
         assert info["status"] == 0 and info["steps"] == n, info
 
 

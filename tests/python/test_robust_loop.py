@@ -132,8 +132,9 @@ def test_sensor_lost_for_a_tenth_of_a_second_recovers(plant_fmu, controller_fmu,
 def test_sensor_lost_for_good_stays_bounded(plant_fmu, controller_fmu, design, road60):
     """Seat and CoG run stable controllers and stay bounded on three sensors. The Passenger
     controller is open-loop unstable (|z| ≈ 1.02, dist/designs/passenger.json): on three
-    sensors its loop diverges, so a rig sets force_limit, whose anti-windup observer keeps the
-    controller's state bounded (the FMU's documentation says so)."""
+    sensors its loop diverges, so a rig sets force_limit, whose model-recovery anti-windup
+    keeps the loop bounded: the plant model's response to the clipping error stands in for the
+    lost sensor's part of the loop (the FMU's documentation says so)."""
     params = {"force_limit": 3000.0} if design == "Passenger" else None
     y = sensor_run(plant_fmu, controller_fmu, design,
                    lambda k, a: a * np.array([0.0, 1, 1, 1]) if k >= 5000 else a, road=road60,
@@ -150,7 +151,7 @@ def test_passenger_on_three_sensors_without_force_limit_diverges(plant_fmu, cont
     """What the force_limit above is for: without it, the lost sensor makes the open-loop
     unstable Passenger controller's loop grow (the FMU stops it with fmi2Discard once its
     state is no longer finite, or the forces grow past 1e6 N)."""
-    from fmpy.fmi2 import FMICallException
+    from fmpy.fmi1 import FMICallException
     try:
         y = sensor_run(plant_fmu, controller_fmu, "Passenger",
                        lambda k, a: a * np.array([0.0, 1, 1, 1]) if k >= 5000 else a, road=road60)

@@ -6,14 +6,15 @@
 //! IN.json: `{"resources": DIR, "design": "Passenger"|null, "dt": 0.001,
 //! "road": [[zr1, zr2, zr3, zr4], ...], "occupied": [true, true, false, false],
 //! "passenger1_kp3": optional, "passenger1_cp3": optional, "force_limit": 0,
-//! "anti_windup": true}` (as the FMU: with force_limit > 0 and anti_windup, the controller
-//! state gets the observer-form correction L (sat(v) − v))
+//! "anti_windup": true}` (as the FMU: with force_limit > 0 and anti_windup, an open-loop
+//! unstable controller reads its measurements minus the model-recovery correction of
+//! `fmu_controller::anti_windup`)
 //! (design null: passive car, F = 0). OUT.json: `{"names": [...], "y": [[...], ...]}`: at each
 //! communication point t_k (before the steps), every plant output as the mean of its values
 //! just before and just after the exchange, `sensor.a1..4`, then the forces F1..F4 applied from
 //! t_k.
 
-use fmu_controller::controller::anti_windup_gain;
+use fmu_controller::anti_windup::{needs_anti_windup, ModelRecovery};
 use fmu_controller::Resources;
 use nalgebra::DVector;
 use std::process::ExitCode;
@@ -62,8 +63,10 @@ fn run(args: &[String]) -> Result<(), String> {
         }
     };
     let lim = v["force_limit"].as_f64().unwrap_or(0.0);
-    let aw = match (&k, lim > 0.0 && v["anti_windup"].as_bool().unwrap_or(true)) {
-        (Some(k), true) => anti_windup_gain(k, dt).map_err(|e| e.to_string())?,
+    let mut aw = match (&k, lim > 0.0 && v["anti_windup"].as_bool().unwrap_or(true)) {
+        (Some(k), true) if needs_anti_windup(&k.a).map_err(|e| e.to_string())? => {
+            Some(ModelRecovery::new(&PlantParams::default(), dt).map_err(|e| e.to_string())?)
+        }
         _ => None,
     };
     let road = v["road"].as_array().ok_or("road missing")?;
@@ -96,7 +99,12 @@ fn run(args: &[String]) -> Result<(), String> {
             u[i] = zr[i];
             u[4 + i] = f[i];
         }
-        let y_in = sensor.clone();
+        let mut y_in = sensor.clone();
+        if let Some(m) = &aw {
+            for (y, c) in y_in.iter_mut().zip(m.correction()) {
+                *y -= c;
+            }
+        }
         // record at t_k: the mean of the outputs just before (inputs of the last step) and
         // just after the exchange (outputs with direct feedthrough jump there)
         let y = (&lin.c * &x) + (&lin.d * (&u + &u_prev)) * 0.5;
@@ -121,13 +129,9 @@ fn run(args: &[String]) -> Result<(), String> {
                     v[i]
                 };
             }
-            if let Some(l) = &aw {
-                for i in 0..4 {
-                    let du = f[i] - v[i];
-                    if du != 0.0 {
-                        xk += l.column(i) * du;
-                    }
-                }
+            if let Some(m) = aw.as_mut() {
+                let vv: [f64; 4] = std::array::from_fn(|i| v[i]);
+                m.advance(&vv, &f).map_err(|e| e.to_string())?;
             }
         }
         rows.push(row);

@@ -1,0 +1,224 @@
+//! Model-recovery anti-windup for the saturated loop of an open-loop unstable controller.
+//!
+//! # What it computes
+//! With the unlimited command v_k and the applied force u_k = sat(v_k), a model of the plant's
+//! response to the clipping error Δ_k = u_k − v_k,
+//!
+//! ```text
+//! ξ_{k+1} = Φ ξ_k + Γ_F Δ_{k−1},    ŷ_{k+1} = C_a ξ_{k+1} + D_aF Δ_{k−1},
+//! ```
+//!
+//! is subtracted from the measurements: the controller reads y_k − ŷ_k. Δ_{k−1} is the
+//! clipping error of the force the plant applies from t_k to t_{k+1} (a Jacobi master applies
+//! the command of the step at t_{k−1} from t_k on: the one-sample loop delay of the designs).
+//! If the model equals the plant, y − ŷ is the measurement the unlimited command would have
+//! produced, so the controller runs the unconstrained linear loop, stable by design, whatever
+//! the saturation does; the plant, stable itself, only sees a bounded force. Without
+//! saturation Δ = 0, ŷ = 0 and the controller is unchanged.
+//!
+//! # Method
+//! The plant model is the vehicle model with its default parameters (`PlantParams::default()`,
+//! the plant FMU's start values) from the forces F1..F4 to the accelerations a1..a4, discretized
+//! exactly for a piecewise-constant input ([`ZohDiscretization`], the plant FMU's own
+//! integrator). This is the IMC / model-recovery anti-windup with zero stabilizing feedback
+//! (the plant is exponentially stable), the simplest member of the family.
+//!
+//! # Why not the observer form
+//! The observer-form correction x⁺ += L (u − v) (Kothare et al. 1994) stabilizes the
+//! controller's own unstable mode under saturation but not the saturated loop of the
+//! Passenger design (whose H∞ controller has an unstable pair at 14.9 Hz, |z| = 1.024): on the
+//! class C road at 16.6 m/s with force_limit 1500 N its loop falls into a 1.2 Hz limit cycle
+//! (head-1 Wk RMS 1.50 to 1.60 m/s² against the passive car's 0.91, any observer weight from
+//! 1e-3 to 1e3), plain clipping into a 14.9 Hz one (1.14); model recovery gives 0.37 (500 N: 0.69;
+//! 50 N: 0.89). Measured with the monolithic loop (`closed-loop`, 20 s, seed 7) on the 2-vCPU
+//! AMD EPYC VM. Open-loop stable controllers (Seat, CoG) are better clipped as they are
+//! (0.28 and 0.65 at 1500 N against 0.41 and 0.68 with model recovery), so only unstable ones
+//! get it ([`needs_anti_windup`]).
+//!
+//! # References
+//! L. Zaccarian, A. R. Teel, *Modern Anti-windup Synthesis*, Princeton University Press 2011,
+//! ch. 4 ("model recovery anti-windup"); A. Zheng, M. V. Kothare, M. Morari, "Anti-windup
+//! design for internal model control", Int. J. Control 60 (1994) 1015–1024; M. V. Kothare,
+//! P. J. Campo, M. Morari, C. N. Nett, "A unified framework for the study of anti-windup
+//! designs", Automatica 30 (1994) 1869–1883.
+
+use nalgebra::DMatrix;
+use vehicle_model::{ModelError, PlantParams, ZohDiscretization};
+
+/// Whether a discrete controller with state matrix `a` gets the anti-windup: it is not
+/// Schur stable (spectral radius ≥ 1), so clipping can let its state grow without bound.
+pub fn needs_anti_windup(a: &DMatrix<f64>) -> Result<bool, hinf::HinfError> {
+    Ok(a.nrows() > 0 && hinf::linalg::spectral_radius(a)? >= 1.0)
+}
+
+/// The plant model and its state (no allocation per sample).
+#[derive(Debug, Clone)]
+pub struct ModelRecovery {
+    zoh: ZohDiscretization,
+    /// Model state ξ.
+    x: Vec<f64>,
+    /// ŷ at the next sample: subtracted from the measurements.
+    y: [f64; 4],
+    /// Clipping error Δ of the force being applied.
+    pending: [f64; 4],
+    work: Vec<f64>,
+}
+
+impl ModelRecovery {
+    /// The model for the sample period `dt` [s] and the plant `params`.
+    pub fn new(params: &PlantParams, dt: f64) -> Result<Self, ModelError> {
+        let lin = params.build()?;
+        let f_cols: Vec<usize> = (1..=4)
+            .map(|i| lin.input_index(&format!("F{i}")))
+            .collect::<Result<_, _>>()?;
+        let a_rows: Vec<usize> = (1..=4)
+            .map(|i| lin.output_index(&format!("a{i}")))
+            .collect::<Result<_, _>>()?;
+        let n = lin.a.nrows();
+        let b = DMatrix::from_fn(n, 4, |i, j| lin.b[(i, f_cols[j])]);
+        let c = DMatrix::from_fn(4, n, |i, j| lin.c[(a_rows[i], j)]);
+        let d = DMatrix::from_fn(4, 4, |i, j| lin.d[(a_rows[i], f_cols[j])]);
+        let zoh = ZohDiscretization::with_outputs(&lin.a, &b, &c, &d, dt)?;
+        let work = vec![0.0; zoh.work_len()];
+        Ok(ModelRecovery {
+            zoh,
+            x: vec![0.0; n],
+            y: [0.0; 4],
+            pending: [0.0; 4],
+            work,
+        })
+    }
+
+    /// ŷ_k, to subtract from the measurements y_k before the controller reads them.
+    pub fn correction(&self) -> &[f64; 4] {
+        &self.y
+    }
+
+    /// After the controller's sample k with the unlimited command `v` and the applied `u`:
+    /// steps the model with the clipping error of the force the plant applies now (that of
+    /// sample k − 1) and keeps Δ_k = u − v for the next sample.
+    pub fn advance(&mut self, v: &[f64], u: &[f64]) -> Result<(), ModelError> {
+        let pending = self.pending;
+        self.zoh
+            .step_with_outputs(&mut self.x, &pending, &mut self.y, &mut self.work)?;
+        for ((p, ui), vi) in self.pending.iter_mut().zip(u).zip(v) {
+            *p = ui - vi;
+        }
+        Ok(())
+    }
+
+    /// Number of model states.
+    pub fn n_states(&self) -> usize {
+        self.x.len()
+    }
+
+    /// The state `[ξ; ŷ; Δ]` (n + 8 values), for fmi2GetFMUstate and serialization.
+    pub fn state(&self) -> impl Iterator<Item = f64> + '_ {
+        self.x
+            .iter()
+            .chain(self.y.iter())
+            .chain(self.pending.iter())
+            .copied()
+    }
+
+    /// Sets the state from `[ξ; ŷ; Δ]`; false if the length is not n + 8.
+    pub fn set_state(&mut self, s: &[f64]) -> bool {
+        let n = self.x.len();
+        if s.len() != n + 8 {
+            return false;
+        }
+        self.x.copy_from_slice(&s[..n]);
+        self.y.copy_from_slice(&s[n..n + 4]);
+        self.pending.copy_from_slice(&s[n + 4..]);
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DVector;
+
+    #[test]
+    fn inactive_without_saturation() {
+        let mut m = ModelRecovery::new(&PlantParams::default(), 1e-3).unwrap();
+        for k in 0..50 {
+            let v = [k as f64, -2.0 * k as f64, 3.0, 0.0];
+            m.advance(&v, &v).unwrap();
+            assert_eq!(m.correction(), &[0.0; 4]);
+        }
+    }
+
+    /// The model's correction is the plant's response to the clipping error, one sample late:
+    /// with a clipping error at sample 0 only, ŷ_1 is still 0 (that force is applied from
+    /// t_1 on), ŷ_2 = C Γ Δ + D Δ, and ŷ follows the plant's exact-ZOH response after that.
+    #[test]
+    fn correction_is_the_plants_response_to_the_clipping_error_one_sample_late() {
+        let p = PlantParams::default();
+        let dt = 1e-3;
+        let mut m = ModelRecovery::new(&p, dt).unwrap();
+        let lin = p.build().unwrap();
+        let zoh = ZohDiscretization::new(&lin.a, &lin.b, dt).unwrap();
+        let rows: Vec<usize> = (1..=4)
+            .map(|i| lin.output_index(&format!("a{i}")).unwrap())
+            .collect();
+        let f1 = lin.input_index("F1").unwrap();
+        // sample 0: v = 1000 on F1 clipped to 400
+        m.advance(&[1000.0, 0.0, 0.0, 0.0], &[400.0, 0.0, 0.0, 0.0])
+            .unwrap();
+        assert_eq!(m.correction(), &[0.0; 4]);
+        let n = lin.a.nrows();
+        let (mut x, mut s) = (DVector::zeros(n), DVector::zeros(n));
+        let mut u = DVector::zeros(lin.b.ncols());
+        u[f1] = -600.0;
+        for k in 1..20 {
+            m.advance(&[0.0; 4], &[0.0; 4]).unwrap();
+            let uk = if k == 1 {
+                u.clone()
+            } else {
+                DVector::zeros(u.len())
+            };
+            zoh.step(&mut x, &uk, &mut s).unwrap();
+            let y = &lin.c * &x + &lin.d * &uk;
+            for (i, &r) in rows.iter().enumerate() {
+                let e = (m.correction()[i] - y[r]).abs();
+                assert!(
+                    e <= 1e-9 * y[r].abs().max(1e-6),
+                    "sample {k}, a{}: {e}",
+                    i + 1
+                );
+            }
+            if k == 1 {
+                assert!(
+                    m.correction()[0].abs() > 0.1,
+                    "the clipping error shows in a1"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn state_round_trips() {
+        let mut m = ModelRecovery::new(&PlantParams::default(), 1e-3).unwrap();
+        m.advance(&[900.0, 0.0, 0.0, 0.0], &[500.0, 0.0, 0.0, 0.0])
+            .unwrap();
+        m.advance(&[0.0; 4], &[0.0; 4]).unwrap();
+        let s: Vec<f64> = m.state().collect();
+        assert_eq!(s.len(), m.n_states() + 8);
+        let mut m2 = ModelRecovery::new(&PlantParams::default(), 1e-3).unwrap();
+        assert!(m2.set_state(&s));
+        assert!(!m2.set_state(&s[1..]));
+        m.advance(&[0.0; 4], &[0.0; 4]).unwrap();
+        m2.advance(&[0.0; 4], &[0.0; 4]).unwrap();
+        assert_eq!(m.correction(), m2.correction());
+    }
+
+    #[test]
+    fn only_unstable_controllers_need_it() {
+        let stable = DMatrix::from_row_slice(2, 2, &[0.5, 1.0, 0.0, 0.9]);
+        let unstable = DMatrix::from_row_slice(2, 2, &[1.01, 1.0, 0.0, 0.9]);
+        assert!(!needs_anti_windup(&stable).unwrap());
+        assert!(needs_anti_windup(&unstable).unwrap());
+        assert!(!needs_anti_windup(&DMatrix::zeros(0, 0)).unwrap());
+    }
+}
