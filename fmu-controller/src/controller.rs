@@ -10,9 +10,10 @@ use fmi_cs::{
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 use std::sync::Arc;
-use suspension_designs::analysis::evaluation_system;
+use suspension_designs::analysis::{evaluation_system, SampledLoop};
 use suspension_designs::design::{rms_force, synthesize_design, Kind};
 use suspension_designs::output::RESOURCE_FORMAT;
+use suspension_designs::robustness::DELAYS;
 use suspension_designs::{Design, Weights};
 // the step kernel (plain slices, AVX2 + FMA dispatched at run time), shared with the plant
 use vehicle_model::kernel::Fused;
@@ -117,6 +118,27 @@ impl Resources {
     fn get(&self, d: Design) -> Option<&Shipped> {
         self.designs.iter().find(|(x, _)| *x == d).map(|(_, s)| s)
     }
+}
+
+/// Spectral radius of the sampled loop of the plant `eval` ([`evaluation_system`]) and the
+/// discrete controller `k` at sample period `dt` for each loop delay of
+/// [`suspension_designs::robustness::DELAYS`] (0: sequential master, 1: Jacobi, 2: Jacobi
+/// with one sample of latency), by [`SampledLoop::with_delay`]: the check the shipped
+/// designs' records carry, made for a controller synthesized at initialization.
+pub fn delay_radii(
+    eval: &hinf::StateSpace,
+    k: &hinf::StateSpace,
+    dt: f64,
+) -> Result<Vec<(usize, f64)>, hinf::HinfError> {
+    DELAYS
+        .iter()
+        .map(|&d| {
+            Ok((
+                d,
+                SampledLoop::with_delay(eval, k, dt, d)?.spectral_radius()?,
+            ))
+        })
+        .collect()
 }
 
 /// The controller in real Schur coordinates x̃ = Qᵀx: `(T, QᵀB, CQ, D)` with `T = QᵀAQ`
@@ -330,6 +352,7 @@ impl Controller {
         .map_err(failed)?;
         let eval = evaluation_system(&PlantParams::default(), w, None).map_err(failed)?;
         let f = rms_force(&s, &eval).map_err(failed)?;
+        let radii = delay_radii(&eval, &s.implemented, t).map_err(failed)?;
         log.info(&format!(
             "{} controller synthesized for sample_period {t} s at K_w1 = {:.1}: gamma = {:.3}, RMS force {:.1} N, {:.2} s",
             d.fmu_name(),
@@ -338,6 +361,32 @@ impl Controller {
             f,
             t0.elapsed().as_secs_f64()
         ));
+        let list = |pick: fn(f64) -> bool| -> Vec<String> {
+            radii
+                .iter()
+                .filter(|(_, r)| pick(*r))
+                .map(|(d, r)| format!("{d} (spectral radius {r:.6})"))
+                .collect()
+        };
+        let (stable, unstable) = (list(|r| r < 1.0), list(|r| r >= 1.0));
+        if unstable.is_empty() {
+            log.info(&format!(
+                "the synthesized loop is stable at loop delays {} samples",
+                stable.join(", ")
+            ));
+        } else {
+            log.warning(&format!(
+                "the synthesized loop is unstable at loop delay {} samples (stable at {}): \
+                 a master with that delay (0: sequential, 1: Jacobi, 2: Jacobi with one \
+                 sample of latency) will diverge at sample_period {t} s",
+                unstable.join(", "),
+                if stable.is_empty() {
+                    "none".to_string()
+                } else {
+                    stable.join(", ")
+                }
+            ));
+        }
         let k = s.implemented;
         Ok(Matrices {
             a: k.a,
@@ -801,6 +850,23 @@ mod tests {
             c.exit_initialization(&Log::silent()),
             Err(ModelError::InvalidValue { name, value, .. }) if name == "design" && value == 7.0
         ));
+    }
+
+    /// A controller synthesized for another sample period gets the delay check of the shipped
+    /// records. The Passenger design synthesized for 2 ms (K_w1 near the shipped 1 ms one's) is
+    /// stable in the loop it is synthesized for (delay 1) but not under a sequential master
+    /// (delay 0: spectral radius 1.016): the case the FMU's warning at initialization is for.
+    #[test]
+    fn resynthesized_controllers_are_checked_at_every_loop_delay() {
+        let w = Weights::default();
+        let dt = 2e-3;
+        let s =
+            synthesize_design(Design::Passenger, Kind::Sampled { dt }, &w, 1.3e5, None).unwrap();
+        let eval = evaluation_system(&PlantParams::default(), &w, None).unwrap();
+        let r = delay_radii(&eval, &s.implemented, dt).unwrap();
+        assert_eq!(r.iter().map(|x| x.0).collect::<Vec<_>>(), vec![0, 1, 2]);
+        assert!(r[1].1 < 1.0, "the design loop: {r:?}");
+        assert!(r[0].1 >= 1.0, "a sequential master at 2 ms: {r:?}");
     }
 
     #[test]
