@@ -1,25 +1,36 @@
 /*
  * A tight native master of the paper's closed loop for long and extreme runs
- * (tests/python/test_long_runs.py): it dlopens the two FMUs' shared libraries (plant and
+ * (tests/python/test_long_runs.py) and for the sequential masters
+ * (tests/python/test_robust_loop.py): it dlopens the two FMUs' shared libraries (plant and
  * controller), resolves the FMI 2.0 functions by name and runs the same discrete loop as
- * tests/python/cosim.py run_loop with Jacobi exchange at each communication point t_k:
- *   read controller F(t_k) and plant sensor.a(t_k) and the plant's outputs,
- *   set plant zr = road[k], plant F = F(t_k), controller a = sensor.a(t_k),
- *   doStep(plant), doStep(controller).
- * It records, per step, head1.az(t_k) and F1..4(t_k) (run_loop's row k for these columns) as
- * float64 into OUT, and checks every status and that every plant output and force read after
- * an fmi2OK step is finite.
+ * tests/python/cosim.py run_loop with the same order of calls at each communication point t_k:
+ *   jacobi (default, the designs' loop, loop delay 1):
+ *     read controller F(t_k) and plant sensor.a(t_k) and the plant's outputs,
+ *     set plant zr = road[k], plant F = F(t_k), controller a = sensor.a(t_k),
+ *     doStep(plant), doStep(controller);
+ *   plant-first (Gauss-Seidel, loop delay 0):
+ *     read the plant's outputs and controller F (computed at the end of the last step),
+ *     set plant zr = road[k], plant F, doStep(plant),
+ *     read plant sensor.a(t_k+1), set controller a, doStep(controller);
+ *   controller-first (Gauss-Seidel, loop delay 0):
+ *     read the plant's outputs and plant sensor.a(t_k), set controller a, doStep(controller),
+ *     read controller F, set plant zr = road[k], plant F, doStep(plant).
+ * It records, per step, head1.az(t_k) and the forces F1..4 applied over step k (run_loop's row
+ * k for these columns) as float64 into OUT, and checks every status and that every plant
+ * output and force read after an fmi2OK call is finite.
  *
- * usage: loop_driver PLANT.so PLANT_GUID CTL.so CTL_GUID CTL_RESOURCE_URI DESIGN FORCE_LIMIT
+ * usage: loop_driver [--order jacobi|plant-first|controller-first]
+ *                    PLANT.so PLANT_GUID CTL.so CTL_GUID CTL_RESOURCE_URI DESIGN FORCE_LIMIT
  *                    ROAD.f64 N OUT.f64 OUT_VRS
  *   ROAD.f64: N x 4 float64 (row-major); OUT_VRS: comma-separated value references of the
  *   plant outputs to check each step.
  * prints one line: steps=K status=S failed_call=NAME nonfinite_ok=M seconds=T
- *   after_get_status=C,P after_nonfinite_ok=A
+ *   after_get_status=C,P after_nonfinite_ok=A order=O
  *   (K steps completed; S the first non-OK status, 0 if none; M the number of non-finite
  *   values read after fmi2OK calls, included A — must be 0; after a refused step (Discard or
  *   Error) the controller's forces and the plant's outputs are read once more: C, P the
- *   statuses of these reads (-1 if not done), A the non-finite values they gave with fmi2OK).
+ *   statuses of these reads (-1 if not done), A the non-finite values they gave with fmi2OK;
+ *   O the order run).
  * exit status: 0 ran (see the line), 2 usage or loading error.
  */
 #include "../include/dynload.h" /* dlopen/dlsym, or LoadLibrary on Windows */
@@ -104,10 +115,29 @@ static void finite_check(const double *v, size_t n) {
         if (!isfinite(v[i])) nonfinite++;
 }
 
+enum order { JACOBI, PLANT_FIRST, CONTROLLER_FIRST };
+static const char *const ORDER_NAME[] = {"jacobi", "plant-first", "controller-first"};
+
 int main(int argc, char **argv) {
+    enum order order = JACOBI;
+    if (argc > 2 && strcmp(argv[1], "--order") == 0) {
+        int found = 0;
+        for (int i = 0; i < 3; i++)
+            if (strcmp(argv[2], ORDER_NAME[i]) == 0) {
+                order = (enum order)i;
+                found = 1;
+            }
+        if (!found) {
+            fprintf(stderr, "--order %s: one of jacobi, plant-first, controller-first\n", argv[2]);
+            return 2;
+        }
+        argv[2] = argv[0];
+        argv += 2;
+        argc -= 2;
+    }
     if (argc != 12) {
-        fprintf(stderr, "usage: %s PLANT.so PLANT_GUID CTL.so CTL_GUID CTL_RES_URI DESIGN FORCE_LIMIT "
-                        "ROAD.f64 N OUT.f64 OUT_VRS\n", argv[0]);
+        fprintf(stderr, "usage: %s [--order jacobi|plant-first|controller-first] PLANT.so PLANT_GUID CTL.so "
+                        "CTL_GUID CTL_RES_URI DESIGN FORCE_LIMIT ROAD.f64 N OUT.f64 OUT_VRS\n", argv[0]);
         return 2;
     }
     Fmu p, c;
@@ -157,19 +187,54 @@ int main(int argc, char **argv) {
     clock_gettime(CLOCK_MONOTONIC, &t0);
     long k = 0;
     for (; good && k < n; k++) {
-        if (!ok(c.GetReal(c.c, cf_vr, 4, f), "controller get F") || !ok(p.GetReal(p.c, sens_vr, 4, a), "plant get sensor") ||
-            !ok(p.GetReal(p.c, ovr, no, y), "plant get outputs"))
-            break;
-        finite_check(f, 4);
-        finite_check(a, 4);
+        const double t = (double)k * h;
+        if (order == JACOBI) {
+            /* read every output, then set every input, then step every FMU */
+            if (!ok(c.GetReal(c.c, cf_vr, 4, f), "controller get F") || !ok(p.GetReal(p.c, sens_vr, 4, a), "plant get sensor") ||
+                !ok(p.GetReal(p.c, ovr, no, y), "plant get outputs"))
+                break;
+            finite_check(f, 4);
+            finite_check(a, 4);
+            finite_check(y, no);
+            out[5 * k] = y[head];
+            memcpy(out + 5 * k + 1, f, sizeof f);
+            if (!ok(p.SetReal(p.c, zr_vr, 4, road + 4 * k), "plant set zr") || !ok(p.SetReal(p.c, pf_vr, 4, f), "plant set F") ||
+                !ok(c.SetReal(c.c, ca_vr, 4, a), "controller set a"))
+                break;
+            if (!ok(p.DoStep(p.c, t, h, 1), "plant doStep") || !ok(c.DoStep(c.c, t, h, 1), "controller doStep")) break;
+            continue;
+        }
+        /* sequential: the plant's outputs at t_k first (head1.az has no direct feedthrough: the
+           same before and after the inputs of step k are set) */
+        if (!ok(p.GetReal(p.c, ovr, no, y), "plant get outputs")) break;
         finite_check(y, no);
         out[5 * k] = y[head];
-        memcpy(out + 5 * k + 1, f, sizeof f);
-        if (!ok(p.SetReal(p.c, zr_vr, 4, road + 4 * k), "plant set zr") || !ok(p.SetReal(p.c, pf_vr, 4, f), "plant set F") ||
-            !ok(c.SetReal(c.c, ca_vr, 4, a), "controller set a"))
-            break;
-        if (!ok(p.DoStep(p.c, k * h, h, 1), "plant doStep") || !ok(c.DoStep(c.c, k * h, h, 1), "controller doStep"))
-            break;
+        if (order == PLANT_FIRST) {
+            /* the forces computed at the end of the last step act over this one; the controller
+               then steps on the plant's new sensor values */
+            if (!ok(c.GetReal(c.c, cf_vr, 4, f), "controller get F")) break;
+            finite_check(f, 4);
+            memcpy(out + 5 * k + 1, f, sizeof f);
+            if (!ok(p.SetReal(p.c, zr_vr, 4, road + 4 * k), "plant set zr") || !ok(p.SetReal(p.c, pf_vr, 4, f), "plant set F") ||
+                !ok(p.DoStep(p.c, t, h, 1), "plant doStep"))
+                break;
+            if (!ok(p.GetReal(p.c, sens_vr, 4, a), "plant get sensor")) break;
+            finite_check(a, 4);
+            if (!ok(c.SetReal(c.c, ca_vr, 4, a), "controller set a") || !ok(c.DoStep(c.c, t, h, 1), "controller doStep"))
+                break;
+        } else {
+            /* the controller steps first on sensor.a(t_k); its new forces act over [t_k, t_k+1] */
+            if (!ok(p.GetReal(p.c, sens_vr, 4, a), "plant get sensor")) break;
+            finite_check(a, 4);
+            if (!ok(c.SetReal(c.c, ca_vr, 4, a), "controller set a") || !ok(c.DoStep(c.c, t, h, 1), "controller doStep") ||
+                !ok(c.GetReal(c.c, cf_vr, 4, f), "controller get F"))
+                break;
+            finite_check(f, 4);
+            memcpy(out + 5 * k + 1, f, sizeof f);
+            if (!ok(p.SetReal(p.c, zr_vr, 4, road + 4 * k), "plant set zr") || !ok(p.SetReal(p.c, pf_vr, 4, f), "plant set F") ||
+                !ok(p.DoStep(p.c, t, h, 1), "plant doStep"))
+                break;
+        }
     }
     clock_gettime(CLOCK_MONOTONIC, &t1);
     /* after a refused step: what do the outputs read now? (an fmi2OK read must be finite) */
@@ -198,9 +263,9 @@ int main(int argc, char **argv) {
         c.FreeInstance(c.c);
     }
     printf("steps=%ld status=%d failed_call=%s nonfinite_ok=%ld seconds=%.3f after_get_status=%d,%d "
-           "after_nonfinite_ok=%ld\n", k, status, failed, nonfinite,
+           "after_nonfinite_ok=%ld order=%s\n", k, status, failed, nonfinite,
            (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec), after_c, after_p,
-           after_nonfinite);
+           after_nonfinite, ORDER_NAME[order]);
     free(road);
     free(out);
     return 0;

@@ -1,5 +1,6 @@
 """Python side of tests/cosim/loop_driver.c: compiles it (cc -O2), extracts the FMUs and runs
-the closed loop through the real FMU binaries at native speed (long and extreme runs)."""
+the closed loop through the real FMU binaries at native speed (long and extreme runs; the
+Jacobi master and both sequential orders, ORDERS)."""
 from __future__ import annotations
 
 import hashlib
@@ -16,6 +17,10 @@ HERE = pathlib.Path(__file__).resolve().parent
 SOURCE = HERE / "loop_driver.c"
 DESIGN_VALUE = {"Passenger": 1, "SeatPosition": 2, "VehicleCoG": 3}
 NAMES = ["head1.az", "F1", "F2", "F3", "F4"]
+#: loop_driver.c's --order values: the call orders of tests/python/cosim.py run_loop's masters of
+#: the same names (jacobi: loop delay 1, the designs' loop; plant-first and controller-first:
+#: sequential Gauss-Seidel masters, loop delay 0)
+ORDERS = ("jacobi", "plant-first", "controller-first")
 
 
 def compile_driver(out_dir=None):
@@ -52,15 +57,19 @@ class Extracted:
 
 
 def driver_args(plant_lib, plant_guid, ctl_lib, ctl_guid, resource_uri, design, force_limit, road_in, n, out,
-                outputs):
-    """loop_driver.c's command-line arguments after the program (paths as the program sees them)."""
-    return [str(plant_lib), plant_guid, str(ctl_lib), ctl_guid, resource_uri, str(DESIGN_VALUE[design]),
-            repr(float(force_limit)), str(road_in), str(n), str(out), ",".join(map(str, outputs))]
+                outputs, order="jacobi"):
+    """loop_driver.c's command-line arguments after the program (paths as the program sees them);
+    ``order`` one of ORDERS (jacobi, the default, passes no option)."""
+    if order not in ORDERS:
+        raise ValueError(f"order {order!r}: one of {ORDERS}")
+    opt = [] if order == "jacobi" else ["--order", order]
+    return opt + [str(plant_lib), plant_guid, str(ctl_lib), ctl_guid, resource_uri, str(DESIGN_VALUE[design]),
+                  repr(float(force_limit)), str(road_in), str(n), str(out), ",".join(map(str, outputs))]
 
 
 def parse_summary(stdout, stderr=""):
     """loop_driver.c's summary line: {steps, status, failed_call, nonfinite_ok, seconds} and, where
-    printed, after_get_status and after_nonfinite_ok."""
+    printed, after_get_status, after_nonfinite_ok and order."""
     m = re.search(r"steps=(\d+) status=(\d+) failed_call=(\S*) nonfinite_ok=(\d+) seconds=([\d.]+)", stdout)
     if m is None:
         raise RuntimeError(f"loop_driver printed no summary: {stdout[-500:]!r} {stderr[-500:]!r}")
@@ -70,13 +79,17 @@ def parse_summary(stdout, stderr=""):
     if m:
         info["after_get_status"] = (int(m.group(1)), int(m.group(2)))
         info["after_nonfinite_ok"] = int(m.group(3))
+    m = re.search(r"order=(\S+)", stdout)
+    if m:
+        info["order"] = m.group(1)
     return info
 
 
-def run(plant, controller, road, design="Passenger", force_limit=0.0, exe=None, workdir=None):
-    """Runs len(road) steps. ``plant``/``controller``: Extracted. Returns (info, y) with info
-    the driver's summary {steps, status, failed_call, nonfinite_ok, seconds} and y (steps, 5)
-    the columns NAMES (run_loop's rows: head1.az at t_k, F applied over step k)."""
+def run(plant, controller, road, design="Passenger", force_limit=0.0, exe=None, workdir=None, order="jacobi"):
+    """Runs len(road) steps with the master ``order`` (ORDERS). ``plant``/``controller``:
+    Extracted. Returns (info, y) with info the driver's summary {steps, status, failed_call,
+    nonfinite_ok, seconds, order} and y (steps, 5) the columns NAMES (run_loop's rows of the same
+    order: head1.az at t_k, F applied over step k)."""
     exe = exe or compile_driver()
     own = workdir is None
     work = pathlib.Path(workdir or tempfile.mkdtemp(prefix="loop-driver-"))
@@ -85,7 +98,7 @@ def run(plant, controller, road, design="Passenger", force_limit=0.0, exe=None, 
     rin, rout = work / "road.f64", work / "out.f64"
     road.tofile(rin)
     cmd = [str(exe)] + driver_args(plant.lib, plant.guid, controller.lib, controller.guid, controller.resource_uri,
-                                   design, force_limit, rin, len(road), rout, plant.outputs)
+                                   design, force_limit, rin, len(road), rout, plant.outputs, order)
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"loop_driver failed ({r.returncode}): {r.stderr.strip()}")

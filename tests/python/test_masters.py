@@ -1,6 +1,8 @@
 """The paper's closed loop in independent masters, against fmpy's Jacobi loop (cosim.run_loop)
 on the same road samples: libcosim (libcosimpy) from tests/cosim/OspSystemStructure.xml and
-from the SSP archive, and fmpy's own SSP runner. See tests/cosim/README.md."""
+from the SSP archive, and fmpy's own SSP runner; the native C master (tests/cosim/loop_driver.c)
+in Jacobi and both sequential orders against run_loop of the same order. See
+tests/cosim/README.md."""
 import sys
 import zipfile
 
@@ -9,8 +11,9 @@ import pytest
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
 from cosim import masters as M  # noqa: E402
+from cosim import native  # noqa: E402
 from cosim import ssp  # noqa: E402
-from python.cosim import DESIGNS  # noqa: E402
+from python.cosim import DESIGNS, run_loop  # noqa: E402
 from ridecomfort.iso8608 import road_profile  # noqa: E402
 
 TOL = 1e-9
@@ -144,3 +147,36 @@ def test_fmpy_ssp_runner_with_road_inputs(plant_fmu, controller_fmu, road, tmp_p
     shifted = np.vstack([np.zeros((1, 4)), road[:n]])
     _, yref = M.fmpy_reference(plant_fmu, controller_fmu, shifted, "Passenger")
     _check(np.vstack([y, y[-1:]]), yref, "fmpy SSP Passenger road inputs (delayed one step) 10 s")
+
+
+@pytest.fixture(scope="module")
+def native_fmus(plant_fmu, controller_fmu):
+    e = native.Extracted(plant_fmu), native.Extracted(controller_fmu)
+    yield e
+    for x in e:
+        x.cleanup()
+
+
+@pytest.mark.parametrize("design", DESIGNS)
+def test_native_master_orders_match_fmpy_run_loop(native_fmus, plant_fmu, controller_fmu, road, design,
+                                                  tmp_path):
+    """loop_driver.c --order jacobi | plant-first | controller-first over the 10 s class C road:
+    every call fmi2OK, finite and bounded, the controller acting; each sequential order equal to
+    run_loop of the same order (head1.az and F1..4) bit for bit (measured: max |diff| 0, every
+    design); plant first and controller first the same loop (bit for bit: the controller's
+    forces before any step and after a step on the car at rest are both 0, and from there on
+    each controller step sees the same sensor sample); the sequential loop not the Jacobi one."""
+    exe = native.compile_driver(tmp_path)
+    y = {}
+    for order in native.ORDERS:
+        info, y[order] = native.run(*native_fmus, road, design, exe=exe, order=order)
+        assert (info["steps"], info["status"], info["nonfinite_ok"], info["order"]) == (len(road), 0, 0, order), info
+        assert np.all(np.isfinite(y[order])) and np.abs(y[order][:, 1:]).max() < 2e4
+        assert np.sqrt(np.mean(y[order][:, 1:] ** 2)) > 100.0, "the controller acts"
+    for order in ("plant-first", "controller-first"):
+        _, yf = run_loop(str(plant_fmu), str(controller_fmu), road, design, order=order, record=["head1.az"])
+        rel = M.rel_error(y[order], yf)
+        print(f"\n{design} {order}: native vs fmpy run_loop max |diff| / max |ref| {rel.max():.1e}")
+        assert np.array_equal(y[order], yf), list(zip(native.NAMES, rel))
+    assert np.array_equal(y["plant-first"], y["controller-first"])
+    assert M.rel_error(y["plant-first"], y["jacobi"]).max() > 1e-3, "the order was applied"
