@@ -1,6 +1,7 @@
 """The reproduction pipeline (tests/reproduce, ``python -m reproduce``): structure of
 its outputs on a short road, the long-run statistics against the analytic stationary values of
-the design records (3 %), and properties our designs have (robust to re-tuning K_w1).
+the design records (3 %), the per-master-ordering comparison and the bias response against the
+records' loop_delays and DC gains, and properties our designs have (robust to re-tuning K_w1).
 
 One pipeline run (module fixture) serves every test: paper-length runs shortened to 2.5 s, the
 impulse responses and a 300 s long run per configuration through fmpy (no JSON round trip: the
@@ -123,6 +124,65 @@ def test_passenger_design_uses_mostly_the_left_actuators(out):
     _, r = out
     f = r["designs"]["passenger"]["analytic"]["rms_force_per_wheel_N"]
     assert f[0] > 2 * f[1] and f[2] > 2 * f[3]
+
+
+def test_master_orderings_are_the_records_loop_delays(out, plant_fmu):
+    """The per-ordering comparison (results.json master_orderings, its index.md table, claim (a)
+    under each ordering) holds the design records' loop_delays: sequential = delay 0, Jacobi =
+    delay 1 (= the records' stats, the main comparison), Jacobi + 1 sample of latency = delay 2;
+    the Jacobi row's fmpy values are the paper-length run of the main comparison."""
+    d, r = out
+    mo = r["master_orderings"]["orderings"]
+    assert [(o["id"], o["loop_delay"], o["fmpy"]["order"], o["fmpy"]["latency_samples"]) for o in mo] == \
+        [("sequential", 0, "plant-first", 0), ("jacobi", 1, "jacobi", 0), ("jacobi+latency", 2, "jacobi", 1)]
+    md = (d / "index.md").read_text()
+    assert "**The comparison under each master ordering" in md
+    for o in mo:
+        for k in DESIGN_KEYS:
+            rec = json.loads((plant_fmu.parent / "designs" / f"{k}.json").read_text())["discrete"]["record"]
+            at = {x["delay"]: x for x in rec["loop_delays"]}[o["loop_delay"]]
+            m = o["designs"][k]
+            assert (m["spectral_radius"], m["rms_force_N"]) == (at["spectral_radius"], at["rms_force_n"])
+            assert [m["weighted_rms"][s] for s in SIGNALS] == at["weighted_rms"]
+            assert m["ratio_to_cog"]["head1"] == pytest.approx(
+                m["weighted_rms"]["head1"] / o["designs"]["cog"]["weighted_rms"]["head1"])
+            assert 0 < m["time_domain"]["weighted_rms_head1"] < 2.0 and m["time_domain"]["rms_force_N"] > 100
+            if o["id"] == "jacobi":
+                main = r["designs"][k]
+                assert m["rms_force_N"] == main["analytic"]["rms_force_N"]
+                assert m["weighted_rms"] == main["analytic"]["weighted_rms"]
+                assert m["time_domain"]["weighted_rms_head1"] == main["time_domain"]["weighted_rms"]["head1"]
+            label = {"cog": "Vehicle CoG", "seat": "Seat Position", "passenger": "Passenger"}[k]
+            assert f"| {o['label']} | {o['loop_delay']} | {label} | {m['spectral_radius']:.5f} |" in md
+    per = r["claims"][0]["per_ordering"]
+    assert [p["ordering"] for p in per] == [o["id"] for o in mo]
+    for p, o in zip(per, mo):
+        h = {k: o["designs"][k]["weighted_rms"]["head1"] for k in DESIGN_KEYS}
+        assert p["lowest"] == min(h, key=h.get)
+        assert p["holds_ordering"] == (p["lowest"] == "passenger")
+        f = [o["designs"][k]["rms_force_N"] for k in DESIGN_KEYS]
+        assert p["force_spread"] == pytest.approx(max(f) / min(f) - 1)
+    # our designs: the Passenger design lowest on head 1 at every delay (the records' margin is 20-25 %)
+    assert all(p["holds_ordering"] for p in per)
+
+
+def test_bias_response_is_the_records_dc_gain(out, plant_fmu):
+    """Steady force for a 0.1 m/s² bias on every sensor = 0.1 x the row sums of the records'
+    DC gain matrix; the washout in front of every design makes it vanish (the README: < 1e-6 N;
+    measured < 1e-10 N)."""
+    d, r = out
+    b = r["bias_response"]
+    assert b["bias_m_s2"] == 0.1
+    md = (d / "index.md").read_text()
+    assert "**Sensor bias: DC gain of the implemented controllers" in md
+    for k in DESIGN_KEYS:
+        g = json.loads((plant_fmu.parent / "designs" / f"{k}.json").read_text())["discrete"]["record"]["dc_gain_n_per_m_s2"]
+        m = b["designs"][k]
+        assert m["dc_gain_N_per_m_s2"] == g
+        assert m["dc_gain_max_abs_N_per_m_s2"] == max(abs(x) for row in g for x in row)
+        assert m["steady_force_N"] == pytest.approx([0.1 * sum(row) for row in g], rel=1e-12, abs=0)
+        assert m["steady_force_max_abs_N"] == max(abs(x) for x in m["steady_force_N"])
+        assert m["steady_force_max_abs_N"] < 1e-6
 
 
 def test_cli_help_and_missing_fmus_message(tmp_path):

@@ -10,6 +10,18 @@ from .metrics import add_ratios, mean_std, record_metrics
 from .sim import (DESIGNS, RUNS, SIGNALS, SUBJECTS, Paths, ReproduceError, simulate,
                   fmpy_run, matched_road, paper_road)
 
+#: The master orderings of the per-ordering comparison: (id, label, loop delay in samples of
+#: the design records' ``loop_delays``, run_loop order and latency of the fmpy run). A sequential
+#: master (plant first or controller first: the same loop, tests/python/test_masters.py) applies
+#: the force computed from a measurement at once; a Jacobi master one sample later (the design
+#: model); a rig's transport delay adds its samples to that.
+ORDERINGS = [("sequential", "sequential (plant first or controller first)", 0, "plant-first", 0),
+             ("jacobi", "Jacobi", 1, "jacobi", 0),
+             ("jacobi+latency", "Jacobi + 1 sample of latency", 2, "jacobi", 1)]
+
+#: Constant sensor bias of the bias-response table [m/s²] (on every measurement).
+BIAS = 0.1
+
 #: Sylvester-Hadamard sign patterns of the four tracks: for every pair of tracks i != j the
 #: products s_i s_j sum to zero over the four patterns, so the mean of the four records' mean
 #: squares has no track-cross terms (the only random part of a record's mean square with our
@@ -85,6 +97,20 @@ def run(out_dir=None, duration=10.0, seed=1, long_duration=300.0, seeds=8, disca
         td[key] = record_metrics(r, discard, with_series=True)
         td_series[key] = r
     add_ratios(td)
+
+    # 2. the same road under the other master orderings (fmpy), the three designs
+    td_orders = {}
+    for oid, olabel, delay, order, latency in ORDERINGS:
+        if oid == "jacobi":
+            td_orders[oid] = {k: td[k] for k, _, _ in DESIGNS}
+            continue
+        td_orders[oid] = {}
+        for key, _, label in DESIGNS:
+            log(f"fmpy co-simulation {label:14s} {duration:g} s, {olabel} (loop delay {delay})")
+            r = fmpy_run(paths, road, key, order=order, latency=latency)
+            if not np.all(np.isfinite(r.y)):
+                raise ReproduceError(f"the {label} loop diverged in the fmpy co-simulation, {olabel}")
+            td_orders[oid][key] = record_metrics(r, discard)
 
     # 3. robustness (time domain): passenger 1 replaced by the subjects, Passenger design
     rob_td = {"nominal": td["passenger"]}
@@ -188,6 +214,8 @@ def run(out_dir=None, duration=10.0, seed=1, long_duration=300.0, seeds=8, disca
         "designs": designs,
         "long_run": long_run,
         "robustness": robustness,
+        "master_orderings": _master_orderings(drec, td_orders, duration),
+        "bias_response": _bias_response(drec),
         "design_records": {k: {"continuous": recs[k]["continuous"]["record"], "discrete": drec[k]} for k in recs},
     }
     series.update(td=td_series, td_metrics=td, rob=rob_series, rob_metrics=rob_td, freq=freq)
@@ -235,4 +263,47 @@ def _long_stats(parts, discard, fr, drec, part):
         out["analytic_source"] = "frequency domain (impulse responses)"
     out["rel_error_vs_analytic"] = {"rms_force_N": _rel(out["rms_force_N"], ref["rms_force_N"]),
                                     "weighted_rms": {s: _rel(w[s], ref["weighted_rms"][s]) for s in SIGNALS}}
+    return out
+
+
+def _master_orderings(drec, td_orders, duration):
+    """The comparison under each master ordering (ORDERINGS): the design records' stationary
+    (Lyapunov) values of the discrete 1 ms loop at that loop delay (``loop_delays``: spectral
+    radius, RMS force, the 7 Wk-weighted RMS) with their ratios to the Vehicle CoG design, and
+    head-1 Wk RMS and RMS force of the paper-length fmpy run of that ordering (same road)."""
+    orderings = []
+    for oid, label, delay, order, latency in ORDERINGS:
+        designs = {}
+        for key, _, _ in DESIGNS:
+            at = {d["delay"]: d for d in drec[key].get("loop_delays") or []}.get(delay)
+            if at is None:
+                raise ReproduceError(f"the {key} design record has no loop delay {delay} "
+                                     "(an old dist/designs? rebuild with bash scripts/build.sh)")
+            m = td_orders[oid][key]
+            designs[key] = {"spectral_radius": float(at["spectral_radius"]), "rms_force_N": float(at["rms_force_n"]),
+                            "weighted_rms": dict(zip(SIGNALS, map(float, at["weighted_rms"]))),
+                            "time_domain": {"duration_s": duration, "rms_force_N": m["rms_force_N"],
+                                            "weighted_rms_head1": m["weighted_rms"]["head1"]}}
+        add_ratios(designs)
+        orderings.append({"id": oid, "label": label, "loop_delay": delay,
+                          "fmpy": {"order": order, "latency_samples": latency}, "designs": designs})
+    return {"source": "analytic: design records (discrete.record.loop_delays, the stationary values of the "
+                      "discrete 1 ms loop at 0, 1, 2 samples of loop delay); time_domain: fmpy run_loop of that "
+                      "order on the paper-length road",
+            "orderings": orderings}
+
+
+def _bias_response(drec, bias=BIAS):
+    """Steady forces for a constant bias on every measurement: the design records' DC gain of
+    the implemented controller, K(1) = D + C (I - A)^-1 B from each measurement (column) to each
+    force (row) [N per m/s²] (``dc_gain_n_per_m_s2``). In the stable loop's steady state the
+    car's accelerations are 0, so the controller reads the bias alone and commands K(1) b 1
+    (b times the row sums)."""
+    out = {"bias_m_s2": bias, "source": "design records (discrete.record.dc_gain_n_per_m_s2)", "designs": {}}
+    for key, _, _ in DESIGNS:
+        g = np.array(drec[key]["dc_gain_n_per_m_s2"], dtype=float)
+        f = bias * g.sum(axis=1)
+        out["designs"][key] = {"dc_gain_N_per_m_s2": g.tolist(), "dc_gain_max_abs_N_per_m_s2": float(np.abs(g).max()),
+                               "steady_force_N": [float(x) for x in f],
+                               "steady_force_max_abs_N": float(np.abs(f).max())}
     return out

@@ -99,6 +99,8 @@ def tables(res):
             t.add(f"  ratio {lab}", "", *(f"{m['ratio_to_cog'][s]:.3f}" for s in SIGNALS))
         T.append(t)
 
+    T.append(ordering_table(res))
+
     dur = res["config"]["duration_s"]
     for what, fmt, get in (("head-1 Wk-weighted RMS [m/s²]", WRMS, lambda m: m["weighted_rms"]["head1"]),
                            ("head-2 Wk-weighted RMS [m/s²]", WRMS, lambda m: m["weighted_rms"]["head2"]),
@@ -158,11 +160,65 @@ def tables(res):
               f"{100 * (r['head1_weighted_rms_analytic'] / rb['nominal']['head1_weighted_rms_analytic'] - 1):+.1f} %",
               f"{r['psd_head1_4_7Hz']:{PSD}}", f"{r['psd_head1_4_7Hz_analytic']:{PSD}}", f"{r['rms_force_N']:.0f}")
     T.append(t)
+
+    T.append(bias_table(res))
     return T
+
+
+def ordering_table(res):
+    """The comparison (Fig. 15's columns) under each master ordering: the design records'
+    analytic values at that loop delay beside the paper-length fmpy run of that ordering."""
+    mo, dur = res["master_orderings"], res["config"]["duration_s"]
+    t = Table("The comparison under each master ordering: ISO 2631-1 Wk-weighted RMS [m/s²] and RMS force, "
+              "analytic (design records' loop_delays) and the "
+              f"{dur:g} s fmpy run of that master on the same road",
+              ["master", "loop delay", "design", "ρ", "F rms [N]"] + SIGNALS +
+              ["head1 / CoG", f"head1 {dur:g} s fmpy", f"F rms {dur:g} s fmpy [N]"])
+    for o in mo["orderings"]:
+        for key, _, lab in DESIGNS:
+            m = o["designs"][key]
+            t.add(o["label"], str(o["loop_delay"]), lab, f"{m['spectral_radius']:.5f}", f"{m['rms_force_N']:.0f}",
+                  *(_sig(m["weighted_rms"][s], 4) for s in SIGNALS), f"{m['ratio_to_cog']['head1']:.3f}",
+                  _sig(m["time_domain"]["weighted_rms_head1"], 4), f"{m['time_domain']['rms_force_N']:.0f}")
+    a, td = res["designs"]["passive"]["analytic"], res["designs"]["passive"]["time_domain"]
+    t.add("any (no controller)", "-", "Passive", "-", "0", *(_sig(a["weighted_rms"][s], 4) for s in SIGNALS),
+          f"{a['ratio_to_cog']['head1']:.3f}", _sig(td["weighted_rms"]["head1"], 4), "0")
+    return t
+
+
+def bias_table(res):
+    """Steady response to a constant bias on every sensor, from the records' DC gains."""
+    b = res["bias_response"]
+    t = Table(f"Sensor bias: DC gain of the implemented controllers (max |K(1)| over the 4x4 matrix) and the "
+              f"steady force for a {b['bias_m_s2']:g} m/s² bias on every sensor (= bias x row sums of K(1))",
+              ["design", "max |K(1)| [N per m/s²]", "F1 [N]", "F2 [N]", "F3 [N]", "F4 [N]", "max |F| [N]"])
+    for key, _, lab in DESIGNS:
+        m = b["designs"][key]
+        t.add(lab, _sig(m["dc_gain_max_abs_N_per_m_s2"], 3), *(_sig(x, 3) for x in m["steady_force_N"]),
+              _sig(m["steady_force_max_abs_N"], 3))
+    return t
 
 
 # ---------------------------------------------------------------------------------------------
 # claims
+
+def claim_a_per_ordering(res):
+    """Claim (a) decided under each master ordering with the rule of the main verdict: the
+    Passenger design has the lowest analytic head-1 Wk RMS of the three designs at that loop
+    delay, and the designs' analytic RMS forces are within EQUAL_FORCE_TOL of each other."""
+    out = []
+    for o in res["master_orderings"]["orderings"]:
+        v = {k: o["designs"][k]["weighted_rms"]["head1"] for k, _, _ in DESIGNS}
+        vt = {k: o["designs"][k]["time_domain"]["weighted_rms_head1"] for k, _, _ in DESIGNS}
+        f = [o["designs"][k]["rms_force_N"] for k, _, _ in DESIGNS]
+        spread = max(f) / min(f) - 1.0
+        ok, eq = min(v, key=v.get) == "passenger", spread <= EQUAL_FORCE_TOL
+        out.append({"ordering": o["id"], "label": o["label"], "loop_delay": o["loop_delay"],
+                    "verdict": "confirmed" if ok and eq else "holds, but not at equal force" if ok else "not confirmed",
+                    "holds_ordering": ok, "equal_force": eq, "force_spread": spread,
+                    "lowest": min(v, key=v.get), "lowest_time_domain": min(vt, key=vt.get),
+                    "head1_weighted_rms": v, "head1_weighted_rms_time_domain": vt})
+    return out
 
 def _forces(d, src):
     return {k: d[k][src]["rms_force_N"] for k, _, _ in DESIGNS}
@@ -199,11 +255,17 @@ def claims(res):
     ok_a, va = lowest(lambda m: m["weighted_rms"]["head1"], "analytic")
     ok_t, vt = lowest(lambda m: m["weighted_rms"]["head1"], "time_domain")
     verdict = ("confirmed" if ok_a and eq else "holds, but not at equal force" if ok_a else "not confirmed")
+    per = claim_a_per_ordering(res)
+    per_text = "Under each master ordering (analytic values of the design records at its loop delay): " + \
+        "; ".join(f"{p['label']}, loop delay {p['loop_delay']}: {p['verdict']} ({fmt(p['head1_weighted_rms'])}; "
+                  f"RMS forces spread {100 * p['force_spread']:.1f} %; lowest in the 10 s run of that master: "
+                  f"{LABEL[p['lowest_time_domain']]})" for p in per) + ". "
     out.append({"id": "a", "claim": "The Passenger design gives the lowest head-1 weighted RMS at equal force",
-                "verdict": verdict, "holds_ordering": ok_a, "equal_force": eq,
+                "verdict": verdict, "holds_ordering": ok_a, "equal_force": eq, "per_ordering": per,
                 "text": f"head-1 Wk-weighted RMS [m/s²], analytic: {fmt(va)}; 10 s run: {fmt(vt)} "
                         f"(lowest in the 10 s run: {'Passenger' if ok_t else LABEL[min(vt, key=vt.get)]}). "
-                        f"Passive car: {_sig(d['passive']['analytic']['weighted_rms']['head1'], 4)} (analytic). " + force_note})
+                        f"Passive car: {_sig(d['passive']['analytic']['weighted_rms']['head1'], 4)} (analytic). "
+                        + per_text + force_note})
     # (b)
     ok_a, va = lowest(lambda m: m["psd_head1_4_7Hz"], "analytic")
     ok_t, vt = lowest(lambda m: m["psd_head1_4_7Hz"], "time_domain")

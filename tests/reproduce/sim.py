@@ -2,7 +2,8 @@
 
 Two engines drive the same discrete 1 ms loop (Jacobi exchange):
 * ``fmpy_run``: the two FMUs stepped through fmpy (tests/python/cosim.py), the product as a
-  user runs it; used for the paper-length 10 s records.
+  user runs it; used for the paper-length 10 s records (and, with ``order``/``latency``, for
+  the same records under the other master orderings).
 * ``binary_run``: ``target/release/closed-loop`` (fmu-controller/src/bin/closed-loop.rs),
   the monolithic Rust simulation of the same loop, bit-compatible with fmpy to 1e-9 (see
   tests/python/test_closed_loop.py); used for long records, many seeds and impulse responses.
@@ -138,7 +139,9 @@ class Record:
         return np.arange(self.y.shape[0]) * self.dt  # recorded at each communication point
 
 
-def fmpy_run(paths, road, key, kp3=None, cp3=None):
+def fmpy_run(paths, road, key, kp3=None, cp3=None, order="jacobi", latency=0):
+    """The loop through fmpy (tests/python/cosim.py run_loop): ``order`` and ``latency`` as
+    there (jacobi with no latency: the designs' loop, one sample of loop delay)."""
     from python.cosim import run_loop  # tests/python/cosim.py
     params = {}
     if kp3 is not None:
@@ -146,7 +149,7 @@ def fmpy_run(paths, road, key, kp3=None, cp3=None):
     if cp3 is not None:
         params["passenger1.cp3"] = cp3
     names, y = run_loop(str(paths.plant), str(paths.controller), road, FMU_NAME[key], dt=DT,
-                        order="jacobi", plant_params=params or None)
+                        order=order, plant_params=params or None, latency=latency)
     return Record(names, y)
 
 
