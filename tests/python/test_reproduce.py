@@ -175,6 +175,7 @@ def test_bias_response_is_the_records_dc_gain(out, plant_fmu):
     assert b["bias_m_s2"] == 0.1
     md = (d / "index.md").read_text()
     assert "**Sensor bias: DC gain of the implemented controllers" in md
+    assert "| design | max \\|K(1)\\| [N per m/s²] | F1 [N] |" in md, "a | in a cell is escaped"
     for k in DESIGN_KEYS:
         g = json.loads((plant_fmu.parent / "designs" / f"{k}.json").read_text())["discrete"]["record"]["dc_gain_n_per_m_s2"]
         m = b["designs"][k]

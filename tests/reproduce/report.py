@@ -63,9 +63,11 @@ class Table:
         return "\n".join(out)
 
     def markdown(self):
-        out = [f"**{self.title}**", "", "| " + " | ".join(self.header) + " |",
+        def cells(r):
+            return "| " + " | ".join(c.replace("|", "\\|") for c in r) + " |"  # a | in a cell is escaped
+        out = [f"**{self.title}**", "", cells(self.header),
                "|" + "|".join(["---"] + ["---:"] * (len(self.header) - 1)) + "|"]
-        out += ["| " + " | ".join(r) + " |" for r in self.rows]
+        out += [cells(r) for r in self.rows]
         return "\n".join(out)
 
 
