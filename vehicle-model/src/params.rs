@@ -260,6 +260,33 @@ impl VehicleParams {
         non_negative("g", self.g)?;
         Ok(())
     }
+
+    /// Static vertical load of each tyre [N], wheel order 1 FL, 2 FR, 3 RL, 4 RR: the load at
+    /// the static equilibrium about which the linear model is written (its tyre deformations
+    /// `zt_i` are deviations from it).
+    ///
+    /// Method: statics of the body on four supports. The sprung weight `Mb g` is split between
+    /// the axles by the moment balance about the CoG (front `Lr/(Lf+Lr)`, rear
+    /// `Lf/(Lf+Lr)`), each axle's share equally between its two wheels (the CoG lies on the
+    /// centre line, eq (5)), and each tyre also carries the unsprung weight `Mt g`. The
+    /// passengers are part of `Mb` (MODEL.md, *One-way coupling*). Reference: T. D. Gillespie,
+    /// *Fundamentals of Vehicle Dynamics*, SAE 1992, ch. 2 (static axle loads).
+    pub fn static_wheel_loads(&self) -> [f64; 4] {
+        let l = self.lf + self.lr;
+        let front = self.mb * self.g * self.lr / l / 2.0 + self.mt * self.g;
+        let rear = self.mb * self.g * self.lf / l / 2.0 + self.mt * self.g;
+        [front, front, rear, rear]
+    }
+
+    /// Static tyre deflection of each wheel [m]: `δ_i = W_i / Kt` with the static loads
+    /// `W_i` of [`VehicleParams::static_wheel_loads`] (linear tyre spring, eq (4)).
+    ///
+    /// The tyre keeps contact while its total compression `δ_i + zt_i` is positive; the
+    /// linear model's `zt_i < −δ_i` means the tyre would have to pull the wheel to the road:
+    /// the wheel has lifted off and the model has left its range of validity.
+    pub fn static_tyre_deflections(&self) -> [f64; 4] {
+        self.static_wheel_loads().map(|w| w / self.kt)
+    }
 }
 
 impl PassengerParams {
@@ -306,5 +333,29 @@ impl PlantParams {
     /// Number of occupied seats.
     pub fn n_passengers(&self) -> usize {
         self.seats.iter().filter(|s| s.occupied).count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn static_tyre_deflections_balance_the_weight() {
+        let v = VehicleParams::default();
+        let w = v.static_wheel_loads();
+        let total = (v.mb + 4.0 * v.mt) * v.g;
+        assert!((w.iter().sum::<f64>() - total).abs() < 1e-9 * total);
+        // moment balance of the sprung part about the CoG
+        let sprung = |x: f64| x - v.mt * v.g;
+        let m = (sprung(w[0]) + sprung(w[1])) * v.lf - (sprung(w[2]) + sprung(w[3])) * v.lr;
+        assert!(m.abs() < 1e-9 * total, "{m}");
+        // by hand: front (1900·1.46/2.80/2 + 50)·9.81/260e3, rear (1900·1.34/2.80/2 + 50)·9.81/260e3
+        let d = v.static_tyre_deflections();
+        assert!((d[0] - 0.020_576_74).abs() < 1e-8, "{}", d[0]);
+        assert!((d[2] - 0.019_040_56).abs() < 1e-8, "{}", d[2]);
+        assert_eq!((d[0], d[2]), (d[1], d[3]));
+        let no_g = VehicleParams { g: 0.0, ..v };
+        assert_eq!(no_g.static_tyre_deflections(), [0.0; 4]);
     }
 }
