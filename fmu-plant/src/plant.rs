@@ -2,7 +2,10 @@
 //! integration over a communication step. Plain Rust; the FMI layer does all checking of
 //! calls, states and value references.
 
-use crate::variables::{param_mut, spec, Binding, METHOD_EXACT, METHOD_RK4};
+use crate::variables::{
+    param_mut, spec, Binding, DEFAULT_STROKE_LIMITS, METHOD_EXACT, METHOD_RK4, STROKE_LIMIT_NAMES,
+    WHEEL_NAMES,
+};
 use fmi_cs::spec::BaseType;
 use fmi_cs::{
     ByteReader, ByteWrite, Described, FmuModel, InstanceContext, Log, ModelError, StepError,
@@ -40,6 +43,46 @@ fn model_error(e: vehicle_model::ModelError) -> ModelError {
 
 const NOT_BUILT: ModelError = ModelError::Internal("plant not built");
 
+/// Where a suspension stroke `zs` [m] (body minus wheel, from the static position) stands
+/// against the stops: -1 beyond the compression limit (`zs < -compression`), +1 beyond the
+/// extension limit (`zs > extension`), 0 within. A limit of 0 disables its side.
+pub fn stroke_state(zs: f64, compression: f64, extension: f64) -> i32 {
+    if compression > 0.0 && zs < -compression {
+        -1
+    } else if extension > 0.0 && zs > extension {
+        1
+    } else {
+        0
+    }
+}
+
+/// Whether a tyre has lifted off: its total compression `static_deflection + zt` is negative
+/// (`zt` = road minus wheel, from the static position; MODEL.md, *Limits of the linear model*).
+pub fn lifted_off(zt: f64, static_deflection: f64) -> bool {
+    static_deflection + zt < 0.0
+}
+
+/// Checks a stroke limit value: finite and >= 0 (0 disables the check).
+fn check_stroke_limit(k: usize, v: f64) -> Result<(), ModelError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ModelError::InvalidValue {
+            name: STROKE_LIMIT_NAMES[k.min(1)].into(),
+            value: v,
+            requirement: "must be finite and >= 0 m (0 disables the check)".into(),
+        })
+    }
+}
+
+/// The range-of-validity flags of one wheel at the end of the last step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+struct WheelFlags {
+    /// -1 / 0 / +1, see [`stroke_state`].
+    stroke: i8,
+    liftoff: bool,
+}
+
 /// Simulation data built from the parameters at `fmi2ExitInitializationMode`.
 #[derive(Debug, Clone)]
 struct Sim {
@@ -57,6 +100,11 @@ struct Sim {
     /// Rows of C and D of the sensors a1..a4.
     c_a: DMatrix<f64>,
     d_a: DMatrix<f64>,
+    /// Output rows of the strokes zs1..zs4 and the tyre deformations zt1..zt4.
+    zs_rows: [usize; 4],
+    zt_rows: [usize; 4],
+    /// Static tyre deflections [m] (`VehicleParams::static_tyre_deflections`).
+    static_deflection: [f64; 4],
 }
 
 /// One instance of the plant.
@@ -68,6 +116,10 @@ pub struct Plant {
     u: DVector<f64>,
     x: DVector<f64>,
     sensors: [f64; 4],
+    /// Stroke limits [m]: compression, extension (0 = no check).
+    stroke_limits: [f64; 2],
+    /// Stroke and lift-off flags per wheel, evaluated at the end of every step.
+    flags: [WheelFlags; 4],
     /// Built lazily for outputs read in initialization mode, and at its exit.
     sim: Option<Sim>,
     initialized: bool,
@@ -83,6 +135,8 @@ impl Plant {
             u: DVector::zeros(N_INPUTS),
             x: DVector::zeros(0),
             sensors: [0.0; 4],
+            stroke_limits: DEFAULT_STROKE_LIMITS,
+            flags: [WheelFlags::default(); 4],
             sim: None,
             initialized: false,
         }
@@ -93,12 +147,16 @@ impl Plant {
         if self.sim.is_none() {
             self.params.validate().map_err(model_error)?;
             let lin = self.params.build().map_err(model_error)?;
-            let mut a_rows = [0; 4];
-            for (i, r) in a_rows.iter_mut().enumerate() {
-                *r = lin
-                    .output_index(&format!("a{}", i + 1))
-                    .map_err(model_error)?;
-            }
+            let rows = |prefix: &str| -> Result<[usize; 4], ModelError> {
+                let mut r = [0; 4];
+                for (i, r) in r.iter_mut().enumerate() {
+                    *r = lin
+                        .output_index(&format!("{prefix}{}", i + 1))
+                        .map_err(model_error)?;
+                }
+                Ok(r)
+            };
+            let (a_rows, zs_rows, zt_rows) = (rows("a")?, rows("zs")?, rows("zt")?);
             let n = lin.a.nrows();
             if self.x.len() != n {
                 self.x = DVector::zeros(n);
@@ -115,6 +173,9 @@ impl Plant {
                 work: Vec::new(),
                 c_a,
                 d_a,
+                zs_rows,
+                zt_rows,
+                static_deflection: self.params.vehicle.static_tyre_deflections(),
             });
         }
         self.sim.as_mut().ok_or(NOT_BUILT)
@@ -144,6 +205,45 @@ impl Plant {
         Ok(())
     }
 
+    /// Evaluates the stroke and lift-off flags at the end of the step to `t_end` (state after
+    /// the step, inputs held over it) and logs one warning (category `logStatusWarning`) for
+    /// every flag that leaves 0: once per excursion, per wheel and per limit. Returns
+    /// `StepStatus::Warning` if any was logged. Allocates only to format such a warning.
+    fn check_limits(&mut self, t_end: f64, log: &Log) -> Result<StepStatus, ModelError> {
+        let sim = self.sim.as_ref().ok_or(NOT_BUILT)?;
+        let (zs_rows, zt_rows, delta) = (sim.zs_rows, sim.zt_rows, sim.static_deflection);
+        let [compression, extension] = self.stroke_limits;
+        let mut status = StepStatus::Ok;
+        for i in 0..4 {
+            let zs = self.output(zs_rows[i])?;
+            let zt = self.output(zt_rows[i])?;
+            let stroke = stroke_state(zs, compression, extension) as i8;
+            let liftoff = lifted_off(zt, delta[i]);
+            let n = i + 1;
+            if stroke != 0 && stroke != self.flags[i].stroke {
+                status = StepStatus::Warning;
+                let (stop, limit, name) = if stroke < 0 {
+                    ("compression (bump)", -compression, STROKE_LIMIT_NAMES[0])
+                } else {
+                    ("extension (rebound)", extension, STROKE_LIMIT_NAMES[1])
+                };
+                log.warning(&format!(
+                    "wheel {n} ({}) beyond its {stop} stop at t = {t_end} s: stroke zs{n} = {zs:.6} m, limit {limit} m ({name}); the linear model goes on without the stop, its results are outside its range of validity while wheel{n}.stroke_stop = {stroke}",
+                    WHEEL_NAMES[i]
+                ));
+            }
+            if liftoff && !self.flags[i].liftoff {
+                status = StepStatus::Warning;
+                log.warning(&format!(
+                    "wheel {n} ({}) tyre lifted off at t = {t_end} s: tyre deformation zt{n} = {zt:.6} m is below -{:.6} m, minus the static tyre deflection (wheel{n}.static_tyre_deflection); the linear model goes on with a tyre that pulls the wheel, its results are outside its range of validity while wheel{n}.liftoff = true",
+                    WHEEL_NAMES[i], delta[i]
+                ));
+            }
+            self.flags[i] = WheelFlags { stroke, liftoff };
+        }
+        Ok(status)
+    }
+
     /// The linear plant the FMU simulates (after initialization).
     pub fn linear_plant(&self) -> Option<&LinearPlant> {
         self.sim.as_ref().map(|s| &s.lin)
@@ -158,7 +258,8 @@ impl Default for Plant {
 
 impl FmuModel for Plant {
     type Binding = Binding;
-    const STATE_VERSION: u32 = 1;
+    /// 2: with the stroke limits and the per-wheel flags.
+    const STATE_VERSION: u32 = 2;
 
     fn spec() -> &'static Described<Binding> {
         spec()
@@ -178,7 +279,12 @@ impl FmuModel for Plant {
             Binding::Sensor(i) => Ok(self.sensors[i]),
             Binding::Real(p) => Ok(*param_mut(&mut self.params, p)),
             Binding::Rk4Step => Ok(self.rk4_step),
-            Binding::Occupied(_) | Binding::Method => Err(ModelError::WrongType {
+            Binding::StrokeLimit(k) => Ok(self.stroke_limits[k]),
+            Binding::StaticTyreDeflection(i) => Ok(self.build()?.static_deflection[i]),
+            Binding::Occupied(_)
+            | Binding::Method
+            | Binding::Liftoff(_)
+            | Binding::StrokeStop(_) => Err(ModelError::WrongType {
                 expected: BaseType::Real,
             }),
         }
@@ -207,6 +313,12 @@ impl FmuModel for Plant {
                 self.rk4_step = v;
                 Ok(())
             }
+            Binding::StrokeLimit(k) => {
+                // tunable: no effect on the dynamics, checked from the next step on
+                check_stroke_limit(k, v)?;
+                self.stroke_limits[k] = v;
+                Ok(())
+            }
             _ => Err(ModelError::NotSettable),
         }
     }
@@ -214,6 +326,7 @@ impl FmuModel for Plant {
     fn get_integer(&mut self, b: Binding) -> Result<i32, ModelError> {
         match b {
             Binding::Method => Ok(self.method),
+            Binding::StrokeStop(i) => Ok(self.flags[i].stroke as i32),
             _ => Err(ModelError::WrongType {
                 expected: BaseType::Integer,
             }),
@@ -236,6 +349,7 @@ impl FmuModel for Plant {
     fn get_boolean(&mut self, b: Binding) -> Result<bool, ModelError> {
         match b {
             Binding::Occupied(k) => Ok(self.params.seats[k].occupied),
+            Binding::Liftoff(i) => Ok(self.flags[i].liftoff),
             _ => Err(ModelError::WrongType {
                 expected: BaseType::Boolean,
             }),
@@ -258,6 +372,9 @@ impl FmuModel for Plant {
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
         let rk4_step = self.rk4_step;
         let method = self.method;
+        for (k, v) in self.stroke_limits.iter().enumerate() {
+            check_stroke_limit(k, *v)?;
+        }
         let sim = self.build()?;
         if method == METHOD_RK4 {
             sim.rk4 = Some(Rk4::new(&sim.lin.a, &sim.lin.b, rk4_step).map_err(model_error)?);
@@ -273,7 +390,7 @@ impl FmuModel for Plant {
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64, _log: &Log) -> Result<StepStatus, StepError> {
+    fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<StepStatus, StepError> {
         let method = self.method;
         let sim = self.sim.as_mut().ok_or(StepError::Error(NOT_BUILT))?;
         if method == METHOD_RK4 {
@@ -337,7 +454,7 @@ impl FmuModel for Plant {
                 what: "a sensor output",
             }));
         }
-        Ok(StepStatus::Ok)
+        self.check_limits(t + h, log).map_err(StepError::Error)
     }
 
     fn partial_derivative(&mut self, unknown: Binding, known: Binding) -> Result<f64, ModelError> {
@@ -376,6 +493,11 @@ impl FmuModel for Plant {
         out.put_f64s(self.u.as_slice());
         out.put_f64s(self.x.as_slice());
         out.put_f64s(&self.sensors);
+        out.put_f64s(&self.stroke_limits);
+        for f in &self.flags {
+            out.put_u8((f.stroke + 1) as u8);
+            out.put_u8(f.liftoff as u8);
+        }
     }
 
     fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), ModelError> {
@@ -425,6 +547,23 @@ impl FmuModel for Plant {
         let x = r.f64s()?;
         let mut sensors = [0.0; 4];
         r.f64s_into(&mut sensors)?;
+        r.f64s_into(&mut fresh.stroke_limits)?;
+        for (k, v) in fresh.stroke_limits.iter().enumerate() {
+            check_stroke_limit(k, *v)?;
+        }
+        let mut flags = [WheelFlags::default(); 4];
+        for f in flags.iter_mut() {
+            let (stroke, liftoff) = (r.u8()?, r.u8()?);
+            if stroke > 2 || liftoff > 1 {
+                return Err(ModelError::InvalidState {
+                    reason: format!("state has invalid wheel flags {stroke}, {liftoff}"),
+                });
+            }
+            *f = WheelFlags {
+                stroke: stroke as i8 - 1,
+                liftoff: liftoff == 1,
+            };
+        }
         if initialized || !x.is_empty() {
             fresh.build()?;
             if fresh.x.len() != x.len() {
@@ -442,6 +581,7 @@ impl FmuModel for Plant {
             fresh.exit_initialization(&Log::silent())?;
         }
         fresh.sensors = sensors;
+        fresh.flags = flags;
         *self = fresh;
         Ok(())
     }

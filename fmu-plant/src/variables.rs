@@ -44,7 +44,25 @@ pub enum Binding {
     Method,
     /// Internal step of the rk4 method [s].
     Rk4Step,
+    /// Suspension stroke limit: 0 compression (bump stop), 1 extension (rebound stop) [m].
+    StrokeLimit(usize),
+    /// Static tyre deflection of wheel i [m] (calculated parameter).
+    StaticTyreDeflection(usize),
+    /// Stroke state of wheel i at the end of the last step: -1, 0, +1 (Integer output).
+    StrokeStop(usize),
+    /// Tyre lift-off of wheel i at the end of the last step (Boolean output).
+    Liftoff(usize),
 }
+
+/// Names of the stroke-limit parameters, in the order of [`Binding::StrokeLimit`].
+pub const STROKE_LIMIT_NAMES: [&str; 2] = ["stroke_limit_compression", "stroke_limit_extension"];
+
+/// Default stroke limits [m] (compression, extension): a typical passenger-car value (about
+/// 0.16 m total wheel travel split evenly between bump and rebound); the paper gives none.
+pub const DEFAULT_STROKE_LIMITS: [f64; 2] = [0.08, 0.08];
+
+/// Wheel names in wheel order.
+pub const WHEEL_NAMES: [&str; 4] = ["front-left", "front-right", "rear-left", "rear-right"];
 
 /// Vehicle parameters: (name, unit, description, accessor).
 pub type VehicleField = (
@@ -405,6 +423,80 @@ fn build_spec() -> ModelSpec<Binding> {
         "Internal step of the rk4 method (sub-steps any communication step)",
         Binding::Rk4Step,
     ));
+    // The range of validity of the linear model (MODEL.md, *Limits of the linear model*):
+    // appended after every other variable so that the value references above stay as they are.
+    let stroke_desc = [
+        "Suspension compression (bump) travel from the static position: the stroke zs_i below -stroke_limit_compression puts wheel i on its bump stop (wheel.stroke_stop = -1, a logged warning). 0 disables the check. Default 0.08 m: a typical passenger-car value, not from the paper",
+        "Suspension extension (rebound) travel from the static position: the stroke zs_i above stroke_limit_extension puts wheel i on its rebound stop (wheel.stroke_stop = +1, a logged warning). 0 disables the check. Default 0.08 m: a typical passenger-car value, not from the paper",
+    ];
+    for (k, name) in STROKE_LIMIT_NAMES.iter().enumerate() {
+        let mut v = Variable::real_parameter(
+            name,
+            "m",
+            DEFAULT_STROKE_LIMITS[k],
+            stroke_desc[k],
+            Binding::StrokeLimit(k),
+        );
+        v.variability = Variability::Tunable;
+        if let Kind::Real { min, .. } = &mut v.kind {
+            *min = Some(0.0);
+        }
+        vars.push(v);
+    }
+    for (i, w) in wheel.iter().enumerate() {
+        let n = i + 1;
+        vars.push(Variable {
+            name: format!("wheel{n}.static_tyre_deflection"),
+            description: format!(
+                "Static tyre deflection of wheel {n} ({w}): static wheel load (Mb g split by Lf, Lr, plus Mt g) / Kt. The tyre lifts off where zt{n} < -wheel{n}.static_tyre_deflection"
+            ),
+            causality: Causality::CalculatedParameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Calculated),
+            kind: Kind::Real {
+                unit: Some("m".into()),
+                start: None,
+                min: None,
+                max: None,
+            },
+            dependencies: None,
+            binding: Binding::StaticTyreDeflection(i),
+        });
+    }
+    for (i, w) in wheel.iter().enumerate() {
+        let n = i + 1;
+        vars.push(Variable {
+            name: format!("wheel{n}.stroke_stop"),
+            description: format!(
+                "Wheel {n} ({w}) at the end of the last step: -1 beyond the compression limit, +1 beyond the extension limit, 0 within (the linear model does not model the stops)"
+            ),
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            initial: Some(Initial::Calculated),
+            kind: Kind::Integer {
+                start: None,
+                min: Some(-1),
+                max: Some(1),
+            },
+            dependencies: Some(vec![]),
+            binding: Binding::StrokeStop(i),
+        });
+    }
+    for (i, w) in wheel.iter().enumerate() {
+        let n = i + 1;
+        vars.push(Variable {
+            name: format!("wheel{n}.liftoff"),
+            description: format!(
+                "Tyre of wheel {n} ({w}) lifted off at the end of the last step: zt{n} < -wheel{n}.static_tyre_deflection (the linear tyre would pull the wheel down)"
+            ),
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            initial: Some(Initial::Calculated),
+            kind: Kind::Boolean { start: None },
+            dependencies: Some(vec![]),
+            binding: Binding::Liftoff(i),
+        });
+    }
     ModelSpec::new(
         "VehiclePassenger",
         "VehiclePassenger",

@@ -88,12 +88,15 @@ impl Drop for Fmu {
     }
 }
 
+/// The Real outputs (the Integer and Boolean flag outputs are read with their own calls).
 fn output_vrs() -> Vec<u32> {
     spec()
         .variables
         .iter()
         .enumerate()
-        .filter(|(_, v)| v.causality == fmi_cs::Causality::Output)
+        .filter(|(_, v)| {
+            v.causality == fmi_cs::Causality::Output && matches!(v.kind, fmi_cs::Kind::Real { .. })
+        })
         .map(|(i, _)| i as u32)
         .collect()
 }
@@ -148,9 +151,12 @@ fn xml_lists_exactly_the_variable_table() {
     assert!(deps("body1.az").is_empty());
     assert!(deps("sensor.a1").is_empty());
     assert_eq!(deps("zt1"), vec![Fmu::vr("zr1") + 1]);
+    assert!(deps("wheel1.liftoff").is_empty());
+    assert!(deps("wheel4.stroke_stop").is_empty());
+    // InitialUnknowns: every output plus the four calculated static tyre deflections.
     assert_eq!(
         d.model_structure.initial_unknowns.len(),
-        d.model_structure.outputs.len()
+        d.model_structure.outputs.len() + 4
     );
 }
 
@@ -162,12 +168,15 @@ fn every_variable_set_and_read_back_by_value_reference() {
         let vr = i as u32;
         unsafe {
             match &v.kind {
-                fmi_cs::Kind::Real { start, .. } if v.causality != fmi_cs::Causality::Output => {
+                fmi_cs::Kind::Real { start, .. }
+                    if v.causality != fmi_cs::Causality::Output
+                        && v.causality != fmi_cs::Causality::CalculatedParameter =>
+                {
                     let x = start.unwrap_or(0.0) * 1.25 + 0.001 * (i as f64 + 1.0);
                     assert_eq!(fmi::fmi2SetReal(f.c, &vr, 1, &x), fmi2OK, "{}", v.name);
                     expected.push((vr, x));
                 }
-                fmi_cs::Kind::Boolean { .. } => {
+                fmi_cs::Kind::Boolean { .. } if v.causality == fmi_cs::Causality::Parameter => {
                     let b = 1;
                     assert_eq!(fmi::fmi2SetBoolean(f.c, &vr, 1, &b), fmi2OK);
                 }
@@ -195,7 +204,14 @@ fn every_variable_set_and_read_back_by_value_reference() {
                 fmi_cs::Kind::Boolean { .. } => {
                     let mut b = 0;
                     assert_eq!(fmi::fmi2GetBoolean(f.c, &vr, 1, &mut b), fmi2OK);
-                    assert_eq!(b, 1);
+                    // parameters were set to true; the lift-off flags are false before a step
+                    let set = v.causality == fmi_cs::Causality::Parameter;
+                    assert_eq!(b, set as i32, "{}", v.name);
+                }
+                fmi_cs::Kind::Integer { .. } => {
+                    let mut m = 7;
+                    assert_eq!(fmi::fmi2GetInteger(f.c, &vr, 1, &mut m), fmi2OK);
+                    assert_eq!(m, 0, "{}: no stroke stop before a step", v.name);
                 }
                 fmi_cs::Kind::Enumeration { .. } => {
                     let mut m = 0;
