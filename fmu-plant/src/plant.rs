@@ -228,14 +228,14 @@ impl Plant {
                     ("extension (rebound)", extension, STROKE_LIMIT_NAMES[1])
                 };
                 log.warning(&format!(
-                    "wheel {n} ({}) beyond its {stop} stop at t = {t_end} s: stroke zs{n} = {zs:.6} m, limit {limit} m ({name}); the linear model goes on without the stop, its results are outside its range of validity while wheel{n}.stroke_stop = {stroke}",
+                    "wheel {n} ({}) beyond its {stop} stop at t = {t_end:.6} s: stroke zs{n} = {zs:.6} m, limit {limit} m ({name}); the linear model goes on without the stop, its results are outside its range of validity while wheel{n}.stroke_stop = {stroke}",
                     WHEEL_NAMES[i]
                 ));
             }
             if liftoff && !self.flags[i].liftoff {
                 status = StepStatus::Warning;
                 log.warning(&format!(
-                    "wheel {n} ({}) tyre lifted off at t = {t_end} s: tyre deformation zt{n} = {zt:.6} m is below -{:.6} m, minus the static tyre deflection (wheel{n}.static_tyre_deflection); the linear model goes on with a tyre that pulls the wheel, its results are outside its range of validity while wheel{n}.liftoff = true",
+                    "wheel {n} ({}) tyre lifted off at t = {t_end:.6} s: tyre deformation zt{n} = {zt:.6} m is below -wheel{n}.static_tyre_deflection = -{:.6} m; the linear model goes on with a tyre that pulls the wheel down, its results are outside its range of validity while wheel{n}.liftoff = true",
                     WHEEL_NAMES[i], delta[i]
                 ));
             }
@@ -635,5 +635,56 @@ mod tests {
             }
         }
         assert!(discarded, "inputs of 1e308 must overflow the state");
+    }
+
+    #[test]
+    fn stroke_and_liftoff_classify_against_the_limits() {
+        assert_eq!(stroke_state(-0.0801, 0.08, 0.08), -1);
+        assert_eq!(stroke_state(-0.08, 0.08, 0.08), 0, "on the limit is within");
+        assert_eq!(stroke_state(0.0801, 0.08, 0.08), 1);
+        assert_eq!(stroke_state(0.0, 0.08, 0.08), 0);
+        assert_eq!(stroke_state(-1.0, 0.0, 0.08), 0, "0 disables compression");
+        assert_eq!(stroke_state(1.0, 0.08, 0.0), 0, "0 disables extension");
+        assert!(lifted_off(-0.0206, 0.0205));
+        assert!(!lifted_off(-0.0205, 0.0205), "zero load is contact");
+        assert!(!lifted_off(0.01, 0.0205));
+        assert!(check_stroke_limit(0, 0.0).is_ok());
+        for v in [-1e-9, f64::NAN, f64::INFINITY] {
+            let e = check_stroke_limit(1, v).unwrap_err();
+            assert!(e
+                .to_string()
+                .starts_with("stroke_limit_extension must be finite and >= 0 m"));
+        }
+    }
+
+    #[test]
+    fn limits_are_checked_at_initialization_and_flags_set_once_per_excursion() {
+        let log = Log::silent();
+        let mut p = Plant::new();
+        // a value that bypassed set_real (as a restored state could carry) fails at exit
+        p.stroke_limits[0] = -0.1;
+        assert!(matches!(
+            p.exit_initialization(&log),
+            Err(ModelError::InvalidValue { value, .. }) if value == -0.1
+        ));
+        let mut p = Plant::new();
+        p.exit_initialization(&log).unwrap();
+        assert_eq!(
+            p.get_real(binding("wheel3.static_tyre_deflection")),
+            Ok(PlantParams::default().vehicle.static_tyre_deflections()[2])
+        );
+        p.set_real(binding("zr2"), -0.05).unwrap();
+        let mut statuses = Vec::new();
+        for k in 0..300 {
+            statuses.push(p.do_step(k as f64 * 1e-3, 1e-3, &log).unwrap());
+            if k == 0 {
+                assert_eq!(p.get_boolean(binding("wheel2.liftoff")), Ok(true));
+                assert_eq!(p.get_boolean(binding("wheel1.liftoff")), Ok(false));
+            }
+        }
+        assert_eq!(statuses[0], StepStatus::Warning);
+        assert!(statuses[1..].iter().all(|s| *s == StepStatus::Ok));
+        assert_eq!(p.get_boolean(binding("wheel2.liftoff")), Ok(false));
+        assert_eq!(p.get_integer(binding("wheel2.stroke_stop")), Ok(0));
     }
 }

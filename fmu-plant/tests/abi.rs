@@ -586,3 +586,294 @@ fn rk4_work_per_step_is_bounded() {
         "1e9 sub-steps would hang the host"
     );
 }
+
+// ---- the range of validity of the linear model: stroke limits and tyre lift-off ----
+
+/// Messages logged by one instance: (status, category, message).
+type Logged = std::sync::Mutex<Vec<(i32, String, String)>>;
+
+/// A logger with the six register arguments of the variadic `fmi2CallbackLogger` (as in
+/// tests/common/fuzz_driver.rs: on x86-64 and AArch64 Linux the one variadic `char*` arrives
+/// like a fixed argument; the layer always passes the format "%s" and the message).
+unsafe extern "C" fn record6(
+    env: *mut std::ffi::c_void,
+    _name: *const c_char,
+    status: std::ffi::c_int,
+    category: *const c_char,
+    _fmt: *const c_char,
+    msg: *const c_char,
+) {
+    let logged = &*(env as *const Logged);
+    let s = |p: *const c_char| CStr::from_ptr(p).to_string_lossy().into_owned();
+    logged.lock().unwrap().push((status, s(category), s(msg)));
+}
+
+impl Fmu {
+    /// An instance whose log messages are recorded in `logged` (which must outlive it).
+    fn with_log(logged: &Logged) -> Fmu {
+        // SAFETY: same register ABI as the variadic type on the supported targets (see above).
+        let logger = Some(unsafe {
+            std::mem::transmute::<
+                unsafe extern "C" fn(
+                    *mut std::ffi::c_void,
+                    *const c_char,
+                    std::ffi::c_int,
+                    *const c_char,
+                    *const c_char,
+                    *const c_char,
+                ),
+                unsafe extern "C" fn(
+                    *mut std::ffi::c_void,
+                    *const c_char,
+                    fmi2Status,
+                    *const c_char,
+                    *const c_char,
+                    ...
+                ),
+            >(record6)
+        });
+        let cb = Box::new(fmi2CallbackFunctions {
+            logger,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: logged as *const Logged as *mut std::ffi::c_void,
+        });
+        let name = CString::new("plant").unwrap();
+        let g = guid();
+        let c = unsafe { fmi::fmi2Instantiate(name.as_ptr(), 1, g.as_ptr(), null(), &*cb, 0, 0) };
+        assert!(!c.is_null());
+        Fmu { c, _cb: cb }
+    }
+    fn liftoff(&self, wheel: usize) -> bool {
+        let vr = Self::vr(&format!("wheel{wheel}.liftoff"));
+        let mut b = -1;
+        assert_eq!(
+            unsafe { fmi::fmi2GetBoolean(self.c, &vr, 1, &mut b) },
+            fmi2OK
+        );
+        assert!(b == 0 || b == 1);
+        b == 1
+    }
+    fn stroke_stop(&self, wheel: usize) -> i32 {
+        let vr = Self::vr(&format!("wheel{wheel}.stroke_stop"));
+        let mut m = 7;
+        assert_eq!(
+            unsafe { fmi::fmi2GetInteger(self.c, &vr, 1, &mut m) },
+            fmi2OK
+        );
+        m
+    }
+}
+
+fn warnings(logged: &Logged) -> Vec<String> {
+    logged
+        .lock()
+        .unwrap()
+        .iter()
+        .filter(|(s, c, _)| *s == fmi2Warning as i32 && c == "logStatusWarning")
+        .map(|(_, _, m)| m.clone())
+        .collect()
+}
+
+/// Steps `n` steps of 1 ms from `t0`, returning each step's status and wheel 1's flags after it.
+fn run_flags(f: &Fmu, t0: f64, n: usize) -> Vec<(fmi2Status, bool, i32)> {
+    (0..n)
+        .map(|k| {
+            let s = f.step(t0 + k as f64 * 1e-3, 1e-3);
+            (s, f.liftoff(1), f.stroke_stop(1))
+        })
+        .collect()
+}
+
+#[test]
+fn a_pothole_lifts_the_wheel_off_with_one_warning_per_excursion() {
+    let logged = Logged::default();
+    let f = Fmu::with_log(&logged);
+    f.init();
+    let delta = f.get("wheel1.static_tyre_deflection");
+    assert!((delta - 0.020_576_74).abs() < 1e-8, "{delta}");
+    // a 5 cm drop of the road under wheel 1: the tyre deformation jumps to -5 cm < -delta
+    assert_eq!(f.set("zr1", -0.05), fmi2OK);
+    let run = run_flags(&f, 0.0, 500);
+    assert_eq!(
+        run[0],
+        (fmi2Warning, true, 0),
+        "the first step ends lifted off"
+    );
+    let statuses: Vec<_> = run.iter().map(|r| r.0).collect();
+    assert_eq!(
+        statuses.iter().filter(|s| **s == fmi2Warning).count(),
+        1,
+        "one fmi2Warning for the excursion"
+    );
+    assert!(statuses.iter().all(|s| *s == fmi2OK || *s == fmi2Warning));
+    let lifted = run.iter().take_while(|r| r.1).count();
+    assert!(
+        (2..100).contains(&lifted),
+        "the wheel falls back within 0.1 s: {lifted} steps"
+    );
+    assert!(
+        run[lifted..].iter().all(|r| !r.1),
+        "back on the road for good"
+    );
+    assert!(
+        run.iter().all(|r| r.2 == 0),
+        "no stroke stop on a 5 cm drop"
+    );
+    assert!((2..=4).all(|w| !f.liftoff(w)));
+    let w = warnings(&logged);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("wheel 1 (front-left) tyre lifted off at t = 0.001000 s")
+            && w[0].contains(
+                "zt1 = -0.049872 m is below -wheel1.static_tyre_deflection = -0.020577 m"
+            ),
+        "{}",
+        w[0]
+    );
+    // a second drop is a second excursion: one more warning
+    assert_eq!(f.set("zr1", -0.10), fmi2OK);
+    assert_eq!(f.step(0.5, 1e-3), fmi2Warning);
+    assert!(f.liftoff(1));
+    assert_eq!(warnings(&logged).len(), 2);
+    // fmi2Reset clears the flags
+    unsafe { assert_eq!(fmi::fmi2Reset(f.c), fmi2OK) };
+    f.init();
+    assert!(!f.liftoff(1));
+}
+
+#[test]
+fn a_bump_reaches_the_compression_stop_and_a_limit_of_zero_disables_it() {
+    let run = |limit: Option<f64>| {
+        let logged = Logged::default();
+        let f = Fmu::with_log(&logged);
+        if let Some(l) = limit {
+            assert_eq!(f.set("stroke_limit_compression", l), fmi2OK);
+        }
+        f.init();
+        // a 15 cm step up under wheel 1: the wheel rises faster than the body (and then
+        // bounces off the road: a lift-off warning, not counted here)
+        assert_eq!(f.set("zr1", 0.15), fmi2OK);
+        let r = run_flags(&f, 0.0, 300);
+        let w: Vec<String> = warnings(&logged)
+            .into_iter()
+            .filter(|m| m.contains("wheel 1 ") && m.contains(" stop "))
+            .collect();
+        (r, w)
+    };
+    let (r, w) = run(None);
+    let first = r
+        .iter()
+        .position(|x| x.2 == -1)
+        .expect("reaches the bump stop");
+    assert_eq!(r[first].0, fmi2Warning);
+    assert!(r.iter().all(|x| x.2 <= 0), "never on the rebound stop");
+    assert!(r.last().unwrap().2 == 0, "back within the travel");
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("compression (bump) stop")
+            && w[0].contains("limit -0.08 m (stroke_limit_compression)"),
+        "{}",
+        w[0]
+    );
+    let (r, w) = run(Some(0.0));
+    assert!(r.iter().all(|x| x.2 == 0), "0 disables the check");
+    assert!(w.is_empty(), "{w:?}");
+}
+
+#[test]
+fn invalid_stroke_limits_are_errors_and_tunable_ones_apply() {
+    let logged = Logged::default();
+    let f = Fmu::with_log(&logged);
+    assert_eq!(f.set("stroke_limit_compression", -0.01), fmi2Error);
+    let last = logged.lock().unwrap().last().cloned().unwrap();
+    assert_eq!(last.0, fmi2Error as i32);
+    assert!(
+        last.2
+            .contains("stroke_limit_compression must be finite and >= 0 m"),
+        "{}",
+        last.2
+    );
+    unsafe { assert_eq!(fmi::fmi2Reset(f.c), fmi2OK) };
+    assert_eq!(f.set("stroke_limit_extension", f64::NAN), fmi2Error);
+    unsafe { assert_eq!(fmi::fmi2Reset(f.c), fmi2OK) };
+    assert_eq!(f.get_start("stroke_limit_extension"), 0.08);
+    f.init();
+    // tunable in stepComplete: a tight extension limit flags the next step's rebound
+    assert_eq!(f.set("stroke_limit_extension", -1.0), fmi2Error);
+    unsafe { assert_eq!(fmi::fmi2Reset(f.c), fmi2OK) };
+    f.init();
+    assert_eq!(f.set("stroke_limit_extension", 1e-4), fmi2OK);
+    assert_eq!(f.set("zr1", -0.01), fmi2OK);
+    let r = run_flags(&f, 0.0, 50);
+    assert!(
+        r.iter().any(|x| x.2 == 1),
+        "the 0.1 mm rebound limit is reached"
+    );
+    assert_eq!(f.get("stroke_limit_extension"), 1e-4);
+}
+
+impl Fmu {
+    /// A parameter's value before anything is set (read in initialization mode).
+    fn get_start(&self, name: &str) -> f64 {
+        unsafe {
+            assert_eq!(
+                fmi::fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0),
+                fmi2OK
+            );
+            assert_eq!(fmi::fmi2EnterInitializationMode(self.c), fmi2OK);
+        }
+        let v = self.get(name);
+        unsafe { assert_eq!(fmi::fmi2Reset(self.c), fmi2OK) };
+        v
+    }
+}
+
+#[test]
+fn the_flags_survive_get_set_and_serialized_fmu_states() {
+    let logged = Logged::default();
+    let f = Fmu::with_log(&logged);
+    f.init();
+    assert_eq!(f.set("zr1", -0.05), fmi2OK);
+    assert_eq!(f.step(0.0, 1e-3), fmi2Warning);
+    assert!(f.liftoff(1));
+    let mut s: fmi2FMUstate = null_mut();
+    unsafe { assert_eq!(fmi::fmi2GetFMUstate(f.c, &mut s), fmi2OK) };
+    let cont = |f: &Fmu| run_flags(f, 1e-3, 200);
+    let first = cont(&f);
+    assert!(!first.last().unwrap().1, "back on the road");
+    unsafe { assert_eq!(fmi::fmi2SetFMUstate(f.c, s), fmi2OK) };
+    assert!(f.liftoff(1), "the restored state is lifted off");
+    let again = cont(&f);
+    assert_eq!(again, first, "the same excursion: no second warning");
+    assert_eq!(warnings(&logged).len(), 1);
+    // serialized into another instance
+    let mut n = 0usize;
+    let bytes = unsafe {
+        assert_eq!(fmi::fmi2SerializedFMUstateSize(f.c, s, &mut n), fmi2OK);
+        let mut buf: Vec<c_char> = vec![0; n];
+        assert_eq!(
+            fmi::fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr(), n),
+            fmi2OK
+        );
+        buf
+    };
+    let logged_g = Logged::default();
+    let g = Fmu::with_log(&logged_g);
+    let mut s2: fmi2FMUstate = null_mut();
+    unsafe {
+        assert_eq!(
+            fmi::fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), n, &mut s2),
+            fmi2OK
+        );
+        assert_eq!(fmi::fmi2SetFMUstate(g.c, s2), fmi2OK);
+    }
+    assert!(g.liftoff(1));
+    assert_eq!(cont(&g), first);
+    assert!(warnings(&logged_g).is_empty());
+    unsafe {
+        assert_eq!(fmi::fmi2FreeFMUstate(f.c, &mut s), fmi2OK);
+        assert_eq!(fmi::fmi2FreeFMUstate(g.c, &mut s2), fmi2OK);
+    }
+}
