@@ -426,8 +426,8 @@ fn build_spec() -> ModelSpec<Binding> {
     // The range of validity of the linear model (MODEL.md, *Limits of the linear model*):
     // appended after every other variable so that the value references above stay as they are.
     let stroke_desc = [
-        "Suspension compression (bump) travel from the static position: the stroke zs_i below -stroke_limit_compression puts wheel i on its bump stop (wheel.stroke_stop = -1, a logged warning). 0 disables the check. Default 0.08 m: a typical passenger-car value, not from the paper",
-        "Suspension extension (rebound) travel from the static position: the stroke zs_i above stroke_limit_extension puts wheel i on its rebound stop (wheel.stroke_stop = +1, a logged warning). 0 disables the check. Default 0.08 m: a typical passenger-car value, not from the paper",
+        "Suspension compression (bump) travel from the static position: the stroke zs_i below -stroke_limit_compression puts wheel i on its bump stop (wheeli.stroke_stop = -1, a logged warning). 0 disables the check. Default 0.08 m: a typical passenger-car value, not from the paper",
+        "Suspension extension (rebound) travel from the static position: the stroke zs_i above stroke_limit_extension puts wheel i on its rebound stop (wheeli.stroke_stop = +1, a logged warning). 0 disables the check. Default 0.08 m: a typical passenger-car value, not from the paper",
     ];
     for (k, name) in STROKE_LIMIT_NAMES.iter().enumerate() {
         let mut v = Variable::real_parameter(
