@@ -74,3 +74,66 @@ def test_fmu2slave_10s_matches_rust_library_response(plant_fmu, vp_simulate, tmp
     assert rel.max() < 1e-12, dict(zip(np.array(names)[active][rel > 1e-12], rel[rel > 1e-12]))
     # The road moves the body: the response is not trivially zero.
     assert scale[names.index("head1.az")] > 0.1
+
+
+def test_pothole_lift_off_flag_and_warning_through_fmpy(plant_fmu, tmp_path):
+    """Open loop (no controller): a 6 cm drop of the road under wheel 1 at t = 0.1 s lifts its
+    tyre off. fmpy gets fmi2Warning from that one doStep and one logStatusWarning message; the
+    Boolean output wheel1.liftoff is true until the wheel is back on the road."""
+    from ctypes import byref
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2OK, fmi2Warning
+    from fmpy.logging import addLoggerProxy
+
+    md = read_model_description(str(plant_fmu))
+    var = {v.name: v for v in md.modelVariables}
+    assert (var["wheel1.liftoff"].type, var["wheel1.liftoff"].variability) == ("Boolean", "discrete")
+    assert (var["wheel1.stroke_stop"].type, var["wheel1.stroke_stop"].variability) == ("Integer", "discrete")
+    assert var["stroke_limit_compression"].variability == "tunable"
+    assert float(var["stroke_limit_compression"].start) == 0.08
+    assert var["wheel1.static_tyre_deflection"].causality == "calculatedParameter"
+    deps = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs}
+    assert deps["wheel1.liftoff"] == [] and deps["wheel4.stroke_stop"] == []
+
+    log = []
+
+    def logger(env, name, status, category, message):
+        log.append((status, category.decode(), message.decode()))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    addLoggerProxy(byref(cb))  # formats the variadic "%s" message for Python
+    unzipdir = extract(str(plant_fmu), unzipdir=str(tmp_path / "fmu"))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
+    fmu.instantiate(callbacks=cb)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    delta = fmu.getReal([vr["wheel1.static_tyre_deflection"]])[0]
+    assert abs(delta - 0.02057674) < 1e-8, delta
+    flags = [vr[f"wheel{i}.liftoff"] for i in range(1, 5)]
+    stops = [vr[f"wheel{i}.stroke_stop"] for i in range(1, 5)]
+    dt, n = 1e-3, 400
+    status, lifted, zt1 = [], [], []
+    for k in range(n):
+        if k == 100:
+            fmu.setReal([vr["zr1"]], [-0.06])
+        status.append(fmu.fmi2DoStep(fmu.component, k * dt, dt, 1))
+        lifted.append(fmu.getBoolean(flags))
+        assert fmu.getInteger(stops) == [0, 0, 0, 0], k
+        zt1.append(fmu.getReal([vr["zt1"]])[0])
+    fmu.terminate()
+    fmu.freeInstance()
+
+    assert [k for k, s in enumerate(status) if s != fmi2OK] == [100]
+    assert status[100] == fmi2Warning
+    on = [k for k in range(n) if lifted[k][0]]
+    assert on[0] == 100 and on == list(range(100, on[-1] + 1)), on
+    assert 100 < on[-1] < 200, "back on the road within 0.1 s"
+    assert all(zt1[k] < -delta for k in on) and all(zt1[k] >= -delta for k in range(n) if k not in on)
+    assert not any(any(f[1:]) for f in lifted), "only wheel 1 lifts off"
+    warnings = [m for s, c, m in log if s == fmi2Warning]
+    assert len(warnings) == 1, log
+    assert [c for s, c, m in log if s == fmi2Warning] == ["logStatusWarning"]
+    assert "wheel 1 (front-left) tyre lifted off at t = 0.101000 s" in warnings[0], warnings[0]
