@@ -15,11 +15,13 @@
  *   ROAD.f64: N x 4 float64 (row-major); OUT_VRS: comma-separated value references of the
  *   plant outputs to check each step.
  * prints one line: steps=K status=S failed_call=NAME nonfinite_ok=M seconds=T
- *   after_get_status=C,P after_nonfinite_ok=A
+ *   after_get_status=C,P after_nonfinite_ok=A warnings=W
  *   (K steps completed; S the first non-OK status, 0 if none; M the number of non-finite
  *   values read after fmi2OK calls, included A — must be 0; after a refused step (Discard or
  *   Error) the controller's forces and the plant's outputs are read once more: C, P the
- *   statuses of these reads (-1 if not done), A the non-finite values they gave with fmi2OK).
+ *   statuses of these reads (-1 if not done), A the non-finite values they gave with fmi2OK;
+ *   W the doSteps that returned fmi2Warning: the step was completed and the loop goes on, e.g.
+ *   the plant's tyre lift-off or stroke-stop warning).
  * exit status: 0 ran (see the line), 2 usage or loading error.
  */
 #include "../include/dynload.h" /* dlopen/dlsym, or LoadLibrary on Windows */
@@ -99,6 +101,17 @@ static int ok(fmi2Status s, const char *what) {
     return 0;
 }
 
+static long warnings = 0;
+
+/* a doStep: fmi2OK, or fmi2Warning (completed, counted in warnings) */
+static int step_ok(fmi2Status s, const char *what) {
+    if (s == fmi2Warning) {
+        warnings++;
+        return 1;
+    }
+    return ok(s, what);
+}
+
 static void finite_check(const double *v, size_t n) {
     for (size_t i = 0; i < n; i++)
         if (!isfinite(v[i])) nonfinite++;
@@ -168,7 +181,8 @@ int main(int argc, char **argv) {
         if (!ok(p.SetReal(p.c, zr_vr, 4, road + 4 * k), "plant set zr") || !ok(p.SetReal(p.c, pf_vr, 4, f), "plant set F") ||
             !ok(c.SetReal(c.c, ca_vr, 4, a), "controller set a"))
             break;
-        if (!ok(p.DoStep(p.c, k * h, h, 1), "plant doStep") || !ok(c.DoStep(c.c, k * h, h, 1), "controller doStep"))
+        if (!step_ok(p.DoStep(p.c, k * h, h, 1), "plant doStep") ||
+            !step_ok(c.DoStep(c.c, k * h, h, 1), "controller doStep"))
             break;
     }
     clock_gettime(CLOCK_MONOTONIC, &t1);
@@ -198,9 +212,9 @@ int main(int argc, char **argv) {
         c.FreeInstance(c.c);
     }
     printf("steps=%ld status=%d failed_call=%s nonfinite_ok=%ld seconds=%.3f after_get_status=%d,%d "
-           "after_nonfinite_ok=%ld\n", k, status, failed, nonfinite,
+           "after_nonfinite_ok=%ld warnings=%ld\n", k, status, failed, nonfinite,
            (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec), after_c, after_p,
-           after_nonfinite);
+           after_nonfinite, warnings);
     free(road);
     free(out);
     return 0;

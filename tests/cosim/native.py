@@ -45,7 +45,8 @@ class Extracted:
         self.lib = self.dir / "binaries" / "linux64" / f"{mi}.so"
         self.guid = self.md.guid
         self.resource_uri = (self.dir / "resources").as_uri()
-        self.outputs = [v.valueReference for v in self.md.modelVariables if v.causality == "output"]
+        self.outputs = [v.valueReference for v in self.md.modelVariables
+                        if v.causality == "output" and v.type == "Real"]
 
     def cleanup(self):
         shutil.rmtree(self.dir, ignore_errors=True)
@@ -59,8 +60,8 @@ def driver_args(plant_lib, plant_guid, ctl_lib, ctl_guid, resource_uri, design, 
 
 
 def parse_summary(stdout, stderr=""):
-    """loop_driver.c's summary line: {steps, status, failed_call, nonfinite_ok, seconds} and, where
-    printed, after_get_status and after_nonfinite_ok."""
+    """loop_driver.c's summary line: {steps, status, failed_call, nonfinite_ok, seconds, warnings}
+    and, where printed, after_get_status and after_nonfinite_ok."""
     m = re.search(r"steps=(\d+) status=(\d+) failed_call=(\S*) nonfinite_ok=(\d+) seconds=([\d.]+)", stdout)
     if m is None:
         raise RuntimeError(f"loop_driver printed no summary: {stdout[-500:]!r} {stderr[-500:]!r}")
@@ -70,6 +71,8 @@ def parse_summary(stdout, stderr=""):
     if m:
         info["after_get_status"] = (int(m.group(1)), int(m.group(2)))
         info["after_nonfinite_ok"] = int(m.group(3))
+    m = re.search(r"warnings=(\d+)", stdout)
+    info["warnings"] = int(m.group(1)) if m else 0
     return info
 
 

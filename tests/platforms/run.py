@@ -120,7 +120,8 @@ class Extracted:
         self.id = self.md.coSimulation.modelIdentifier
         self.guid = self.md.guid
         self.resources = self.dir / "resources"
-        self.outputs = [v.valueReference for v in self.md.modelVariables if v.causality == "output"]
+        self.outputs = [v.valueReference for v in self.md.modelVariables
+                        if v.causality == "output" and v.type == "Real"]
 
     def lib(self, platform: str) -> pathlib.Path:
         return self.dir / "binaries" / platform / f"{self.id}.{EXT[platform]}"

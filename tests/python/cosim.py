@@ -79,7 +79,7 @@ def run_loop(plant_fmu, controller_fmu, road, design, dt=1e-3, order="jacobi", r
         params = {"design": design}
         params.update(controller_params or {})
         ctl = Slave(controller_fmu, "controller", params)
-    names = record or [v.name for v in plant.md.modelVariables if v.causality == "output"]
+    names = record or [v.name for v in plant.md.modelVariables if v.causality == "output" and v.type == "Real"]
     rec = plant.port(names)
     zr = plant.port(["zr1", "zr2", "zr3", "zr4"])
     pf = plant.port(["F1", "F2", "F3", "F4"])

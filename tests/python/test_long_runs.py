@@ -114,7 +114,7 @@ def test_extreme_run_through_fmpy_checks_every_call(plant_fmu, controller_fmu):
     _, road = road_profile("H", speed=16.6, duration=10.0, dt=1e-3, seed=3)
     plant = Slave(plant_fmu, "plant")
     ctl = Slave(controller_fmu, "controller", {"design": "SeatPosition", "force_limit": 50.0})
-    outs = plant.port([v.name for v in plant.md.modelVariables if v.causality == "output"])
+    outs = plant.port([v.name for v in plant.md.modelVariables if v.causality == "output" and v.type == "Real"])
     zr, pf = plant.port(["zr1", "zr2", "zr3", "zr4"]), plant.port(["F1", "F2", "F3", "F4"])
     sens = plant.port(["sensor.a1", "sensor.a2", "sensor.a3", "sensor.a4"])
     ca, cf = ctl.port(["a1", "a2", "a3", "a4"]), ctl.port(["F1", "F2", "F3", "F4"])
