@@ -90,7 +90,8 @@ def test_extreme_roads_and_force_limits(fmus, driver, design, cls, limit):
     _, road = road_profile(cls, speed=16.6, duration=10.0, dt=1e-3, seed=3)
     info, y = native.run(*fmus, road, design, limit, exe=driver)
     print(f"\nclass {cls}, {design}, force_limit {limit:g} N: {info['steps']} steps, status {info['status']}"
-          f" ({info['failed_call']}) {info['stderr'].strip()[:160]} max|F| {np.abs(y[:, 1:]).max():.1f} N")
+          f" ({info['failed_call']}) {info['stderr'].strip()[:160]} max|F| {np.abs(y[:, 1:]).max():.1f} N,"
+          f" {info['warnings']} doSteps with fmi2Warning (the plant's stroke-stop / lift-off warnings)")
     assert info["nonfinite_ok"] == 0, info
     assert np.all(np.isfinite(y))
     if info["status"] == 0:
