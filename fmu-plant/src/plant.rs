@@ -75,6 +75,42 @@ fn check_stroke_limit(k: usize, v: f64) -> Result<(), ModelError> {
     }
 }
 
+/// One output row `y_j = C_j x + D_j u` as its non-zero entries: the strokes and tyre
+/// deformations checked after every step have 2-5 of them (MODEL.md, eq (5)), so the check
+/// costs a few multiplications instead of a dense row.
+#[derive(Debug, Clone)]
+struct SparseRow {
+    x: Vec<(usize, f64)>,
+    u: Vec<(usize, f64)>,
+}
+
+impl SparseRow {
+    fn new(lin: &LinearPlant, j: usize) -> Self {
+        let nz = |m: &DMatrix<f64>| -> Vec<(usize, f64)> {
+            m.row(j)
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| **c != 0.0)
+                .map(|(i, c)| (i, *c))
+                .collect()
+        };
+        SparseRow {
+            x: nz(&lin.c),
+            u: nz(&lin.d),
+        }
+    }
+
+    /// `C_j x + D_j u` over the non-zero entries (no allocation).
+    fn eval(&self, x: &DVector<f64>, u: &DVector<f64>) -> f64 {
+        let dot = |e: &[(usize, f64)], v: &DVector<f64>| -> f64 {
+            e.iter()
+                .map(|&(i, c)| c * v.get(i).copied().unwrap_or(0.0))
+                .sum()
+        };
+        dot(&self.x, x) + dot(&self.u, u)
+    }
+}
+
 /// The range-of-validity flags of one wheel at the end of the last step.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 struct WheelFlags {
@@ -100,9 +136,9 @@ struct Sim {
     /// Rows of C and D of the sensors a1..a4.
     c_a: DMatrix<f64>,
     d_a: DMatrix<f64>,
-    /// Output rows of the strokes zs1..zs4 and the tyre deformations zt1..zt4.
-    zs_rows: [usize; 4],
-    zt_rows: [usize; 4],
+    /// The strokes zs1..zs4 and the tyre deformations zt1..zt4 as sparse output rows.
+    zs: [SparseRow; 4],
+    zt: [SparseRow; 4],
     /// Static tyre deflections [m] (`VehicleParams::static_tyre_deflections`).
     static_deflection: [f64; 4],
 }
@@ -163,6 +199,8 @@ impl Plant {
             }
             let c_a = DMatrix::from_fn(4, n, |i, j| lin.c[(a_rows[i], j)]);
             let d_a = DMatrix::from_fn(4, lin.d.ncols(), |i, j| lin.d[(a_rows[i], j)]);
+            let zs = zs_rows.map(|j| SparseRow::new(&lin, j));
+            let zt = zt_rows.map(|j| SparseRow::new(&lin, j));
             self.sim = Some(Sim {
                 ct: lin.c.transpose(),
                 dt: lin.d.transpose(),
@@ -173,8 +211,8 @@ impl Plant {
                 work: Vec::new(),
                 c_a,
                 d_a,
-                zs_rows,
-                zt_rows,
+                zs,
+                zt,
                 static_deflection: self.params.vehicle.static_tyre_deflections(),
             });
         }
@@ -211,12 +249,12 @@ impl Plant {
     /// `StepStatus::Warning` if any was logged. Allocates only to format such a warning.
     fn check_limits(&mut self, t_end: f64, log: &Log) -> Result<StepStatus, ModelError> {
         let sim = self.sim.as_ref().ok_or(NOT_BUILT)?;
-        let (zs_rows, zt_rows, delta) = (sim.zs_rows, sim.zt_rows, sim.static_deflection);
+        let delta = sim.static_deflection;
         let [compression, extension] = self.stroke_limits;
         let mut status = StepStatus::Ok;
         for i in 0..4 {
-            let zs = self.output(zs_rows[i])?;
-            let zt = self.output(zt_rows[i])?;
+            let zs = sim.zs[i].eval(&self.x, &self.u);
+            let zt = sim.zt[i].eval(&self.x, &self.u);
             let stroke = stroke_state(zs, compression, extension) as i8;
             let liftoff = lifted_off(zt, delta[i]);
             let n = i + 1;
@@ -684,6 +722,21 @@ mod tests {
         }
         assert_eq!(statuses[0], StepStatus::Warning);
         assert!(statuses[1..].iter().all(|s| *s == StepStatus::Ok));
+        // the sparse rows of the check are the dense outputs zs_i, zt_i
+        p.set_real(binding("F3"), 800.0).unwrap();
+        p.do_step(0.3, 1e-3, &log).unwrap();
+        for i in 0..4 {
+            let sim = p.sim.clone().unwrap();
+            for (row, name) in [(&sim.zs[i], "zs"), (&sim.zt[i], "zt")] {
+                let dense = p.get_real(binding(&format!("{name}{}", i + 1))).unwrap();
+                let sparse = row.eval(&p.x, &p.u);
+                assert!(
+                    (sparse - dense).abs() <= 1e-15 * dense.abs().max(1e-3),
+                    "{name}{i}: {sparse} vs {dense}"
+                );
+                assert!(row.x.len() + row.u.len() <= 5);
+            }
+        }
         assert_eq!(p.get_boolean(binding("wheel2.liftoff")), Ok(false));
         assert_eq!(p.get_integer(binding("wheel2.stroke_stop")), Ok(0));
     }
