@@ -80,9 +80,8 @@ def test_pothole_lift_off_flag_and_warning_through_fmpy(plant_fmu, tmp_path):
     """Open loop (no controller): a 6 cm drop of the road under wheel 1 at t = 0.1 s lifts its
     tyre off. fmpy gets fmi2Warning from that one doStep and one logStatusWarning message; the
     Boolean output wheel1.liftoff is true until the wheel is back on the road."""
-    from ctypes import byref
+    import ctypes
     from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2OK, fmi2Warning
-    from fmpy.logging import addLoggerProxy
 
     md = read_model_description(str(plant_fmu))
     var = {v.name: v for v in md.modelVariables}
@@ -96,12 +95,18 @@ def test_pothole_lift_off_flag_and_warning_through_fmpy(plant_fmu, tmp_path):
 
     log = []
 
-    def logger(env, name, status, category, message):
+    # The layer calls the variadic logger with the format "%s" and the message; on x86-64 and
+    # AArch64 Linux that one variadic char* arrives like a sixth fixed argument (as in
+    # tests/misuse/fmi2.py). fmpy's addLoggerProxy is not used: it keeps one process-wide
+    # logger, which would outlive this test's callback.
+    @ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
+                      ctypes.c_char_p, ctypes.c_char_p)
+    def logger(env, name, status, category, fmt, message):
+        assert fmt == b"%s"
         log.append((status, category.decode(), message.decode()))
 
     cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(logger)
-    addLoggerProxy(byref(cb))  # formats the variadic "%s" message for Python
+    cb.logger = ctypes.cast(logger, fmi2CallbackLoggerTYPE)
     unzipdir = extract(str(plant_fmu), unzipdir=str(tmp_path / "fmu"))
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
