@@ -25,6 +25,33 @@ struct Fmu {
     _cb: Box<fmi2CallbackFunctions>,
 }
 
+/// fmi2DeSerializeFMUstate of `bytes` into `g`, then fmi2SetFMUstate: the new state handle.
+fn restore(g: &Fmu, bytes: &[c_char]) -> fmi2FMUstate {
+    let mut s2: fmi2FMUstate = null_mut();
+    unsafe {
+        assert_eq!(
+            fmi::fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), bytes.len(), &mut s2),
+            fmi2OK
+        );
+        assert_eq!(fmi::fmi2SetFMUstate(g.c, s2), fmi2OK);
+    }
+    s2
+}
+
+/// fmi2SerializeFMUstate of the state `s` of `f` into a buffer of fmi2SerializedFMUstateSize.
+fn serialize(f: &Fmu, s: fmi2FMUstate) -> Vec<c_char> {
+    let mut n = 0usize;
+    unsafe {
+        assert_eq!(fmi::fmi2SerializedFMUstateSize(f.c, s, &mut n), fmi2OK);
+        let mut buf: Vec<c_char> = vec![0; n];
+        assert_eq!(
+            fmi::fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr(), n),
+            fmi2OK
+        );
+        buf
+    }
+}
+
 impl Fmu {
     fn new() -> Fmu {
         let cb = Box::new(fmi2CallbackFunctions {
@@ -317,25 +344,10 @@ fn state_get_set_serialize_continues_bit_identically() {
     }
     assert_eq!(cont(&f), first, "get/set state");
     // serialize, then restore into a fresh instance
-    let mut n = 0usize;
-    let bytes = unsafe {
-        assert_eq!(fmi::fmi2SerializedFMUstateSize(f.c, s, &mut n), fmi2OK);
-        let mut buf: Vec<c_char> = vec![0; n];
-        assert_eq!(
-            fmi::fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr(), n),
-            fmi2OK
-        );
-        buf
-    };
+    let bytes = serialize(&f, s);
+    let n = bytes.len();
     let g = Fmu::new();
-    let mut s2: fmi2FMUstate = null_mut();
-    unsafe {
-        assert_eq!(
-            fmi::fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), n, &mut s2),
-            fmi2OK
-        );
-        assert_eq!(fmi::fmi2SetFMUstate(g.c, s2), fmi2OK);
-    }
+    let mut s2 = restore(&g, &bytes);
     assert_eq!(
         cont(&g),
         first,
@@ -849,26 +861,10 @@ fn the_flags_survive_get_set_and_serialized_fmu_states() {
     assert_eq!(again, first, "the same excursion: no second warning");
     assert_eq!(warnings(&logged).len(), 1);
     // serialized into another instance
-    let mut n = 0usize;
-    let bytes = unsafe {
-        assert_eq!(fmi::fmi2SerializedFMUstateSize(f.c, s, &mut n), fmi2OK);
-        let mut buf: Vec<c_char> = vec![0; n];
-        assert_eq!(
-            fmi::fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr(), n),
-            fmi2OK
-        );
-        buf
-    };
+    let bytes = serialize(&f, s);
     let logged_g = Logged::default();
     let g = Fmu::with_log(&logged_g);
-    let mut s2: fmi2FMUstate = null_mut();
-    unsafe {
-        assert_eq!(
-            fmi::fmi2DeSerializeFMUstate(g.c, bytes.as_ptr(), n, &mut s2),
-            fmi2OK
-        );
-        assert_eq!(fmi::fmi2SetFMUstate(g.c, s2), fmi2OK);
-    }
+    let mut s2 = restore(&g, &bytes);
     assert!(g.liftoff(1));
     assert_eq!(cont(&g), first);
     assert!(warnings(&logged_g).is_empty());

@@ -1,6 +1,7 @@
 """Shared fixtures: where the repository, the built FMUs and the Rust tools are."""
 import os
 import pathlib
+import sys
 import subprocess
 
 import pytest
@@ -44,3 +45,14 @@ def _tool(name: str, package: str) -> pathlib.Path:
 @pytest.fixture(scope="session")
 def closed_loop_bin() -> pathlib.Path:
     return _tool("closed-loop", "fmu-controller")
+
+
+@pytest.fixture(scope="session")
+def native_fmus(plant_fmu, controller_fmu):
+    """Both FMUs extracted for the native C master (tests/cosim/native.py), removed at the end."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from cosim import native
+    e = native.Extracted(plant_fmu), native.Extracted(controller_fmu)
+    yield e
+    for x in e:
+        x.cleanup()

@@ -159,3 +159,15 @@ def run_loop(plant_fmu, controller_fmu, road, design, dt=1e-3, order="jacobi", r
     if ctl is not None:
         ctl.free()
     return names + ["F1", "F2", "F3", "F4"], out
+
+
+def against_analytic(y, stats, fs, discard):
+    """RMS force and head-1 Wk RMS of a loop record ``y`` (head1.az first, F1..F4 last) after
+    ``discard`` s at sample rate ``fs``, and their relative deviations from the analytic
+    ``stats`` (a design record's ``rms_force_n`` and ``weighted_rms``, head-1 at index 3):
+    (rms_force, head1, e_force, e_head1)."""
+    from ridecomfort import iso2631
+    F = y[int(discard * fs):, -4:]
+    rms_force = float(np.sqrt(np.mean(F ** 2)))
+    head1 = float(iso2631.weighted_rms(y[:, 0], fs, "Wk", discard=discard))
+    return rms_force, head1, rms_force / stats["rms_force_n"] - 1, head1 / stats["weighted_rms"][3] - 1

@@ -20,9 +20,8 @@ import pytest
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
 from cosim import native  # noqa: E402
-from python.cosim import DESIGNS, Slave  # noqa: E402
+from python.cosim import DESIGNS, Slave, against_analytic  # noqa: E402
 from reproduce.sim import matched_road  # noqa: E402
-from ridecomfort import iso2631  # noqa: E402
 from ridecomfort.iso8608 import road_profile  # noqa: E402
 
 FS = 1000.0
@@ -31,28 +30,20 @@ DISCARD = 5.0  # s: start-up (car at rest on a road not starting at 0) and the W
 
 
 @pytest.fixture(scope="module")
-def fmus(plant_fmu, controller_fmu):
-    e = native.Extracted(plant_fmu), native.Extracted(controller_fmu)
-    yield e
-    for x in e:
-        x.cleanup()
-
-
-@pytest.fixture(scope="module")
 def driver(tmp_path_factory):
     return native.compile_driver(tmp_path_factory.mktemp("driver"))
 
 
-def test_native_master_equals_fmpy_jacobi_loop(fmus, driver, plant_fmu, controller_fmu):
+def test_native_master_equals_fmpy_jacobi_loop(native_fmus, driver, plant_fmu, controller_fmu):
     from python.cosim import run_loop
     _, road = road_profile("C", speed=16.6, duration=2.0, dt=1e-3, seed=7)
-    info, y = native.run(*fmus, road, "Passenger", exe=driver)
+    info, y = native.run(*native_fmus, road, "Passenger", exe=driver)
     assert (info["steps"], info["status"], info["nonfinite_ok"]) == (len(road), 0, 0), info
     _, yf = run_loop(str(plant_fmu), str(controller_fmu), road, "Passenger", record=["head1.az"])
     assert np.array_equal(y, yf)
 
 
-def test_one_hour_passenger_matches_the_analytic_statistics(fmus, driver, plant_fmu):
+def test_one_hour_passenger_matches_the_analytic_statistics(native_fmus, driver, plant_fmu):
     from pathlib import Path
     rec = json.loads((Path(plant_fmu).parent / "designs" / "passenger.json").read_text())["discrete"]["record"]
     st, w = rec["stats"], rec["weights"]
@@ -60,7 +51,7 @@ def test_one_hour_passenger_matches_the_analytic_statistics(fmus, driver, plant_
     road = matched_road(HOUR_STEPS * 1e-3, 11, float(w.get("road_cutoff_cycles_per_m", 0.01)),
                         float(w.get("road_gd_n0", 256e-6)), float(w.get("speed", 16.6)))[:HOUR_STEPS]
     t_road = time.perf_counter() - t0
-    info, y = native.run(*fmus, road, "Passenger", exe=driver)
+    info, y = native.run(*native_fmus, road, "Passenger", exe=driver)
     assert (info["steps"], info["status"], info["nonfinite_ok"]) == (HOUR_STEPS, 0, 0), info
     assert np.all(np.isfinite(y))
     n0 = int(DISCARD * FS)
@@ -69,10 +60,7 @@ def test_one_hour_passenger_matches_the_analytic_statistics(fmus, driver, plant_
     assert np.abs(y).max() < 1e5
     first, last = np.sqrt(np.mean(F[:600_000] ** 2)), np.sqrt(np.mean(F[-600_000:] ** 2))
     assert 0.9 < last / first < 1.1, (first, last)
-    rms_force = float(np.sqrt(np.mean(F ** 2)))
-    head1 = float(iso2631.weighted_rms(y[:, 0], FS, "Wk", discard=DISCARD))
-    e_f = rms_force / st["rms_force_n"] - 1
-    e_h = head1 / st["weighted_rms"][3] - 1
+    rms_force, head1, e_f, e_h = against_analytic(y, st, FS, DISCARD)
     print(f"\n1 h Passenger through the FMU binaries: {info['seconds']:.1f} s for {HOUR_STEPS} steps "
           f"({1e6 * info['seconds'] / HOUR_STEPS:.2f} us/step; road {t_road:.1f} s); "
           f"RMS force {rms_force:.2f} N vs analytic {st['rms_force_n']:.2f} N ({100 * e_f:+.2f} %), "
@@ -85,10 +73,10 @@ CASES = [(cls, lim) for cls in ("C", "H") for lim in (0.0, 500.0, 50.0)]
 
 @pytest.mark.parametrize("design", DESIGNS)
 @pytest.mark.parametrize("cls,limit", CASES)
-def test_extreme_roads_and_force_limits(fmus, driver, design, cls, limit):
+def test_extreme_roads_and_force_limits(native_fmus, driver, design, cls, limit):
     n = 10_001
     _, road = road_profile(cls, speed=16.6, duration=10.0, dt=1e-3, seed=3)
-    info, y = native.run(*fmus, road, design, limit, exe=driver)
+    info, y = native.run(*native_fmus, road, design, limit, exe=driver)
     print(f"\nclass {cls}, {design}, force_limit {limit:g} N: {info['steps']} steps, status {info['status']}"
           f" ({info['failed_call']}) {info['stderr'].strip()[:160]} max|F| {np.abs(y[:, 1:]).max():.1f} N,"
           f" {info['warnings']} doSteps with fmi2Warning (the plant's stroke-stop / lift-off warnings)")

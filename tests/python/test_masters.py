@@ -149,14 +149,6 @@ def test_fmpy_ssp_runner_with_road_inputs(plant_fmu, controller_fmu, road, tmp_p
     _check(np.vstack([y, y[-1:]]), yref, "fmpy SSP Passenger road inputs (delayed one step) 10 s")
 
 
-@pytest.fixture(scope="module")
-def native_fmus(plant_fmu, controller_fmu):
-    e = native.Extracted(plant_fmu), native.Extracted(controller_fmu)
-    yield e
-    for x in e:
-        x.cleanup()
-
-
 @pytest.mark.parametrize("design", DESIGNS)
 def test_native_master_orders_match_fmpy_run_loop(native_fmus, plant_fmu, controller_fmu, road, design,
                                                   tmp_path):

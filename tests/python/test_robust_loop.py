@@ -15,9 +15,8 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
-from python.cosim import DESIGNS, run_loop  # noqa: E402
+from python.cosim import DESIGNS, against_analytic, run_loop  # noqa: E402
 from reproduce.sim import matched_road  # noqa: E402
-from ridecomfort import iso2631  # noqa: E402
 
 FS = 1000.0
 KEY = {"Passenger": "passenger", "SeatPosition": "seat", "VehicleCoG": "cog"}
@@ -54,10 +53,7 @@ def test_other_masters_match_the_analytic_loop_at_their_delay(plant_fmu, control
     assert np.abs(F).max() < 2e4
     first, last = np.sqrt(np.mean(F[:60_000] ** 2)), np.sqrt(np.mean(F[-60_000:] ** 2))
     assert 0.7 < last / first < 1.4, ("no growth", first, last)
-    rms_force = float(np.sqrt(np.mean(F ** 2)))
-    head1 = float(iso2631.weighted_rms(y[:, 0], FS, "Wk", discard=DISCARD))
-    e_f = rms_force / at["rms_force_n"] - 1
-    e_h = head1 / at["weighted_rms"][3] - 1
+    rms_force, head1, e_f, e_h = against_analytic(y, at, FS, DISCARD)
     print(f"\n{design} {order} latency {latency} (loop delay {delay}), {LONG:.0f} s: RMS force "
           f"{rms_force:.1f} N vs analytic {at['rms_force_n']:.1f} ({100 * e_f:+.2f} %), head-1 Wk "
           f"{head1:.4f} vs {at['weighted_rms'][3]:.4f} m/s2 ({100 * e_h:+.2f} %)")
