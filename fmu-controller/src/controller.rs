@@ -141,14 +141,29 @@ pub fn delay_radii(
         .collect()
 }
 
-/// The controller in real Schur coordinates x̃ = Qᵀx: `(T, QᵀB, CQ, D)` with `T = QᵀAQ`
-/// quasi-upper-triangular (nalgebra's real Schur form; the entries below the first
-/// subdiagonal, rounding residue, must be below 1e-13·‖A‖_F and are set to zero), or `None`
-/// if the Schur iteration does not converge or the residue is larger.
-fn schur_coordinates(k: &Matrices) -> Option<(DMatrix<f64>, Matrices)> {
+/// Deflation tolerance of the real Schur iteration of [`schur_coordinates`]: nalgebra's
+/// criterion with ε = f64::EPSILON did not converge in 10 000 iterations on the 69- and
+/// 85-state designs (their eigenvalues cluster near z = 1); 1e-14 converges in 1.5–3 ms after
+/// balancing, with ‖Q T Qᵀ − Ã‖_F / ‖Ã‖_F ≈ 3e-14 (2-vCPU AMD EPYC VM).
+const SCHUR_EPS: f64 = 1e-14;
+/// Iteration cap of that Schur iteration (the dense coordinates are used if it is reached).
+const SCHUR_MAX_ITER: usize = 1000;
+
+/// The controller in balanced real Schur coordinates x = D Q x̃: `(T, QᵀD⁻¹B, C D Q, D_K)`
+/// with `T = Qᵀ Ã Q` quasi-upper-triangular, `Ã = D⁻¹ A D` balanced by powers of 2
+/// ([`hinf::decomp::balance`], exact in floating point) and Q orthogonal (nalgebra's real
+/// Schur form, [`SCHUR_EPS`], [`SCHUR_MAX_ITER`]; the entries below the first subdiagonal,
+/// rounding residue, must be below 1e-13·‖Ã‖_F and are set to zero), or `None` if the Schur
+/// iteration does not converge, the residue is larger or the impulse response changed
+/// ([`same_markov_parameters`]).
+fn schur_coordinates(k: &Matrices) -> Option<Matrices> {
     let n = k.a.nrows();
-    let (q, mut t) = nalgebra::linalg::Schur::try_new(k.a.clone(), f64::EPSILON, 10_000)?.unpack();
-    let tol = 1e-13 * k.a.norm();
+    let (ab, d) = hinf::decomp::balance(&k.a);
+    if d.len() != n {
+        return None;
+    }
+    let tol = 1e-13 * ab.norm();
+    let (q, mut t) = nalgebra::linalg::Schur::try_new(ab, SCHUR_EPS, SCHUR_MAX_ITER)?.unpack();
     for j in 0..n {
         for i in j + 2..n {
             if t[(i, j)].abs() > tol {
@@ -160,23 +175,61 @@ fn schur_coordinates(k: &Matrices) -> Option<(DMatrix<f64>, Matrices)> {
     if t.iter().chain(q.iter()).any(|v| !v.is_finite()) {
         return None;
     }
+    // D⁻¹ B and C D: rows / columns scaled by powers of 2
+    let mut db = k.b.clone();
+    let mut cd = k.c.clone();
+    for (i, di) in d.iter().enumerate() {
+        db.row_mut(i).unscale_mut(*di);
+        cd.column_mut(i).scale_mut(*di);
+    }
     let m = Matrices {
         a: t,
-        b: q.transpose() * &k.b,
-        c: &k.c * &q,
+        b: q.transpose() * db,
+        c: cd * &q,
         d: k.d.clone(),
     };
-    Some((q, m))
+    same_markov_parameters(k, &m).then_some(m)
 }
+
+/// Whether the realizations `k` and `m` have the same first [`MARKOV_SAMPLES`] Markov
+/// parameters applied to one input direction, C Aʲ B w with w = (1, 1/2, 1/4, 1/8) (the
+/// impulse response; matrix–vector products only), within 1e-10 of their largest entry: the
+/// check that a change of coordinates kept the controller. A Schur form with a small backward
+/// error can still move an ill-conditioned eigenvalue: for the 85-state Passenger design (an
+/// unstable pair at |z| = 1.024 among eigenvalues clustered near z = 1) the balanced Schur
+/// coordinates changed the forces by 4e-5 of their peak over 500 samples (`tests/abi.rs`), the
+/// Seat and CoG designs' by 2e-12.
+fn same_markov_parameters(k: &Matrices, m: &Matrices) -> bool {
+    let w = DVector::from_row_slice(&[1.0, 0.5, 0.25, 0.125]);
+    let (mut xk, mut xm) = (&k.b * &w, &m.b * &w);
+    let (mut nk, mut nm) = (xk.clone(), xm.clone());
+    let (mut hk, mut hm) = (DVector::zeros(k.c.nrows()), DVector::zeros(m.c.nrows()));
+    let (mut err, mut peak) = (0.0_f64, 0.0_f64);
+    for _ in 0..MARKOV_SAMPLES {
+        hk.gemv(1.0, &k.c, &xk, 0.0);
+        hm.gemv(1.0, &m.c, &xm, 0.0);
+        for (a, b) in hk.iter().zip(hm.iter()) {
+            err = err.max((a - b).abs());
+            peak = peak.max(a.abs());
+        }
+        nk.gemv(1.0, &k.a, &xk, 0.0);
+        nm.gemv(1.0, &m.a, &xm, 0.0);
+        std::mem::swap(&mut xk, &mut nk);
+        std::mem::swap(&mut xm, &mut nm);
+    }
+    err.is_finite() && err <= 1e-10 * peak
+}
+
+/// Number of Markov parameters [`same_markov_parameters`] compares.
+const MARKOV_SAMPLES: usize = 200;
 
 /// Running controller: matrices, state and buffers (no allocation per sample).
 ///
 /// One sample is one matrix–vector product `[v; x̃⁺] = M [x̃; y]` with the fused column-major
 /// `M = [[C̃, D], [T, B̃]]` of the controller in real Schur coordinates
 /// ([`schur_coordinates`]): column j of T has only j + 2 leading non-zeros, so the product
-/// touches 2455 instead of 4225 entries for the 61-state designs, and the controller's and
-/// the plant's matrices fit in a 48 KB L1 cache together. The orthogonal change of
-/// coordinates changes the forces by rounding only (≈ 4e-12 relative to their peak,
+/// touches 4435 instead of 7921 entries for the 85-state Passenger design. The change of
+/// coordinates (exact powers of 2 and an orthogonal Q) changes the forces by rounding only (≈ 4e-12 relative to their peak,
 /// `tests/abi.rs`, which allows 1e-11). If the Schur form is not available, the shipped
 /// coordinates are used as they are.
 #[derive(Debug, Clone)]
@@ -200,7 +253,7 @@ impl Running {
     fn new(k: Matrices) -> Self {
         let n = k.a.nrows();
         let (tri, m) = match schur_coordinates(&k) {
-            Some((_, m)) => (true, m),
+            Some(m) => (true, m),
             None => (false, k.clone()),
         };
         let fused = Fused::new(
@@ -674,9 +727,19 @@ impl FmuModel for Controller {
                 c: read(4, n)?,
                 d: read(4, 4)?,
             };
+            // a state of this instance's own controller: its running coordinates and anti-windup
+            // model are reused (they are computed from the matrices deterministically)
+            let own = self
+                .run
+                .as_ref()
+                .filter(|run| run.k == k && self.sample_period == c.sample_period);
             let f = c.f;
-            c.start(k);
+            match own {
+                Some(run) => c.run = Some(run.clone()),
+                None => c.start(k),
+            }
             c.f = f;
+            let own_model = own.and_then(|run| run.aw.clone());
             if let Some(run) = c.run.as_mut() {
                 r.f64s_into(run.x_mut())?;
                 r.f64s_into(&mut run.y)?;
@@ -684,7 +747,10 @@ impl FmuModel for Controller {
             let aw = match r.u8()? {
                 0 => None,
                 1 => {
-                    let mut m = c.plant_model()?;
+                    let mut m = match own_model {
+                        Some(m) => m,
+                        None => c.plant_model()?,
+                    };
                     if r.u32()? as usize != m.n_states() {
                         return Err(invalid("anti-windup model size differs"));
                     }
@@ -867,6 +933,17 @@ mod tests {
         assert_eq!(r.iter().map(|x| x.0).collect::<Vec<_>>(), vec![0, 1, 2]);
         assert!(r[1].1 < 1.0, "the design loop: {r:?}");
         assert!(r[0].1 >= 1.0, "a sequential master at 2 ms: {r:?}");
+    }
+
+    #[test]
+    fn schur_coordinates_keep_the_impulse_response_and_the_check_sees_a_change() {
+        let k = matrices(false);
+        let m = schur_coordinates(&k).unwrap();
+        assert_eq!(m.a[(2, 0)], 0.0, "quasi-upper-triangular");
+        assert!(same_markov_parameters(&k, &m));
+        let mut changed = m.clone();
+        changed.a[(0, 0)] += 1e-6;
+        assert!(!same_markov_parameters(&k, &changed));
     }
 
     #[test]
