@@ -308,7 +308,7 @@ impl<M: FmuModel + Clone> Instance<M> {
     /// `fmi2Reset`: back to the state after `fmi2Instantiate`, all values at their starts.
     pub fn reset(&mut self) -> Res<fmi2Status> {
         self.require(LIVE_STATES)?;
-        self.model = M::instantiate(&self.ctx, &self.log)?;
+        self.model.reset(&self.ctx, &self.log)?;
         self.state = Instantiated;
         self.time = 0.0;
         self.experiment = Experiment {

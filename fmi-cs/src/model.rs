@@ -163,9 +163,16 @@ pub trait FmuModel: Sized + Send + 'static {
     /// The variable table with its generated XML (built once per process; immutable).
     fn spec() -> &'static Described<Self::Binding>;
 
-    /// Creates an instance with all variables at their start values (`fmi2Instantiate`; also
-    /// used by `fmi2Reset`).
+    /// Creates an instance with all variables at their start values (`fmi2Instantiate`).
     fn instantiate(ctx: &InstanceContext, log: &Log) -> Result<Self, ModelError>;
+
+    /// `fmi2Reset`: every variable back at its start value, as after `fmi2Instantiate`. The
+    /// default instantiates the model again; a model that read resources at instantiation may
+    /// keep them. On an error the model is left as it was.
+    fn reset(&mut self, ctx: &InstanceContext, log: &Log) -> Result<(), ModelError> {
+        *self = Self::instantiate(ctx, log)?;
+        Ok(())
+    }
 
     /// Reads a real; an `Err` (e.g. outputs before the parameters form a valid model) is
     /// reported as `fmi2Error`.

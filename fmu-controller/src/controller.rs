@@ -482,6 +482,12 @@ impl FmuModel for Controller {
         Ok(Controller::with_resources(Arc::new(Resources::load(dir)?)))
     }
 
+    /// Start values again, with the resources read at instantiation (not read again).
+    fn reset(&mut self, _ctx: &InstanceContext, _log: &Log) -> Result<(), ModelError> {
+        *self = Controller::with_resources(self.res.clone());
+        Ok(())
+    }
+
     fn get_real(&mut self, b: Binding) -> Result<f64, ModelError> {
         match b {
             Binding::Input(i) => Ok(self.y[i]),
