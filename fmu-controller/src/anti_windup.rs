@@ -51,6 +51,19 @@ pub fn needs_anti_windup(a: &DMatrix<f64>) -> Result<bool, hinf::HinfError> {
     Ok(a.nrows() > 0 && hinf::linalg::spectral_radius(a)? >= 1.0)
 }
 
+/// The anti-windup of a discrete controller with state matrix `a` at sample period `dt` [s]
+/// (the rule of the FMU and of the `closed-loop` reference): a [`ModelRecovery`] of the plant
+/// at its default parameters if the controller is open-loop unstable ([`needs_anti_windup`]),
+/// `None` if it is stable (clipped as it is). Errors as text (eigenvalues, plant model).
+pub fn for_controller(a: &DMatrix<f64>, dt: f64) -> Result<Option<ModelRecovery>, String> {
+    if !needs_anti_windup(a).map_err(|e| format!("controller eigenvalues: {e}"))? {
+        return Ok(None);
+    }
+    ModelRecovery::new(&PlantParams::default(), dt)
+        .map(Some)
+        .map_err(|e| format!("anti-windup plant model: {e}"))
+}
+
 /// The plant model and its state (no allocation per sample).
 #[derive(Debug, Clone)]
 pub struct ModelRecovery {

@@ -1,6 +1,6 @@
 //! The `HinfController` model: a discrete state-space controller run at its sample period.
 
-use crate::anti_windup::{needs_anti_windup, ModelRecovery};
+use crate::anti_windup::{for_controller, ModelRecovery};
 use crate::variables::{design_of, spec, Binding, DEFAULT_SAMPLE_PERIOD};
 use fmi_cs::spec::BaseType;
 use fmi_cs::{
@@ -581,22 +581,20 @@ impl FmuModel for Controller {
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
         let k = self.matrices(log)?;
         let aw = if self.force_limit > 0.0 && self.anti_windup {
-            let unstable = needs_anti_windup(&k.a).map_err(|e| ModelError::Numerical {
-                reason: format!("controller eigenvalues: {e}"),
-            })?;
-            if unstable {
-                log.info(&format!(
-                    "force_limit {} N with model-recovery anti-windup (open-loop unstable controller)",
-                    self.force_limit
-                ));
-                Some(self.plant_model()?)
-            } else {
-                log.info(&format!(
-                    "force_limit {} N, plain clipping (open-loop stable controller)",
-                    self.force_limit
-                ));
-                None
-            }
+            let aw =
+                for_controller(&k.a, self.sample_period).map_err(|e| ModelError::Numerical {
+                    reason: format!("{e} (set anti_windup = false for plain clipping)"),
+                })?;
+            log.info(&format!(
+                "force_limit {} N, {}",
+                self.force_limit,
+                if aw.is_some() {
+                    "model-recovery anti-windup (open-loop unstable controller)"
+                } else {
+                    "plain clipping (open-loop stable controller)"
+                }
+            ));
+            aw
         } else {
             None
         };

@@ -14,7 +14,7 @@
 //! just before and just after the exchange, `sensor.a1..4`, then the forces F1..F4 applied from
 //! t_k.
 
-use fmu_controller::anti_windup::{needs_anti_windup, ModelRecovery};
+use fmu_controller::anti_windup::for_controller;
 use fmu_controller::Resources;
 use nalgebra::DVector;
 use std::process::ExitCode;
@@ -64,9 +64,7 @@ fn run(args: &[String]) -> Result<(), String> {
     };
     let lim = v["force_limit"].as_f64().unwrap_or(0.0);
     let mut aw = match (&k, lim > 0.0 && v["anti_windup"].as_bool().unwrap_or(true)) {
-        (Some(k), true) if needs_anti_windup(&k.a).map_err(|e| e.to_string())? => {
-            Some(ModelRecovery::new(&PlantParams::default(), dt).map_err(|e| e.to_string())?)
-        }
+        (Some(k), true) => for_controller(&k.a, dt)?,
         _ => None,
     };
     let road = v["road"].as_array().ok_or("road missing")?;
