@@ -5,12 +5,13 @@
 //! response to the clipping error Δ_k = u_k − v_k,
 //!
 //! ```text
-//! ξ_{k+1} = Φ ξ_k + Γ_F Δ_{k−1},    ŷ_{k+1} = C_a ξ_{k+1} + D_aF Δ_{k−1},
+//! ξ_{k+1} = Φ ξ_k + Γ_F Δ_{k−d},    ŷ_{k+1} = C_a ξ_{k+1} + D_aF Δ_{k−d},
 //! ```
 //!
-//! is subtracted from the measurements: the controller reads y_k − ŷ_k. Δ_{k−1} is the
-//! clipping error of the force the plant applies from t_k to t_{k+1} (a Jacobi master applies
-//! the command of the step at t_{k−1} from t_k on: the one-sample loop delay of the designs).
+//! is subtracted from the measurements: the controller reads y_k − ŷ_k. Δ_{k−d} is the
+//! clipping error of the force the plant applies from t_k to t_{k+1}, d the loop delay in
+//! samples (a Jacobi master applies the command of the step at t_{k−1} from t_k on, d = 1,
+//! the design loop delay; a sequential master d = 0; a rig's latency adds to it).
 //! If the model equals the plant, y − ŷ is the measurement the unlimited command would have
 //! produced, so the controller runs the unconstrained linear loop, stable by design, whatever
 //! the saturation does; the plant, stable itself, only sees a bounded force. Without
@@ -52,14 +53,18 @@ pub fn needs_anti_windup(a: &DMatrix<f64>) -> Result<bool, hinf::HinfError> {
 }
 
 /// The anti-windup of a discrete controller with state matrix `a` at sample period `dt` [s]
-/// (the rule of the FMU and of the `closed-loop` reference): a [`ModelRecovery`] of the plant
-/// at its default parameters if the controller is open-loop unstable ([`needs_anti_windup`]),
+/// and loop delay `delay` [samples] (the rule of the FMU and of the `closed-loop` reference):
+/// a [`ModelRecovery`] of the plant at its default parameters if the controller is open-loop unstable ([`needs_anti_windup`]),
 /// `None` if it is stable (clipped as it is). Errors as text (eigenvalues, plant model).
-pub fn for_controller(a: &DMatrix<f64>, dt: f64) -> Result<Option<ModelRecovery>, String> {
+pub fn for_controller(
+    a: &DMatrix<f64>,
+    dt: f64,
+    delay: usize,
+) -> Result<Option<ModelRecovery>, String> {
     if !needs_anti_windup(a).map_err(|e| format!("controller eigenvalues: {e}"))? {
         return Ok(None);
     }
-    ModelRecovery::new(&PlantParams::default(), dt)
+    ModelRecovery::with_delay(&PlantParams::default(), dt, delay)
         .map(Some)
         .map_err(|e| format!("anti-windup plant model: {e}"))
 }
@@ -72,14 +77,21 @@ pub struct ModelRecovery {
     x: Vec<f64>,
     /// ŷ at the next sample: subtracted from the measurements.
     y: [f64; 4],
-    /// Clipping error Δ of the force being applied.
-    pending: [f64; 4],
+    /// Clipping errors Δ_{k−d} … Δ_{k−1} of the loop delay, oldest first (4 d values).
+    pending: Vec<f64>,
     work: Vec<f64>,
 }
 
 impl ModelRecovery {
-    /// The model for the sample period `dt` [s] and the plant `params`.
+    /// The model for the sample period `dt` [s] and the plant `params` at the design loop
+    /// delay of one sample.
     pub fn new(params: &PlantParams, dt: f64) -> Result<Self, ModelError> {
+        Self::with_delay(params, dt, 1)
+    }
+
+    /// The model for the sample period `dt` [s], the plant `params` and a loop delay of
+    /// `delay` samples between the controller's sample and the first step its command acts on.
+    pub fn with_delay(params: &PlantParams, dt: f64, delay: usize) -> Result<Self, ModelError> {
         let lin = params.build()?;
         let f_cols: Vec<usize> = (1..=4)
             .map(|i| lin.input_index(&format!("F{i}")))
@@ -97,7 +109,7 @@ impl ModelRecovery {
             zoh,
             x: vec![0.0; n],
             y: [0.0; 4],
-            pending: [0.0; 4],
+            pending: vec![0.0; 4 * delay],
             work,
         })
     }
@@ -109,14 +121,25 @@ impl ModelRecovery {
 
     /// After the controller's sample k with the unlimited command `v` and the applied `u`:
     /// steps the model with the clipping error of the force the plant applies now (that of
-    /// sample k − 1) and keeps Δ_k = u − v for the next sample.
+    /// sample k − d) and keeps Δ_k = u − v for the samples to come.
     pub fn advance(&mut self, v: &[f64], u: &[f64]) -> Result<(), ModelError> {
-        let pending = self.pending;
-        self.zoh
-            .step_with_outputs(&mut self.x, &pending, &mut self.y, &mut self.work)?;
-        for ((p, ui), vi) in self.pending.iter_mut().zip(u).zip(v) {
-            *p = ui - vi;
+        let mut delta = [0.0; 4];
+        for ((di, ui), vi) in delta.iter_mut().zip(u).zip(v) {
+            *di = ui - vi;
         }
+        let applied = match self.pending.get(..4) {
+            None => delta,
+            Some(oldest) => {
+                let mut a = [0.0; 4];
+                a.copy_from_slice(oldest);
+                let n = self.pending.len();
+                self.pending.copy_within(4.., 0);
+                self.pending[n - 4..].copy_from_slice(&delta);
+                a
+            }
+        };
+        self.zoh
+            .step_with_outputs(&mut self.x, &applied, &mut self.y, &mut self.work)?;
         Ok(())
     }
 
@@ -125,7 +148,13 @@ impl ModelRecovery {
         self.x.len()
     }
 
-    /// The state `[ξ; ŷ; Δ]` (n + 8 values), for fmi2GetFMUstate and serialization.
+    /// Length of [`Self::state`]: n model states, ŷ (4) and the pending clipping errors (4 d).
+    pub fn state_len(&self) -> usize {
+        self.x.len() + 4 + self.pending.len()
+    }
+
+    /// The state `[ξ; ŷ; Δ…]` ([`Self::state_len`] values), for fmi2GetFMUstate and
+    /// serialization.
     pub fn state(&self) -> impl Iterator<Item = f64> + '_ {
         self.x
             .iter()
@@ -134,10 +163,10 @@ impl ModelRecovery {
             .copied()
     }
 
-    /// Sets the state from `[ξ; ŷ; Δ]`; false if the length is not n + 8.
+    /// Sets the state from `[ξ; ŷ; Δ…]`; false if the length is not [`Self::state_len`].
     pub fn set_state(&mut self, s: &[f64]) -> bool {
         let n = self.x.len();
-        if s.len() != n + 8 {
+        if s.len() != self.state_len() {
             return false;
         }
         self.x.copy_from_slice(&s[..n]);
@@ -210,6 +239,37 @@ mod tests {
         }
     }
 
+    /// With a loop delay of d samples the clipping error of sample 0 shows in ŷ from sample
+    /// d + 1 on, and the response is the one of delay 1 shifted by d − 1 samples.
+    #[test]
+    fn the_correction_waits_for_the_loop_delay() {
+        let p = PlantParams::default();
+        let run = |delay: usize| -> Vec<[f64; 4]> {
+            let mut m = ModelRecovery::with_delay(&p, 1e-3, delay).unwrap();
+            let mut out = vec![];
+            for k in 0..12 {
+                let (v, u) = if k == 0 {
+                    ([1000.0, 0.0, 0.0, 0.0], [400.0, 0.0, 0.0, 0.0])
+                } else {
+                    ([0.0; 4], [0.0; 4])
+                };
+                m.advance(&v, &u).unwrap();
+                out.push(*m.correction());
+            }
+            out
+        };
+        let (d0, d1, d3) = (run(0), run(1), run(3));
+        assert!(d0[0][0].abs() > 0.1, "delay 0: at once");
+        assert_eq!(d1[0], [0.0; 4]);
+        assert!(d3[..3].iter().all(|y| *y == [0.0; 4]));
+        for k in 0..8 {
+            assert_eq!(d0[k], d1[k + 1], "delay 0 vs 1, sample {k}");
+            assert_eq!(d1[k + 1], d3[k + 3], "delay 1 vs 3, sample {k}");
+        }
+        let m = ModelRecovery::with_delay(&p, 1e-3, 3).unwrap();
+        assert_eq!(m.state_len(), m.n_states() + 4 + 12);
+    }
+
     #[test]
     fn state_round_trips() {
         let mut m = ModelRecovery::new(&PlantParams::default(), 1e-3).unwrap();
@@ -218,6 +278,7 @@ mod tests {
         m.advance(&[0.0; 4], &[0.0; 4]).unwrap();
         let s: Vec<f64> = m.state().collect();
         assert_eq!(s.len(), m.n_states() + 8);
+        assert_eq!(s.len(), m.state_len());
         let mut m2 = ModelRecovery::new(&PlantParams::default(), 1e-3).unwrap();
         assert!(m2.set_state(&s));
         assert!(!m2.set_state(&s[1..]));

@@ -9,12 +9,12 @@ use fmi_cs::{
 };
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use suspension_designs::analysis::{evaluation_system, SampledLoop};
-use suspension_designs::design::{rms_force, synthesize_design, Kind};
+use suspension_designs::design::{synthesize_design_with_delay, Kind};
 use suspension_designs::output::RESOURCE_FORMAT;
-use suspension_designs::robustness::DELAYS;
-use suspension_designs::{Design, Weights};
+use suspension_designs::robustness::delay_radii;
+use suspension_designs::{Design, Weights, DESIGN_DELAY, MAX_DELAY};
 // the step kernel (plain slices, AVX2 + FMA dispatched at run time), shared with the plant
 use vehicle_model::kernel::Fused;
 use vehicle_model::PlantParams;
@@ -27,6 +27,28 @@ pub struct Shipped {
     /// γ_opt of the shipped synthesis (the γ hint of a re-synthesis at another period).
     pub gamma_opt: Option<f64>,
     pub k: Matrices,
+    /// The running coordinates of `k` ([`schur_coordinates`]), computed at the first
+    /// initialization that runs it and reused by every later one and by fmi2Reset.
+    coordinates: OnceLock<Option<Matrices>>,
+}
+
+impl Shipped {
+    /// A shipped controller with its synthesis record.
+    pub fn new(kw1: f64, gamma: f64, gamma_opt: Option<f64>, k: Matrices) -> Self {
+        Shipped {
+            kw1,
+            gamma,
+            gamma_opt,
+            k,
+            coordinates: OnceLock::new(),
+        }
+    }
+
+    fn coordinates(&self) -> Option<Matrices> {
+        self.coordinates
+            .get_or_init(|| schur_coordinates(&self.k))
+            .clone()
+    }
 }
 
 /// x+ = A x + B y, v = C x + D y.
@@ -98,15 +120,7 @@ impl Resources {
             let gamma_opt = e["gamma_opt"]
                 .as_f64()
                 .filter(|g| g.is_finite() && *g > 0.0);
-            designs.push((
-                d,
-                Shipped {
-                    kw1,
-                    gamma,
-                    gamma_opt,
-                    k: m,
-                },
-            ));
+            designs.push((d, Shipped::new(kw1, gamma, gamma_opt, m)));
         }
         Ok(Resources {
             sample_period,
@@ -120,25 +134,11 @@ impl Resources {
     }
 }
 
-/// Spectral radius of the sampled loop of the plant `eval` ([`evaluation_system`]) and the
-/// discrete controller `k` at sample period `dt` for each loop delay of
-/// [`suspension_designs::robustness::DELAYS`] (0: sequential master, 1: Jacobi, 2: Jacobi
-/// with one sample of latency), by [`SampledLoop::with_delay`]: the check the shipped
-/// designs' records carry, made for a controller synthesized at initialization.
-pub fn delay_radii(
-    eval: &hinf::StateSpace,
-    k: &hinf::StateSpace,
-    dt: f64,
-) -> Result<Vec<(usize, f64)>, hinf::HinfError> {
-    DELAYS
-        .iter()
-        .map(|&d| {
-            Ok((
-                d,
-                SampledLoop::with_delay(eval, k, dt, d)?.spectral_radius()?,
-            ))
-        })
-        .collect()
+/// The loop delays [samples] a controller synthesized for `delay` is checked at: the one
+/// below, its own and the one above (0, 1, 2 for the design delay of one sample, the check
+/// the shipped designs' records carry).
+pub fn checked_delays(delay: usize) -> Vec<usize> {
+    (delay.saturating_sub(1)..=delay + 1).collect()
 }
 
 /// Deflation tolerance of the real Schur iteration of [`schur_coordinates`]: nalgebra's
@@ -250,9 +250,10 @@ struct Running {
 }
 
 impl Running {
-    fn new(k: Matrices) -> Self {
+    /// Runs `k` in `coords` (its [`schur_coordinates`]) if given, in its own dense ones if not.
+    fn new(k: Matrices, coords: Option<Matrices>) -> Self {
         let n = k.a.nrows();
-        let (tri, m) = match schur_coordinates(&k) {
+        let (tri, m) = match coords {
             Some(m) => (true, m),
             None => (false, k.clone()),
         };
@@ -336,6 +337,8 @@ pub struct Controller {
     sample_period: f64,
     force_limit: f64,
     anti_windup: bool,
+    /// Loop delay [samples] the controller is for (the parameter `loop_delay`).
+    loop_delay: i32,
     y: DVector<f64>,
     f: [f64; 4],
     run: Option<Running>,
@@ -352,6 +355,7 @@ impl Controller {
             sample_period: DEFAULT_SAMPLE_PERIOD,
             force_limit: 0.0,
             anti_windup: true,
+            loop_delay: DESIGN_DELAY as i32,
             y: DVector::zeros(4),
             f: [0.0; 4],
             run: None,
@@ -379,7 +383,8 @@ impl Controller {
             .get(d)
             .ok_or(ModelError::Internal("no shipped controller for the design"))?;
         let t = self.sample_period;
-        if (t - self.res.sample_period).abs() <= 1e-12 * t {
+        let delay = self.delay();
+        if (t - self.res.sample_period).abs() <= 1e-12 * t && delay == DESIGN_DELAY {
             log.info(&format!(
                 "{} controller loaded (K_w1 = {:.1}, gamma = {:.3})",
                 d.fmu_name(),
@@ -395,19 +400,30 @@ impl Controller {
             reason: e.to_string(),
         };
         let w = &self.res.weights;
-        let s = synthesize_design(
+        let s = synthesize_design_with_delay(
             d,
             Kind::Sampled { dt: t },
+            delay,
             w,
             shipped.kw1,
             shipped.gamma_opt,
         )
         .map_err(failed)?;
         let eval = evaluation_system(&PlantParams::default(), w, None).map_err(failed)?;
-        let f = rms_force(&s, &eval).map_err(failed)?;
-        let radii = delay_radii(&eval, &s.implemented, t).map_err(failed)?;
+        let radii =
+            delay_radii(&eval, &s.implemented, t, &checked_delays(delay)).map_err(failed)?;
+        if let Some((_, r)) = radii.iter().find(|(x, r)| *x == delay && *r >= 1.0) {
+            return Err(failed(hinf::HinfError::Unstable(format!(
+                "the loop it was synthesized for (loop_delay {delay}) has spectral radius {r}"
+            ))));
+        }
+        // the RMS force on the evaluation road in the loop it is synthesized for
+        let f = SampledLoop::with_delay(&eval, &s.implemented, t, delay)
+            .and_then(|lp| lp.stats(false))
+            .map_err(failed)?
+            .rms_force_n;
         log.info(&format!(
-            "{} controller synthesized for sample_period {t} s at K_w1 = {:.1}: gamma = {:.3}, RMS force {:.1} N, {:.2} s",
+            "{} controller synthesized for sample_period {t} s and loop_delay {delay} at K_w1 = {:.1}: gamma = {:.3}, RMS force {:.1} N, {:.2} s",
             d.fmu_name(),
             shipped.kw1,
             s.solution.gamma,
@@ -449,26 +465,36 @@ impl Controller {
         })
     }
 
-    /// The anti-windup's plant model at the sample period.
+    /// The loop delay parameter as a number of samples (checked when it is set).
+    fn delay(&self) -> usize {
+        usize::try_from(self.loop_delay).unwrap_or(DESIGN_DELAY)
+    }
+
+    /// The anti-windup's plant model at the sample period and loop delay.
     fn plant_model(&self) -> Result<ModelRecovery, ModelError> {
-        ModelRecovery::new(&PlantParams::default(), self.sample_period).map_err(|e| {
-            ModelError::Numerical {
+        ModelRecovery::with_delay(&PlantParams::default(), self.sample_period, self.delay())
+            .map_err(|e| ModelError::Numerical {
                 reason: format!(
                     "anti-windup plant model: {e} (set anti_windup = false for plain clipping)"
                 ),
-            }
-        })
+            })
     }
 
+    /// Runs `k` from the zero state: in the Schur coordinates cached with the resources if it
+    /// is a shipped controller, computed now if not.
     fn start(&mut self, k: Matrices) {
-        self.run = Some(Running::new(k));
+        let coords = match self.res.designs.iter().find(|(_, s)| s.k == k) {
+            Some((_, s)) => s.coordinates(),
+            None => schur_coordinates(&k),
+        };
+        self.run = Some(Running::new(k, coords));
         self.f = [0.0; 4];
     }
 }
 
 impl FmuModel for Controller {
     type Binding = Binding;
-    const STATE_VERSION: u32 = 3;
+    const STATE_VERSION: u32 = 4;
 
     fn spec() -> &'static Described<Binding> {
         spec()
@@ -494,9 +520,11 @@ impl FmuModel for Controller {
             Binding::Output(i) => Ok(self.f[i]),
             Binding::SamplePeriod => Ok(self.sample_period),
             Binding::ForceLimit => Ok(self.force_limit),
-            Binding::Design | Binding::AntiWindup => Err(ModelError::WrongType {
-                expected: BaseType::Real,
-            }),
+            Binding::Design | Binding::AntiWindup | Binding::LoopDelay => {
+                Err(ModelError::WrongType {
+                    expected: BaseType::Real,
+                })
+            }
         }
     }
 
@@ -559,6 +587,7 @@ impl FmuModel for Controller {
     fn get_integer(&mut self, b: Binding) -> Result<i32, ModelError> {
         match b {
             Binding::Design => Ok(self.design),
+            Binding::LoopDelay => Ok(self.loop_delay),
             _ => Err(ModelError::WrongType {
                 expected: BaseType::Integer,
             }),
@@ -572,6 +601,18 @@ impl FmuModel for Controller {
                 self.design = v;
                 Ok(())
             }
+            Binding::LoopDelay => {
+                self.check_not_running()?;
+                if !(0..=MAX_DELAY as i32).contains(&v) {
+                    return Err(ModelError::InvalidValue {
+                        name: "loop_delay".into(),
+                        value: v.into(),
+                        requirement: format!("must be a number of samples from 0 to {MAX_DELAY}"),
+                    });
+                }
+                self.loop_delay = v;
+                Ok(())
+            }
             _ => Err(ModelError::WrongType {
                 expected: BaseType::Integer,
             }),
@@ -581,10 +622,11 @@ impl FmuModel for Controller {
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
         let k = self.matrices(log)?;
         let aw = if self.force_limit > 0.0 && self.anti_windup {
-            let aw =
-                for_controller(&k.a, self.sample_period).map_err(|e| ModelError::Numerical {
+            let aw = for_controller(&k.a, self.sample_period, self.delay()).map_err(|e| {
+                ModelError::Numerical {
                     reason: format!("{e} (set anti_windup = false for plain clipping)"),
-                })?;
+                }
+            })?;
             log.info(&format!(
                 "force_limit {} N, {}",
                 self.force_limit,
@@ -672,6 +714,7 @@ impl FmuModel for Controller {
         out.put_f64(self.sample_period);
         out.put_f64(self.force_limit);
         out.put_u8(self.anti_windup as u8);
+        out.put_u32(self.loop_delay as u32);
         out.put_f64s(self.y.as_slice());
         out.put_f64s(&self.f);
         match &self.run {
@@ -713,6 +756,10 @@ impl FmuModel for Controller {
             1 => true,
             _ => return Err(invalid("invalid anti_windup flag")),
         };
+        c.loop_delay = i32::try_from(r.u32()?)
+            .ok()
+            .filter(|d| (0..=MAX_DELAY as i32).contains(d))
+            .ok_or_else(|| invalid("invalid loop_delay"))?;
         r.f64s_into(c.y.as_mut_slice())?;
         r.f64s_into(&mut c.f)?;
         if r.u8()? == 1 {
@@ -733,10 +780,11 @@ impl FmuModel for Controller {
             };
             // a state of this instance's own controller: its running coordinates and anti-windup
             // model are reused (they are computed from the matrices deterministically)
-            let own = self
-                .run
-                .as_ref()
-                .filter(|run| run.k == k && self.sample_period == c.sample_period);
+            let own = self.run.as_ref().filter(|run| {
+                run.k == k
+                    && self.sample_period == c.sample_period
+                    && self.loop_delay == c.loop_delay
+            });
             let f = c.f;
             match own {
                 Some(run) => c.run = Some(run.clone()),
@@ -758,7 +806,7 @@ impl FmuModel for Controller {
                     if r.u32()? as usize != m.n_states() {
                         return Err(invalid("anti-windup model size differs"));
                     }
-                    let mut s = vec![0.0; m.n_states() + 8];
+                    let mut s = vec![0.0; m.state_len()];
                     r.f64s_into(&mut s)?;
                     if !m.set_state(&s) {
                         return Err(invalid("anti-windup model state"));
@@ -792,7 +840,7 @@ mod tests {
     }
 
     fn run(k: &Matrices, lim: f64, aw: bool, steps: usize) -> Vec<[f64; 4]> {
-        let mut r = Running::new(k.clone());
+        let mut r = Running::new(k.clone(), schur_coordinates(k));
         if aw {
             r.aw = Some(ModelRecovery::new(&PlantParams::default(), 1e-3).unwrap());
         }
@@ -816,7 +864,7 @@ mod tests {
         let rows: Vec<usize> = (1..=4)
             .map(|i| lin.output_index(&format!("a{i}")).unwrap())
             .collect();
-        let mut r = Running::new(k.clone());
+        let mut r = Running::new(k.clone(), schur_coordinates(k));
         if aw {
             r.aw = Some(ModelRecovery::new(&p, 1e-3).unwrap());
         }
@@ -930,10 +978,17 @@ mod tests {
     fn resynthesized_controllers_are_checked_at_every_loop_delay() {
         let w = Weights::default();
         let dt = 2e-3;
-        let s =
-            synthesize_design(Design::Passenger, Kind::Sampled { dt }, &w, 1.3e5, None).unwrap();
+        let s = synthesize_design_with_delay(
+            Design::Passenger,
+            Kind::Sampled { dt },
+            DESIGN_DELAY,
+            &w,
+            1.3e5,
+            None,
+        )
+        .unwrap();
         let eval = evaluation_system(&PlantParams::default(), &w, None).unwrap();
-        let r = delay_radii(&eval, &s.implemented, dt).unwrap();
+        let r = delay_radii(&eval, &s.implemented, dt, &checked_delays(DESIGN_DELAY)).unwrap();
         assert_eq!(r.iter().map(|x| x.0).collect::<Vec<_>>(), vec![0, 1, 2]);
         assert!(r[1].1 < 1.0, "the design loop: {r:?}");
         assert!(r[0].1 >= 1.0, "a sequential master at 2 ms: {r:?}");
@@ -948,6 +1003,32 @@ mod tests {
         let mut changed = m.clone();
         changed.a[(0, 0)] += 1e-6;
         assert!(!same_markov_parameters(&k, &changed));
+    }
+
+    /// The running coordinates of a shipped controller are computed once per resources, by the
+    /// first initialization, and the instance runs in them.
+    #[test]
+    fn shipped_coordinates_are_computed_once_per_resources() {
+        let res = Arc::new(Resources {
+            sample_period: 1e-3,
+            weights: Weights::default(),
+            designs: vec![(
+                Design::Passenger,
+                Shipped::new(1.0, 1.0, None, matrices(false)),
+            )],
+        });
+        assert!(res.designs[0].1.coordinates.get().is_none());
+        for _ in 0..2 {
+            let mut c = Controller::with_resources(res.clone());
+            c.exit_initialization(&Log::silent()).unwrap();
+            assert!(c.run.is_some());
+        }
+        let cached = res.designs[0].1.coordinates.get().unwrap();
+        assert_eq!(cached, &schur_coordinates(&matrices(false)));
+        assert!(
+            cached.is_some(),
+            "a 3-state controller has Schur coordinates"
+        );
     }
 
     #[test]

@@ -3,7 +3,7 @@
 use fmi_cs::spec::{Causality, Initial, Kind, Variability};
 use fmi_cs::{Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable};
 use std::sync::OnceLock;
-use suspension_designs::Design;
+use suspension_designs::{Design, DESIGN_DELAY, MAX_DELAY};
 
 /// What a value reference means to the controller.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -16,6 +16,7 @@ pub enum Binding {
     SamplePeriod,
     ForceLimit,
     AntiWindup,
+    LoopDelay,
 }
 
 /// Default sample period of the shipped controllers [s].
@@ -58,6 +59,16 @@ fn build() -> ModelSpec<Binding> {
         "Sample period of the discrete controller; communication steps must be whole multiples. Another value than the shipped 0.001 s makes the FMU synthesize its controller at initialization",
         Binding::SamplePeriod,
     ));
+    v.push(Variable {
+        name: "loop_delay".into(),
+        description: format!("Samples between the controller's reading of its inputs and the first sample period its new forces act on, in the loop the master closes: 1 for a Jacobi master (every output read, every input set, then each FMU stepped; the shipped robust controllers, which also tolerate 0 and 2), 0 for a sequential master (plant first with its new outputs handed to the controller, or controller first), 2 or more with a rig's latency. Another value than {DESIGN_DELAY} (up to {MAX_DELAY}) makes the FMU synthesize a controller for that loop at initialization"),
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Integer { start: Some(DESIGN_DELAY as i32), min: Some(0), max: Some(MAX_DELAY as i32) },
+        dependencies: None,
+        binding: Binding::LoopDelay,
+    });
     v.push(Variable::real_parameter(
         "force_limit",
         "N",

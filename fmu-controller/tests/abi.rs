@@ -316,3 +316,92 @@ fn another_sample_period_synthesizes_at_initialization() {
         fmi::fmi2FreeInstance(c);
     }
 }
+
+/// `loop_delay` selects a controller synthesized for the master's loop delay: 1 (a Jacobi
+/// master) is the shipped controller, another value synthesizes one at initialization, which
+/// commands other forces for the same measurements; values outside 0..=20 are refused, and the
+/// parameter is kept in the FMU state.
+#[test]
+fn loop_delay_synthesizes_a_controller_for_the_masters_delay() {
+    let ld = vr("loop_delay");
+    let forces = |delay: i32| {
+        let c = instantiate(resources());
+        unsafe {
+            assert_eq!(fmi::fmi2SetInteger(c, &ld, 1, &delay), fmi2OK);
+        }
+        init(c, 2);
+        let mut got = 0;
+        unsafe {
+            assert_eq!(fmi::fmi2GetInteger(c, &ld, 1, &mut got), fmi2OK);
+        }
+        assert_eq!(got, delay);
+        let f = run(c, 200, 1);
+        unsafe { fmi::fmi2FreeInstance(c) };
+        f
+    };
+    let (shipped, d0, d2) = (forces(1), forces(0), forces(2));
+    assert!(d0.iter().chain(&d2).flatten().all(|f| f.is_finite()));
+    let differ = |a: &[[f64; 4]], b: &[[f64; 4]]| {
+        a.iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        differ(&shipped, &d0) > 1e-3,
+        "delay 0 is another controller"
+    );
+    assert!(
+        differ(&shipped, &d2) > 1e-3,
+        "delay 2 is another controller"
+    );
+    for bad in [-1, 21, i32::MAX] {
+        let c = instantiate(resources());
+        unsafe {
+            assert_eq!(fmi::fmi2SetInteger(c, &ld, 1, &bad), fmi2Error, "{bad}");
+            fmi::fmi2FreeInstance(c);
+        }
+    }
+    let c = instantiate(resources());
+    unsafe {
+        assert_eq!(fmi::fmi2SetInteger(c, &ld, 1, &2), fmi2OK);
+    }
+    init(c, 2);
+    unsafe {
+        let mut s: fmi2FMUstate = null_mut();
+        assert_eq!(fmi::fmi2GetFMUstate(c, &mut s), fmi2OK);
+        let mut size = 0;
+        assert_eq!(fmi::fmi2SerializedFMUstateSize(c, s, &mut size), fmi2OK);
+        let mut buf = vec![0 as c_char; size];
+        assert_eq!(
+            fmi::fmi2SerializeFMUstate(c, s, buf.as_mut_ptr(), size),
+            fmi2OK
+        );
+        let other = instantiate(resources());
+        init(other, 2);
+        let mut s2: fmi2FMUstate = null_mut();
+        assert_eq!(
+            fmi::fmi2DeSerializeFMUstate(other, buf.as_ptr(), size, &mut s2),
+            fmi2OK
+        );
+        assert_eq!(fmi::fmi2SetFMUstate(other, s2), fmi2OK);
+        let mut got = 0;
+        assert_eq!(fmi::fmi2GetInteger(other, &ld, 1, &mut got), fmi2OK);
+        assert_eq!(got, 2, "loop_delay restored from the state");
+        assert_eq!(
+            run(other, 50, 1),
+            run(c, 50, 1),
+            "same controller after the restore"
+        );
+        fmi::fmi2FreeFMUstate(c, &mut s);
+        fmi::fmi2FreeFMUstate(other, &mut s2);
+        fmi::fmi2FreeInstance(other);
+        assert_eq!(
+            fmi::fmi2SetInteger(c, &ld, 1, &1),
+            fmi2Error,
+            "fixed after initialization"
+        );
+        fmi::fmi2FreeInstance(c);
+    }
+}

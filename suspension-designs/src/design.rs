@@ -4,7 +4,7 @@
 use crate::analysis::{
     band_mean, continuous_stats, evaluation_system, sampled_spectral_radius, SampledLoop, Stats,
 };
-use crate::plant::{generalized_continuous, generalized_discrete, Design};
+use crate::plant::{generalized_continuous, generalized_discrete_with_delay, Design, DESIGN_DELAY};
 use crate::robustness::{
     corner_stats, dc_gain, delay_stats, grid_stability, CornerStats, DelayStats, GridStats, DELAYS,
 };
@@ -96,16 +96,35 @@ pub struct DesignRecord {
     pub iterations: Vec<IterRecord>,
 }
 
-/// The generalized plant of `design` for `kind` (balanced, as synthesized).
+/// The generalized plant of `design` for `kind` (balanced, as synthesized), the sampled one
+/// with the design loop delay ([`DESIGN_DELAY`]).
 pub fn generalized(
     design: Design,
     kind: Kind,
     w: &Weights,
     kw1: f64,
 ) -> Result<StateSpace, HinfError> {
+    generalized_with_delay(design, kind, DESIGN_DELAY, w, kw1)
+}
+
+/// The generalized plant of `design` for `kind` (balanced, as synthesized); a sampled one
+/// with `delay` samples of loop delay ([`generalized_discrete_with_delay`]). A continuous
+/// plant has no loop delay: `delay` must be [`DESIGN_DELAY`] then.
+pub fn generalized_with_delay(
+    design: Design,
+    kind: Kind,
+    delay: usize,
+    w: &Weights,
+    kw1: f64,
+) -> Result<StateSpace, HinfError> {
     let p = match kind {
+        Kind::Continuous if delay != DESIGN_DELAY => {
+            return Err(HinfError::InvalidArgument(format!(
+                "a continuous design has no loop delay (asked for {delay} samples)"
+            )))
+        }
         Kind::Continuous => generalized_continuous(design, w, kw1)?,
-        Kind::Sampled { dt } => generalized_discrete(design, w, kw1, dt)?,
+        Kind::Sampled { dt } => generalized_discrete_with_delay(design, w, kw1, dt, delay)?,
     };
     // Balance here too: the plant's raw scaling (stiffness/mass entries ~1e5 times weight
     // gains ~1e4) makes even the bilinear map of the discrete plant look singular.
@@ -126,9 +145,9 @@ pub struct Synthesized {
 }
 
 /// Synthesizes the controller of `design` at a fixed K_w1 (γ-iteration, verified closed
-/// loop). `gamma_hint` is an estimate of γ_opt that shortens the γ bracket (see
-/// [`hinf::Options::gamma_hint`]); it never changes the result beyond the bisection
-/// tolerance.
+/// loop) for the design loop delay. `gamma_hint` is an estimate of γ_opt that shortens the γ
+/// bracket (see [`hinf::Options::gamma_hint`]); it never changes the result beyond the
+/// bisection tolerance.
 pub fn synthesize_design(
     design: Design,
     kind: Kind,
@@ -136,7 +155,20 @@ pub fn synthesize_design(
     kw1: f64,
     gamma_hint: Option<f64>,
 ) -> Result<Synthesized, HinfError> {
-    let plant = generalized(design, kind, w, kw1)?;
+    synthesize_design_with_delay(design, kind, DESIGN_DELAY, w, kw1, gamma_hint)
+}
+
+/// [`synthesize_design`] for a loop with `delay` samples between the controller's reading
+/// and the first step its command acts on ([`generalized_with_delay`]).
+pub fn synthesize_design_with_delay(
+    design: Design,
+    kind: Kind,
+    delay: usize,
+    w: &Weights,
+    kw1: f64,
+    gamma_hint: Option<f64>,
+) -> Result<Synthesized, HinfError> {
+    let plant = generalized_with_delay(design, kind, delay, w, kw1)?;
     let opts = Options {
         gamma_hint,
         ..Options::default()

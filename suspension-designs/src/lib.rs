@@ -14,5 +14,8 @@ pub mod robustness;
 pub mod tf;
 pub mod weights;
 
-pub use plant::{generalized_continuous, generalized_discrete, Design};
+pub use plant::{
+    generalized_continuous, generalized_discrete, generalized_discrete_with_delay, Design,
+    DESIGN_DELAY, MAX_DELAY,
+};
 pub use weights::Weights;

@@ -241,19 +241,47 @@ pub fn generalized_continuous(
     Ok(add_sensor_noise(core.series(&wb)?, w, design))
 }
 
-/// The discrete generalized plant of the sampled loop at period `dt` (module docs of
-/// [`crate`]): plant and road discretized with zero-order hold, the force delays as states
-/// (p_k = F_{k−1} held over the last step, q_k = F_k), the controller's new command v_k
-/// acting from the next sample on, and measurements y_k = a(t_k⁻) + σ_n n_k sampled at the
-/// end of the step with the force held over it. Inputs [w (4), n (4), v (4)], outputs
-/// [z1, z2, z3 (4), z4 (4), y (4)] with the weights discretized by Tustin's method and W4
-/// acting on v (the one-step shift does not change the energy of z4).
+/// The loop delay the shipped designs are synthesized for [samples]: a Jacobi master's (the
+/// controller's command acts from the next sample on; [`crate::analysis::SampledLoop`]).
+pub const DESIGN_DELAY: usize = 1;
+
+/// The discrete generalized plant of the sampled loop at period `dt` with the design loop
+/// delay ([`DESIGN_DELAY`]); see [`generalized_discrete_with_delay`].
 pub fn generalized_discrete(
     design: Design,
     w: &Weights,
     kw1: f64,
     dt: f64,
 ) -> Result<StateSpace, HinfError> {
+    generalized_discrete_with_delay(design, w, kw1, dt, DESIGN_DELAY)
+}
+
+/// Largest loop delay a generalized plant is built for [samples] (each sample adds four
+/// states; a rig's latency is one or two).
+pub const MAX_DELAY: usize = 20;
+
+/// The discrete generalized plant of the sampled loop at period `dt` (module docs of
+/// [`crate`]) with `delay` samples between the controller's reading y_k and the first step
+/// its command v_k acts on (the timing of [`crate::analysis::SampledLoop::with_delay`]):
+/// plant and road discretized with zero-order hold, the force delays as states
+/// (p_k = F_{k−1} held over the last step; for `delay` ≥ 1 the line L_1 … L_delay with
+/// F_k = L_1, L_j⁺ = L_{j+1}, L_delay⁺ = v_k; for `delay` = 0 F_k = v_k), and measurements
+/// y_k = a(t_k⁻) + σ_n n_k sampled at the end of the step with the force held over it.
+/// Inputs [w (4), n (4), v (4)], outputs [z1, z2, z3 (4), z4 (4), y (4)] with the weights
+/// discretized by Tustin's method and W4 acting on v (a shift does not change the energy of
+/// z4). `delay` = 1 is the design model of the shipped controllers.
+pub fn generalized_discrete_with_delay(
+    design: Design,
+    w: &Weights,
+    kw1: f64,
+    dt: f64,
+    delay: usize,
+) -> Result<StateSpace, HinfError> {
+    if delay > MAX_DELAY {
+        return Err(HinfError::InvalidArgument(format!(
+            "loop delay {delay} samples: at most {MAX_DELAY}"
+        )));
+    }
     let lin = design_plant_params()
         .build()
         .map_err(|e| HinfError::InvalidArgument(e.to_string()))?;
@@ -261,22 +289,35 @@ pub fn generalized_discrete(
     outs.extend(MEASUREMENTS);
     let g = c2d_zoh(&plant_with_road(&lin, w, Road::Design, &outs)?, dt)?;
     let nc = g.nstates();
-    let n = nc + 8;
+    let n = nc + 4 + 4 * delay;
     let mut a = DMatrix::zeros(n, n);
     let mut b = DMatrix::zeros(n, 12);
-    a.view_mut((0, 0), (nc, nc)).copy_from(&g.a);
-    a.view_mut((0, nc + 4), (nc, 4))
-        .copy_from(&g.b.columns(4, 4)); // F_k = q_k
-    b.view_mut((0, 0), (nc, 4)).copy_from(&g.b.columns(0, 4));
-    for i in 0..4 {
-        a[(nc + i, nc + 4 + i)] = 1.0; // p+ = q
-        b[(nc + 4 + i, 8 + i)] = 1.0; // q+ = v
-    }
     let mut c = DMatrix::zeros(14, n);
     let mut d = DMatrix::zeros(14, 12);
+    a.view_mut((0, 0), (nc, nc)).copy_from(&g.a);
+    b.view_mut((0, 0), (nc, 4)).copy_from(&g.b.columns(0, 4));
     c.view_mut((0, 0), (6, nc)).copy_from(&g.c.rows(0, 6));
-    c.view_mut((0, nc + 4), (6, 4))
-        .copy_from(&g.d.view((0, 4), (6, 4)));
+    if delay == 0 {
+        // F_k = v_k: into ξ⁺, p⁺ and the performance outputs directly
+        b.view_mut((0, 8), (nc, 4)).copy_from(&g.b.columns(4, 4));
+        d.view_mut((0, 8), (6, 4))
+            .copy_from(&g.d.view((0, 4), (6, 4)));
+        for i in 0..4 {
+            b[(nc + i, 8 + i)] = 1.0; // p⁺ = v
+        }
+    } else {
+        let l1 = nc + 4;
+        a.view_mut((0, l1), (nc, 4)).copy_from(&g.b.columns(4, 4)); // F_k = L_1
+        c.view_mut((0, l1), (6, 4))
+            .copy_from(&g.d.view((0, 4), (6, 4)));
+        for i in 0..4 {
+            a[(nc + i, l1 + i)] = 1.0; // p⁺ = L_1
+            for j in 1..delay {
+                a[(l1 + 4 * (j - 1) + i, l1 + 4 * j + i)] = 1.0; // L_j⁺ = L_{j+1}
+            }
+            b[(l1 + 4 * (delay - 1) + i, 8 + i)] = 1.0; // L_delay⁺ = v
+        }
+    }
     for i in 0..4 {
         d[(6 + i, 8 + i)] = 1.0;
     }
@@ -287,4 +328,51 @@ pub fn generalized_discrete(
     let wb =
         c2d_tustin(&weight_block(w, kw1)?, dt)?.append(&measurement_block(w, design, Some(dt))?)?;
     Ok(add_sensor_noise(core.series(&wb)?, w, design))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ‖D‖ and ‖C A^{j−1} B‖ for j = 1..=n of the channel rows × cols (Markov parameters).
+    fn markov(g: &StateSpace, rows: (usize, usize), cols: (usize, usize), n: usize) -> Vec<f64> {
+        let c = g.c.rows(rows.0, rows.1).into_owned();
+        let mut ab = g.b.columns(cols.0, cols.1).into_owned();
+        let mut out = vec![g.d.view((rows.0, cols.0), (rows.1, cols.1)).norm()];
+        for _ in 0..n {
+            out.push((&c * &ab).norm());
+            ab = &g.a * ab;
+        }
+        out
+    }
+
+    /// The loop delay is where it should be: the command v_k first reaches the measurements
+    /// y at k + d + 1 (a(t⁻) sees the force held over the step before), and the weighted head
+    /// acceleration z1 at k + d + 1 too (the head has no direct feedthrough from the force:
+    /// the force F_k = v_{k−d} moves it from t_{k+1} on); d = 1 is the plant
+    /// `generalized_discrete` builds.
+    #[test]
+    fn the_command_reaches_the_outputs_after_the_loop_delay() {
+        let w = Weights::default();
+        for d in [0, 1, 2, 4] {
+            let g = generalized_discrete_with_delay(Design::Passenger, &w, 300.0, 1e-3, d).unwrap();
+            let y = markov(&g, (10, 4), (8, 4), d + 2);
+            let z1 = markov(&g, (0, 1), (8, 4), d + 2);
+            let tiny = 1e-12 * y[d + 1];
+            assert!(y[..=d].iter().all(|m| *m <= tiny), "d {d}: y {y:?}");
+            assert!(y[d + 1] > 1e-6, "d {d}: y {y:?}");
+            assert!(
+                z1[..=d].iter().all(|m| *m <= 1e-12 * z1[d + 1]),
+                "d {d}: z1 {z1:?}"
+            );
+            assert!(z1[d + 1] > 0.0, "d {d}: z1 {z1:?}");
+        }
+        let g1 = generalized_discrete(Design::Passenger, &w, 300.0, 1e-3).unwrap();
+        let g = generalized_discrete_with_delay(Design::Passenger, &w, 300.0, 1e-3, 1).unwrap();
+        assert_eq!((g1.a, g1.b, g1.c, g1.d), (g.a, g.b, g.c, g.d));
+        assert!(
+            generalized_discrete_with_delay(Design::Passenger, &w, 300.0, 1e-3, MAX_DELAY + 1)
+                .is_err()
+        );
+    }
 }

@@ -68,6 +68,22 @@ pub fn delay_stats(
         .collect()
 }
 
+/// Spectral radius of the sampled loop of the plant `eval` ([`evaluation_system`]) and the
+/// discrete controller `k` at sample period `dt` for each of `delays`
+/// ([`loop_dynamics`], no noise covariance): the stability part of [`delay_stats`], for
+/// checks that need no statistics (a controller synthesized at an FMU's initialization).
+pub fn delay_radii(
+    eval: &StateSpace,
+    k: &StateSpace,
+    dt: f64,
+    delays: &[usize],
+) -> Result<Vec<(usize, f64)>, HinfError> {
+    delays
+        .iter()
+        .map(|&d| Ok((d, spectral_radius(&loop_dynamics(eval, k, dt, d)?.0)?)))
+        .collect()
+}
+
 /// The controller's DC gain from each measurement (column) to each force (row)
 /// [N per m/s²]: K(1) = D + C (I − A)⁻¹ B for a discrete controller, K(0) = D − C A⁻¹ B for a
 /// continuous one (LU solve).

@@ -12,17 +12,43 @@ from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 DESIGNS = ["Passenger", "SeatPosition", "VehicleCoG"]
 
 
+def collecting_callbacks(log):
+    """fmi2CallbackFunctions whose logger appends (status, category, message) to `log`.
+
+    The layer calls the variadic logger with the format "%s" and the message; on x86-64 and
+    AArch64 Linux that one variadic char* arrives like a sixth fixed argument (as in
+    tests/misuse/fmi2.py). fmpy's addLoggerProxy is not used: it keeps one process-wide
+    logger. Keep the returned object alive as long as the instance."""
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+    @ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
+                      ctypes.c_char_p, ctypes.c_char_p)
+    def logger(env, name, status, category, fmt, message):
+        log.append((status, category.decode(), message.decode()))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = ctypes.cast(logger, fmi2CallbackLoggerTYPE)
+    cb._keep = logger
+    return cb
+
+
 class Slave:
     """An extracted FMU instance with name-based access."""
 
-    def __init__(self, path, name, params=None):
+    def __init__(self, path, name, params=None, log=None):
+        """log: None (fmpy's printing logger) or a list that receives every message as
+        (status, category, message), with debug logging on."""
         self.md = read_model_description(str(path))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.var = {v.name: v for v in self.md.modelVariables}
         self.dir = extract(str(path), unzipdir=tempfile.mkdtemp(prefix=name))
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate()
+        if log is None:
+            self.fmu.instantiate()
+        else:
+            self.callbacks = collecting_callbacks(log)
+            self.fmu.instantiate(callbacks=self.callbacks, loggingOn=True)
         self.fmu.setupExperiment(startTime=0.0)
         for k, v in (params or {}).items():
             t = self.var[k].type
@@ -78,7 +104,8 @@ ORDERS = ("jacobi", "gauss-seidel", "plant-first", "controller-first")
 
 
 def run_loop(plant_fmu, controller_fmu, road, design, dt=1e-3, order="jacobi", record=None,
-             plant_params=None, controller_params=None, latency=0, sensor=None):
+             plant_params=None, controller_params=None, latency=0, sensor=None,
+             controller_log=None):
     """Runs the loop over the road samples (N, 4). Returns (names, array (N, len(names))),
     recorded at each communication point t_k: plant outputs as the mean of their values
     just before and just after the exchange (they jump where they depend directly on the held
@@ -87,7 +114,8 @@ def run_loop(plant_fmu, controller_fmu, road, design, dt=1e-3, order="jacobi", r
     order: one of ORDERS. latency: extra samples between the controller's forces and the
     plant (a rig's transport delay; the loop delay becomes 1 + latency for Jacobi).
     sensor: None or f(k, a) -> a', what the controller reads instead of the plant's
-    sensor.a1..4 at step k (bias, drift, a lost sample)."""
+    sensor.a1..4 at step k (bias, drift, a lost sample). controller_log: None or a list that
+    receives the controller's log messages (Slave's `log`)."""
     if order not in ORDERS:
         raise ValueError(f"order {order!r}: one of {ORDERS}")
     plant = Slave(plant_fmu, "plant", plant_params)
@@ -95,7 +123,7 @@ def run_loop(plant_fmu, controller_fmu, road, design, dt=1e-3, order="jacobi", r
     if design is not None:
         params = {"design": design}
         params.update(controller_params or {})
-        ctl = Slave(controller_fmu, "controller", params)
+        ctl = Slave(controller_fmu, "controller", params, log=controller_log)
     names = record or [v.name for v in plant.md.modelVariables if v.causality == "output" and v.type == "Real"]
     rec = plant.port(names)
     zr = plant.port(["zr1", "zr2", "zr3", "zr4"])

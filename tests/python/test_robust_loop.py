@@ -8,6 +8,7 @@ design (see suspension-designs/README.md, "Robustness"):
   drift, a step in one sensor, one sensor lost (reading 0) for 0.1 s and for good.
 """
 import json
+import re
 import pathlib
 import sys
 
@@ -181,3 +182,101 @@ def test_coarse_master_steps(plant_fmu, controller_fmu, h):
     print(f"\nPassenger synthesized for {1e3 * h:g} ms steps: RMS force {rms:.0f} N "
           f"(first/second half {first:.0f}/{last:.0f} N), peak {np.abs(F).max():.0f} N")
     assert 300 < rms < 3000 and last < 2 * first
+
+
+def grid_car(plant_fmu, name):
+    """The plant parameters of a car of the design records' grid, named like
+    "Mb x0.8 I x0.8 Kt x0.8 C x0.7" (I: both body inertias, C: both dampers)."""
+    from fmpy import read_model_description
+    md = read_model_description(str(plant_fmu))
+    start = {v.name: float(v.start) for v in md.modelVariables
+             if v.causality == "parameter" and v.type == "Real" and v.start is not None}
+    params = {"Mb": ["Mb"], "I": ["Ir", "Ip"], "Kt": ["Kt"], "C": ["Cf", "Cr"]}
+    words = name.split()
+    out = {}
+    for key, factor in zip(words[::2], words[1::2]):
+        for p in params[key]:
+            out[p] = start[p] * float(factor.lstrip("x"))
+    assert len(out) == 6, name
+    return out
+
+
+def synthesized(log, delay):
+    """The controller FMU's report of a controller synthesized for `delay`: (RMS force [N] of
+    its loop on the evaluation road, the delays it said are stable)."""
+    text = "\n".join(m for _, _, m in log)
+    m = re.search(rf"synthesized for sample_period \S+ s and loop_delay {delay} at .*RMS force "
+                  r"([0-9.]+) N", text)
+    assert m, text
+    stable = re.search(r"stable at loop delays ([^\n]*) samples", text)
+    return float(m.group(1)), [int(d) for d in re.findall(r"(\d+) \(spectral", stable.group(1))]
+
+
+def test_loop_delay_gives_a_rig_its_controller(plant_fmu, controller_fmu, long_road):
+    """A rig with one sample of latency behind a Jacobi master (loop delay 2) and the light,
+    soft car on which the shipped Passenger controller is unstable at that delay (the design
+    record's grid): with the default loop_delay = 1 the loop diverges; with loop_delay = 2 the
+    FMU synthesizes a controller for that loop, stable there (and at delays 1 and 3)."""
+    rec = record(plant_fmu, "Passenger")
+    at2 = {g["delay"]: g for g in rec["car_grid"]}[2]
+    assert at2["worst_spectral_radius"] > 1.0, "the shipped controller fails this car at delay 2"
+    car = grid_car(plant_fmu, at2["worst_car"])
+    road = long_road[:int(10 * FS)]
+    _, y = run_loop(str(plant_fmu), str(controller_fmu), road, "Passenger", latency=1,
+                    plant_params=car, record=REC)
+    F = y[:, -4:]
+    assert not np.all(np.isfinite(F)) or np.abs(F).max() > 1e6, "diverges with the shipped one"
+    log = []
+    _, y = run_loop(str(plant_fmu), str(controller_fmu), road, "Passenger", latency=1,
+                    plant_params=car, controller_params={"loop_delay": 2}, record=REC,
+                    controller_log=log)
+    _, stable = synthesized(log, 2)
+    assert stable == [1, 2, 3]
+    F = y[:, -4:]
+    assert np.all(np.isfinite(F)) and np.abs(F).max() < 2e4
+    early, late = np.sqrt(np.mean(F[2000:5000] ** 2)), np.sqrt(np.mean(F[-3000:] ** 2))
+    print(f"\nPassenger, loop_delay 2, rig latency 1, {at2['worst_car']}: RMS force {early:.0f} N "
+          f"(2-5 s), {late:.0f} N (7-10 s)")
+    assert 0.5 < late / early < 2.0, ("no growth", early, late)
+
+
+def test_loop_delay_0_under_a_sequential_master_matches_its_synthesis(plant_fmu, controller_fmu,
+                                                                       long_road):
+    """A sequential master (plant first: loop delay 0) with loop_delay = 0: the controller the
+    FMU synthesizes for that loop gives, over 300 s of the class C road, the RMS force the FMU
+    computed for it (its log) within 3 %."""
+    log = []
+    _, y = run_loop(str(plant_fmu), str(controller_fmu), long_road, "Passenger",
+                    order="plant-first", controller_params={"loop_delay": 0}, record=REC,
+                    controller_log=log)
+    analytic, stable = synthesized(log, 0)
+    assert stable == [0, 1]
+    F = y[int(DISCARD * FS):, -4:]
+    rms = float(np.sqrt(np.mean(F ** 2)))
+    print(f"\nPassenger, loop_delay 0, plant-first, {LONG:.0f} s: RMS force {rms:.1f} N vs "
+          f"{analytic:.1f} N ({100 * (rms / analytic - 1):+.2f} %)")
+    assert abs(rms / analytic - 1) < 0.03
+
+
+def test_anti_windup_on_a_heavier_car_than_its_model(plant_fmu, controller_fmu, long_road):
+    """The anti-windup's plant model is the nominal car; with 30 % more body mass (payload)
+    and force_limit 1500 N the Passenger loop still stays bounded at the limit and well below
+    the passive car (measured: head-1 Wk 0.316 against 0.809 m/s², 20 s of the class C road)."""
+    from fmpy import read_model_description
+    from ridecomfort import iso2631
+    md = read_model_description(str(plant_fmu))
+    mb = [float(v.start) for v in md.modelVariables if v.name == "Mb"][0]
+    car = {"Mb": 1.3 * mb}
+    road = long_road[:int(20 * FS)]
+    _, y0 = run_loop(str(plant_fmu), str(controller_fmu), road, None, plant_params=car,
+                     record=REC)
+    _, y = run_loop(str(plant_fmu), str(controller_fmu), road, "Passenger", plant_params=car,
+                    controller_params={"force_limit": 1500.0}, record=REC)
+    assert np.all(np.isfinite(y))
+    F = y[int(DISCARD * FS):, -4:]
+    assert np.abs(F).max() <= 1500.0
+    passive = iso2631.weighted_rms(y0[:, 0], FS, "Wk", discard=DISCARD)
+    active = iso2631.weighted_rms(y[:, 0], FS, "Wk", discard=DISCARD)
+    print(f"\nPassenger, force_limit 1500 N, Mb x1.3: head-1 Wk {active:.3f} vs passive "
+          f"{passive:.3f} m/s2")
+    assert active < 0.6 * passive

@@ -64,7 +64,7 @@ fn run(args: &[String]) -> Result<(), String> {
     };
     let lim = v["force_limit"].as_f64().unwrap_or(0.0);
     let mut aw = match (&k, lim > 0.0 && v["anti_windup"].as_bool().unwrap_or(true)) {
-        (Some(k), true) => for_controller(&k.a, dt)?,
+        (Some(k), true) => for_controller(&k.a, dt, suspension_designs::DESIGN_DELAY)?, // a Jacobi loop
         _ => None,
     };
     let road = v["road"].as_array().ok_or("road missing")?;
