@@ -970,28 +970,11 @@ mod tests {
         ));
     }
 
-    /// A controller synthesized for another sample period gets the delay check of the shipped
-    /// records. The Passenger design synthesized for 2 ms (K_w1 near the shipped 1 ms one's) is
-    /// stable in the loop it is synthesized for (delay 1) but not under a sequential master
-    /// (delay 0: spectral radius 1.016): the case the FMU's warning at initialization is for.
     #[test]
-    fn resynthesized_controllers_are_checked_at_every_loop_delay() {
-        let w = Weights::default();
-        let dt = 2e-3;
-        let s = synthesize_design_with_delay(
-            Design::Passenger,
-            Kind::Sampled { dt },
-            DESIGN_DELAY,
-            &w,
-            1.3e5,
-            None,
-        )
-        .unwrap();
-        let eval = evaluation_system(&PlantParams::default(), &w, None).unwrap();
-        let r = delay_radii(&eval, &s.implemented, dt, &checked_delays(DESIGN_DELAY)).unwrap();
-        assert_eq!(r.iter().map(|x| x.0).collect::<Vec<_>>(), vec![0, 1, 2]);
-        assert!(r[1].1 < 1.0, "the design loop: {r:?}");
-        assert!(r[0].1 >= 1.0, "a sequential master at 2 ms: {r:?}");
+    fn checked_delays_are_the_neighbours() {
+        assert_eq!(checked_delays(0), vec![0, 1]);
+        assert_eq!(checked_delays(DESIGN_DELAY), vec![0, 1, 2]);
+        assert_eq!(checked_delays(5), vec![4, 5, 6]);
     }
 
     #[test]

@@ -2,12 +2,14 @@
 //!
 //! The discrete-time H∞ controllers of the three designs (crate `suspension-designs`) as an
 //! FMI 2.0 co-simulation FMU. The controllers for the default sample period are synthesized
-//! at build time and shipped in `resources/controllers.json`; another `sample_period` makes
-//! the FMU synthesize its controller during initialization (the synthesis is in the binary).
+//! at build time and shipped in `resources/controllers.json`; another `sample_period` or a
+//! `loop_delay` other than one sample makes the FMU synthesize its controller during
+//! initialization (the synthesis is in the binary).
 //!
 //! Timing: in `fmi2DoStep` from t_k with the measurement y_k set at t_k, the FMU computes
 //! v_k = C x_k + D y_k and x_{k+1} = A x_k + B y_k; its outputs F then hold v_k, which the
-//! master applies to the plant from t_{k+1} on — the one-sample delay the designs model.
+//! a Jacobi master applies to the plant from t_{k+1} on — the one-sample delay the shipped
+//! designs model (`loop_delay` = 1).
 //! The recursion runs in real Schur coordinates of A (same input–output map, half the
 //! multiply–adds). With `force_limit > 0` the outputs are clipped, and an open-loop unstable
 //! controller (the Passenger design) gets the model-recovery anti-windup of [`anti_windup`]

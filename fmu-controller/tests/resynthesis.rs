@@ -1,0 +1,39 @@
+//! The delay check of controllers the FMU synthesizes at initialization (here, not in the
+//! unit tests: the syntheses take a second natively and a minute under qemu).
+
+use fmu_controller::controller::checked_delays;
+use suspension_designs::analysis::evaluation_system;
+use suspension_designs::design::{synthesize_design_with_delay, Kind};
+use suspension_designs::robustness::delay_radii;
+use suspension_designs::{Design, Weights, DESIGN_DELAY};
+use vehicle_model::PlantParams;
+
+/// The Passenger design synthesized for 2 ms (K_w1 near the shipped 1 ms one's) is stable in
+/// the Jacobi loop it is synthesized for (delay 1) but not under a sequential master (delay 0:
+/// spectral radius 1.016): the case the FMU's warning at initialization is for. Synthesized
+/// for that master (`loop_delay` = 0) it is stable there.
+#[test]
+fn resynthesized_controllers_are_checked_at_the_delays_beside_theirs() {
+    let w = Weights::default();
+    let dt = 2e-3;
+    let eval = evaluation_system(&PlantParams::default(), &w, None).unwrap();
+    let radii = |delay| {
+        let s = synthesize_design_with_delay(
+            Design::Passenger,
+            Kind::Sampled { dt },
+            delay,
+            &w,
+            1.3e5,
+            None,
+        )
+        .unwrap();
+        delay_radii(&eval, &s.implemented, dt, &checked_delays(delay)).unwrap()
+    };
+    let r = radii(DESIGN_DELAY);
+    assert_eq!(r.iter().map(|x| x.0).collect::<Vec<_>>(), vec![0, 1, 2]);
+    assert!(r[1].1 < 1.0, "the design loop: {r:?}");
+    assert!(r[0].1 >= 1.0, "a sequential master at 2 ms: {r:?}");
+    let r = radii(0);
+    assert_eq!(r[0].0, 0);
+    assert!(r[0].1 < 1.0, "synthesized for the sequential master: {r:?}");
+}
