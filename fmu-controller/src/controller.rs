@@ -11,9 +11,8 @@ use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 use suspension_designs::analysis::{evaluation_system, SampledLoop};
-use suspension_designs::design::{synthesize_design_with_delay, Kind};
 use suspension_designs::output::RESOURCE_FORMAT;
-use suspension_designs::robustness::delay_radii;
+use suspension_designs::robustness::{synthesize_checked, NOISE_SCALES};
 use suspension_designs::{Design, Weights, DESIGN_DELAY, MAX_DELAY};
 // the step kernel (plain slices, AVX2 + FMA dispatched at run time), shared with the plant
 use vehicle_model::kernel::Fused;
@@ -400,36 +399,40 @@ impl Controller {
             reason: e.to_string(),
         };
         let w = &self.res.weights;
-        let s = synthesize_design_with_delay(
+        // The master's delay is known (loop_delay set): exactly its loop. Assumed (the default
+        // Jacobi delay): the first noise weight that is also stable at delays 0 and 2.
+        let scales: &[f64] = if delay == DESIGN_DELAY {
+            &NOISE_SCALES
+        } else {
+            &NOISE_SCALES[..1]
+        };
+        let c = synthesize_checked(
             d,
-            Kind::Sampled { dt: t },
+            t,
             delay,
             w,
             shipped.kw1,
             shipped.gamma_opt,
+            &checked_delays(delay),
+            scales,
         )
         .map_err(failed)?;
         let eval = evaluation_system(&PlantParams::default(), w, None).map_err(failed)?;
-        let radii =
-            delay_radii(&eval, &s.implemented, t, &checked_delays(delay)).map_err(failed)?;
-        if let Some((_, r)) = radii.iter().find(|(x, r)| *x == delay && *r >= 1.0) {
-            return Err(failed(hinf::HinfError::Unstable(format!(
-                "the loop it was synthesized for (loop_delay {delay}) has spectral radius {r}"
-            ))));
-        }
         // the RMS force on the evaluation road in the loop it is synthesized for
-        let f = SampledLoop::with_delay(&eval, &s.implemented, t, delay)
+        let f = SampledLoop::with_delay(&eval, &c.synthesized.implemented, t, delay)
             .and_then(|lp| lp.stats(false))
             .map_err(failed)?
             .rms_force_n;
         log.info(&format!(
-            "{} controller synthesized for sample_period {t} s and loop_delay {delay} at K_w1 = {:.1}: gamma = {:.3}, RMS force {:.1} N, {:.2} s",
+            "{} controller synthesized for sample_period {t} s and loop_delay {delay} at K_w1 = {:.1}, sensor-noise weight x{}: gamma = {:.3}, RMS force {:.1} N, {:.2} s",
             d.fmu_name(),
             shipped.kw1,
-            s.solution.gamma,
+            c.noise_scale,
+            c.synthesized.solution.gamma,
             f,
             t0.elapsed().as_secs_f64()
         ));
+        let radii = &c.radii;
         let list = |pick: fn(f64) -> bool| -> Vec<String> {
             radii
                 .iter()
@@ -447,7 +450,8 @@ impl Controller {
             log.warning(&format!(
                 "the synthesized loop is unstable at loop delay {} samples (stable at {}): \
                  a master with that delay (0: sequential, 1: Jacobi, 2: Jacobi with one \
-                 sample of latency) will diverge at sample_period {t} s",
+                 sample of latency) will diverge at sample_period {t} s; set loop_delay to \
+                 the master's delay to have a controller synthesized for it",
                 unstable.join(", "),
                 if stable.is_empty() {
                     "none".to_string()
@@ -456,7 +460,7 @@ impl Controller {
                 }
             ));
         }
-        let k = s.implemented;
+        let k = c.synthesized.implemented;
         Ok(Matrices {
             a: k.a,
             b: k.b,

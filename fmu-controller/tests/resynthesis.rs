@@ -37,3 +37,40 @@ fn resynthesized_controllers_are_checked_at_the_delays_beside_theirs() {
     assert_eq!(r[0].0, 0);
     assert!(r[0].1 < 1.0, "synthesized for the sequential master: {r:?}");
 }
+
+/// What the FMU does for another sample period with the default loop delay: the first
+/// sensor-noise weight whose loop is stable at delays 0, 1 and 2 (2x the Passenger design's at
+/// 2 ms); with 1x only, the unstable controller comes back with radii that say so.
+#[test]
+fn another_sample_period_gets_the_first_noise_weight_stable_at_every_delay() {
+    use suspension_designs::robustness::{synthesize_checked, NOISE_SCALES};
+    let w = Weights::default();
+    let dt = 2e-3;
+    let check = checked_delays(DESIGN_DELAY);
+    let c = synthesize_checked(
+        Design::Passenger,
+        dt,
+        DESIGN_DELAY,
+        &w,
+        1.3e5,
+        None,
+        &check,
+        &NOISE_SCALES,
+    )
+    .unwrap();
+    assert_eq!(c.noise_scale, 2.0);
+    assert!(c.stable(), "{:?}", c.radii);
+    let c = synthesize_checked(
+        Design::Passenger,
+        dt,
+        DESIGN_DELAY,
+        &w,
+        1.3e5,
+        None,
+        &check,
+        &NOISE_SCALES[..1],
+    )
+    .unwrap();
+    assert_eq!(c.noise_scale, 1.0);
+    assert!(!c.stable() && c.radii[0].1 >= 1.0, "{:?}", c.radii);
+}

@@ -84,6 +84,100 @@ pub fn delay_radii(
         .collect()
 }
 
+/// The sensor-noise weight factors [`synthesize_checked`] tries, in order: the design's own
+/// weight, then twice and three times it (more noise, lower gain, more delay margin). Measured
+/// at the shipped K_w1 (`cargo run --release -p suspension-designs --example period_designs --
+/// 2 5 10`, 2-vCPU AMD EPYC VM): at 2 ms every design needs 2× to be stable at delays 0–2; at
+/// 5 and 10 ms none is stable at delays 0 and 2 even with 3× (a sample there is 5–10 ms of
+/// delay, beyond what these designs tolerate at their bandwidth).
+pub const NOISE_SCALES: [f64; 3] = [1.0, 2.0, 3.0];
+
+/// A controller synthesized for a loop and checked at the delays beside its own.
+#[derive(Debug, Clone)]
+pub struct Checked {
+    pub synthesized: crate::design::Synthesized,
+    /// The factor on the design's sensor-noise weight it was synthesized with.
+    pub noise_scale: f64,
+    /// Spectral radius of its sampled loop on the nominal car at each checked delay.
+    pub radii: Vec<(usize, f64)>,
+}
+
+impl Checked {
+    /// Stable at every checked delay.
+    pub fn stable(&self) -> bool {
+        self.radii.iter().all(|(_, r)| *r < 1.0)
+    }
+}
+
+/// Synthesizes `design` for sample period `dt` and loop delay `delay` at `kw1` (the γ hint as
+/// in [`crate::design::synthesize_design`]) and checks its loop on the nominal car at each of
+/// `check` ([`delay_radii`]); with the design's sensor-noise weight times each of `scales` in
+/// turn, it returns the first controller stable at every checked delay, or, if none is, the
+/// first one synthesized (its radii say where it is unstable). Method: synthesis against
+/// several delay models with a check on each (the sampled loops of [`loop_dynamics`]).
+///
+/// # Errors
+/// The first synthesis error if no scale gives a controller; [`HinfError::Unstable`] if the
+/// controller returned is unstable at its own `delay` (the synthesis' verification and the
+/// evaluation plant disagree).
+#[allow(clippy::too_many_arguments)]
+pub fn synthesize_checked(
+    design: crate::Design,
+    dt: f64,
+    delay: usize,
+    w: &Weights,
+    kw1: f64,
+    gamma_hint: Option<f64>,
+    check: &[usize],
+    scales: &[f64],
+) -> Result<Checked, HinfError> {
+    let eval = evaluation_system(&PlantParams::default(), w, None)?;
+    let mut first: Option<Checked> = None;
+    let mut error = None;
+    for &scale in scales {
+        let ws = w.with_sensor_noise_scaled(design, scale);
+        let s = match crate::design::synthesize_design_with_delay(
+            design,
+            crate::design::Kind::Sampled { dt },
+            delay,
+            &ws,
+            kw1,
+            gamma_hint,
+        ) {
+            Ok(s) => s,
+            Err(e) => {
+                error.get_or_insert(e);
+                continue;
+            }
+        };
+        let c = Checked {
+            radii: delay_radii(&eval, &s.implemented, dt, check)?,
+            synthesized: s,
+            noise_scale: scale,
+        };
+        if c.stable() {
+            first = Some(c);
+            break;
+        }
+        first.get_or_insert(c);
+    }
+    let c = match (first, error) {
+        (Some(c), _) => c,
+        (None, Some(e)) => return Err(e),
+        (None, None) => {
+            return Err(HinfError::InvalidArgument(
+                "synthesize_checked: no noise scale given".into(),
+            ))
+        }
+    };
+    if let Some((_, r)) = c.radii.iter().find(|(x, r)| *x == delay && *r >= 1.0) {
+        return Err(HinfError::Unstable(format!(
+            "the loop it was synthesized for (loop delay {delay}) has spectral radius {r}"
+        )));
+    }
+    Ok(c)
+}
+
 /// The controller's DC gain from each measurement (column) to each force (row)
 /// [N per m/s²]: K(1) = D + C (I − A)⁻¹ B for a discrete controller, K(0) = D − C A⁻¹ B for a
 /// continuous one (LU solve).

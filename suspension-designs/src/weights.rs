@@ -116,6 +116,18 @@ impl Weights {
         }
     }
 
+    /// These weights with `design`'s σ_n multiplied by `factor`.
+    pub fn with_sensor_noise_scaled(&self, design: Design, factor: f64) -> Weights {
+        let mut w = *self;
+        let n = match design {
+            Design::Passenger => &mut w.sensor_noise_passenger,
+            Design::SeatPosition => &mut w.sensor_noise_seat,
+            Design::VehicleCoG => &mut w.sensor_noise_cog,
+        };
+        *n *= factor;
+        w
+    }
+
     /// The low-pass corner of `design`'s measurements (0: none).
     pub fn lowpass_hz(&self, design: Design) -> f64 {
         match design {

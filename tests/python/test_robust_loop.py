@@ -184,6 +184,29 @@ def test_coarse_master_steps(plant_fmu, controller_fmu, h):
     assert 300 < rms < 3000 and last < 2 * first
 
 
+@pytest.mark.parametrize("design", DESIGNS)
+def test_another_sample_period_is_stable_under_a_sequential_master(plant_fmu, controller_fmu,
+                                                                   design):
+    """sample_period = 2 ms with the default loop_delay: the FMU synthesizes with the first
+    sensor-noise weight (1x, 2x, 3x the design's) whose loop is stable at delays 0, 1 and 2
+    (2x for every design at 2 ms; 1x is unstable at delay 0), so a sequential master (plant
+    first, loop delay 0) stays bounded on the class C road over 10 s."""
+    from ridecomfort.iso8608 import road_profile
+    h = 2e-3
+    _, road = road_profile("C", speed=16.6, duration=10.0, dt=h, seed=5)
+    log = []
+    _, y = run_loop(str(plant_fmu), str(controller_fmu), road, design, dt=h, order="plant-first",
+                    record=REC, controller_params={"sample_period": h}, controller_log=log)
+    text = "\n".join(m for _, _, m in log)
+    assert "sensor-noise weight x2:" in text, text
+    assert "stable at loop delays 0 (" in text, text
+    assert np.all(np.isfinite(y))
+    F = y[int(2.0 / h):, -4:]
+    first, last = (float(np.sqrt(np.mean(F[sl] ** 2))) for sl in (slice(0, len(F) // 2), slice(len(F) // 2, None)))
+    print(f"\n{design} at 2 ms, plant-first master: RMS force {first:.0f} / {last:.0f} N (halves)")
+    assert np.abs(F).max() < 2e4 and last < 2 * first
+
+
 def grid_car(plant_fmu, name):
     """The plant parameters of a car of the design records' grid, named like
     "Mb x0.8 I x0.8 Kt x0.8 C x0.7" (I: both body inertias, C: both dampers)."""
