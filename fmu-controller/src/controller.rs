@@ -432,6 +432,15 @@ impl Controller {
             f,
             t0.elapsed().as_secs_f64()
         ));
+        if c.noise_scale > 1.0 {
+            log.info(&format!(
+                "sensor-noise weight x{} keeps the loop stable at loop delays {:?} (x1 is not); \
+                 set loop_delay to the master's delay to have a controller synthesized for \
+                 exactly that loop with the design's own weight",
+                c.noise_scale,
+                checked_delays(delay)
+            ));
+        }
         let radii = &c.radii;
         let list = |pick: fn(f64) -> bool| -> Vec<String> {
             radii

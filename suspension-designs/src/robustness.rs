@@ -85,12 +85,15 @@ pub fn delay_radii(
 }
 
 /// The sensor-noise weight factors [`synthesize_checked`] tries, in order: the design's own
-/// weight, then twice and three times it (more noise, lower gain, more delay margin). Measured
-/// at the shipped K_w1 (`cargo run --release -p suspension-designs --example period_designs --
-/// 2 5 10`, 2-vCPU AMD EPYC VM): at 2 ms every design needs 2× to be stable at delays 0–2; at
-/// 5 and 10 ms none is stable at delays 0 and 2 even with 3× (a sample there is 5–10 ms of
-/// delay, beyond what these designs tolerate at their bandwidth).
-pub const NOISE_SCALES: [f64; 3] = [1.0, 2.0, 3.0];
+/// weight, then up to 30 times it (more noise, lower gain, more delay margin). Measured at the
+/// shipped K_w1 (`cargo run --release -p suspension-designs --example period_designs -- 2 5 10`,
+/// spectral radius at delays 0, 1, 2, RMS force and head-1 Wk RMS at delay 1; 2-vCPU AMD EPYC
+/// VM): at 2 ms every design is stable at delays 0–2 with 2×; at 5 ms Seat and CoG need 10×
+/// (537 and 600 N, head-1 0.61 and 0.76 m/s²) and Passenger 30× (189 N, 0.87); at 10 ms Seat
+/// and CoG 10×, Passenger 30×. A sample of 5–10 ms is that much delay: robustness to one
+/// sample more or less costs nearly all the performance there, which a master that states its
+/// delay (the FMU's `loop_delay`) does not pay.
+pub const NOISE_SCALES: [f64; 5] = [1.0, 2.0, 3.0, 10.0, 30.0];
 
 /// A controller synthesized for a loop and checked at the delays beside its own.
 #[derive(Debug, Clone)]

@@ -162,8 +162,9 @@ def test_passenger_on_three_sensors_without_force_limit_diverges(plant_fmu, cont
 def test_coarse_master_steps(plant_fmu, controller_fmu, h):
     """A master with communication steps of 2, 5 and 10 ms: with the shipped 1 ms controller the
     first step returns fmi2Warning (the message names the sample_period to set), later ones
-    fmi2OK; with sample_period = h the FMU synthesizes a controller for that loop, which is then
-    stable on the class C road (10 s) at an RMS force near the design's."""
+    fmi2OK; with sample_period = h the FMU synthesizes a controller for that loop (robust to
+    delays 0-2 by its sensor-noise weight), which is then stable on the class C road (10 s) at
+    the RMS force the FMU computed for it (its log) within the 10 s record's spread."""
     from python.cosim import Slave
     from ridecomfort.iso8608 import road_profile
     s = Slave(controller_fmu, "controller", {"design": "Passenger"})
@@ -173,37 +174,43 @@ def test_coarse_master_steps(plant_fmu, controller_fmu, h):
         s.free()
     assert st == [1, 0, 0], st  # fmi2Warning, then fmi2OK
     _, road = road_profile("C", speed=16.6, duration=10.0, dt=h, seed=5)
+    log = []
     names, y = run_loop(str(plant_fmu), str(controller_fmu), road, "Passenger", dt=h, record=REC,
-                        controller_params={"sample_period": h})
+                        controller_params={"sample_period": h}, controller_log=log)
+    analytic, stable = synthesized(log, 1)
+    assert stable == [0, 1, 2]
     assert np.all(np.isfinite(y))
     F = y[int(2.0 / h):, -4:]
     rms = float(np.sqrt(np.mean(F ** 2)))
     first, last = (float(np.sqrt(np.mean(F[sl] ** 2))) for sl in (slice(0, len(F) // 2), slice(len(F) // 2, None)))
-    print(f"\nPassenger synthesized for {1e3 * h:g} ms steps: RMS force {rms:.0f} N "
-          f"(first/second half {first:.0f}/{last:.0f} N), peak {np.abs(F).max():.0f} N")
-    assert 300 < rms < 3000 and last < 2 * first
+    print(f"\nPassenger synthesized for {1e3 * h:g} ms steps: RMS force {rms:.0f} N against "
+          f"{analytic:.0f} N analytic (first/second half {first:.0f}/{last:.0f} N), peak "
+          f"{np.abs(F).max():.0f} N")
+    assert 0.6 < rms / analytic < 1.6 and last < 2 * first
 
 
-@pytest.mark.parametrize("design", DESIGNS)
+@pytest.mark.parametrize("design,h,scale", [(d, 2e-3, 2) for d in DESIGNS] +
+                         [("Passenger", 10e-3, 30)])
 def test_another_sample_period_is_stable_under_a_sequential_master(plant_fmu, controller_fmu,
-                                                                   design):
-    """sample_period = 2 ms with the default loop_delay: the FMU synthesizes with the first
-    sensor-noise weight (1x, 2x, 3x the design's) whose loop is stable at delays 0, 1 and 2
-    (2x for every design at 2 ms; 1x is unstable at delay 0), so a sequential master (plant
-    first, loop delay 0) stays bounded on the class C road over 10 s."""
+                                                                   design, h, scale):
+    """Another sample_period with the default loop_delay: the FMU synthesizes with the first
+    sensor-noise weight (1x, 2x, 3x, 10x, 30x the design's) whose loop is stable at delays 0, 1
+    and 2 (at 2 ms 2x for every design, 1x being unstable at delay 0; at 10 ms 30x for the
+    Passenger design), so a sequential master (plant first, loop delay 0) stays bounded on the
+    class C road over 10 s."""
     from ridecomfort.iso8608 import road_profile
-    h = 2e-3
     _, road = road_profile("C", speed=16.6, duration=10.0, dt=h, seed=5)
     log = []
     _, y = run_loop(str(plant_fmu), str(controller_fmu), road, design, dt=h, order="plant-first",
                     record=REC, controller_params={"sample_period": h}, controller_log=log)
     text = "\n".join(m for _, _, m in log)
-    assert "sensor-noise weight x2:" in text, text
+    assert f"sensor-noise weight x{scale}:" in text, text
     assert "stable at loop delays 0 (" in text, text
     assert np.all(np.isfinite(y))
     F = y[int(2.0 / h):, -4:]
     first, last = (float(np.sqrt(np.mean(F[sl] ** 2))) for sl in (slice(0, len(F) // 2), slice(len(F) // 2, None)))
-    print(f"\n{design} at 2 ms, plant-first master: RMS force {first:.0f} / {last:.0f} N (halves)")
+    print(f"\n{design} at {1e3 * h:g} ms, plant-first master: RMS force {first:.0f} / {last:.0f} N "
+          "(halves)")
     assert np.abs(F).max() < 2e4 and last < 2 * first
 
 
