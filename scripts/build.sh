@@ -22,7 +22,7 @@ done
 source scripts/platforms.sh
 start=$(date +%s)
 cargo build --release --workspace
-"$target/release/suspension-designs" --resources "$target/fmu-resources/HinfController" --designs dist/designs ${DESIGNS_ARGS:-}
+"$target/release/suspension-designs" --resources "$target/fmu-resources/HinfController" --designs dist/designs --tradeoff dist/designs/occupants_tradeoff.json ${DESIGNS_ARGS:-}
 if [ $all_platforms = 1 ] && ! have_zigbuild; then
   bash scripts/setup-venv.sh
 fi

@@ -375,7 +375,7 @@ impl Controller {
         let d = design_of(self.design).ok_or_else(|| ModelError::InvalidValue {
             name: "design".into(),
             value: self.design.into(),
-            requirement: "must be one of 1..3".into(),
+            requirement: format!("must be one of 1..{}", Design::ALL.len()),
         })?;
         let shipped = self
             .res

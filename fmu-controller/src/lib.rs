@@ -1,6 +1,6 @@
 //! # fmu-controller: `HinfController.fmu`
 //!
-//! The discrete-time H∞ controllers of the three designs (crate `suspension-designs`) as an
+//! The discrete-time H∞ controllers of the designs (crate `suspension-designs`) as an
 //! FMI 2.0 co-simulation FMU. The controllers for the default sample period are synthesized
 //! at build time and shipped in `resources/controllers.json`; another `sample_period` or a
 //! `loop_delay` other than one sample makes the FMU synthesize its controller during

@@ -3,7 +3,7 @@
 use fmi_cs::spec::{Causality, Initial, Kind, Variability};
 use fmi_cs::{Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable};
 use std::sync::OnceLock;
-use suspension_designs::{Design, DESIGN_DELAY, MAX_DELAY};
+use suspension_designs::{Design, Weights, DESIGN_DELAY, MAX_DELAY};
 
 /// What a value reference means to the controller.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,7 +44,7 @@ fn build() -> ModelSpec<Binding> {
     }
     v.push(Variable {
         name: "design".into(),
-        description: "Which H-infinity design runs: Passenger (head acceleration of passenger 1), SeatPosition (seat 1), VehicleCoG (body CoG)".into(),
+        description: "Which H-infinity design runs: Passenger (head acceleration of passenger 1), SeatPosition (seat 1), VehicleCoG (body CoG), Occupants (the heads of both front passengers)".into(),
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         initial: Some(Initial::Exact),
@@ -59,16 +59,6 @@ fn build() -> ModelSpec<Binding> {
         "Sample period of the discrete controller; communication steps must be whole multiples. Another value than the shipped 0.001 s makes the FMU synthesize its controller at initialization",
         Binding::SamplePeriod,
     ));
-    v.push(Variable {
-        name: "loop_delay".into(),
-        description: format!("Samples between the controller's reading of its inputs and the first sample period its new forces act on, in the loop the master closes: 1 for a Jacobi master (every output read, every input set, then each FMU stepped; the shipped robust controllers, which also tolerate 0 and 2), 0 for a sequential master (plant first with its new outputs handed to the controller, or controller first), 2 or more with a rig's latency. Another value than {DESIGN_DELAY} (up to {MAX_DELAY}) makes the FMU synthesize a controller for that loop at initialization"),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        kind: Kind::Integer { start: Some(DESIGN_DELAY as i32), min: Some(0), max: Some(MAX_DELAY as i32) },
-        dependencies: None,
-        binding: Binding::LoopDelay,
-    });
     v.push(Variable::real_parameter(
         "force_limit",
         "N",
@@ -86,10 +76,21 @@ fn build() -> ModelSpec<Binding> {
         dependencies: None,
         binding: Binding::AntiWindup,
     });
+    // appended after the older variables: value references stay those of earlier versions
+    v.push(Variable {
+        name: "loop_delay".into(),
+        description: format!("Samples between the controller's reading of its inputs and the first sample period its new forces act on, in the loop the master closes: 1 for a Jacobi master (every output read, every input set, then each FMU stepped; the shipped robust controllers, which also tolerate 0 and 2), 0 for a sequential master (plant first with its new outputs handed to the controller, or controller first), 2 or more with a rig's latency. Another value than {DESIGN_DELAY} (up to {MAX_DELAY}) makes the FMU synthesize a controller for that loop at initialization"),
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Integer { start: Some(DESIGN_DELAY as i32), min: Some(0), max: Some(MAX_DELAY as i32) },
+        dependencies: None,
+        binding: Binding::LoopDelay,
+    });
     ModelSpec::new(
         "HinfController",
         "HinfController",
-        "Discrete-time H-infinity active-suspension controllers of Suzuki & Takahashi's three designs, synthesized for the sampled co-simulation loop",
+        "Discrete-time H-infinity active-suspension controllers of Suzuki & Takahashi's three designs and an Occupants design (both front heads), synthesized for the sampled co-simulation loop",
         env!("CARGO_PKG_VERSION"),
         Capabilities {
             can_handle_variable_communication_step_size: true,
@@ -101,7 +102,7 @@ fn build() -> ModelSpec<Binding> {
         vec![UnitDef::new("m/s2", [0, 1, -2, 0, 0, 0, 0, 0]), UnitDef::new("N", [1, 1, -2, 0, 0, 0, 0, 0]), UnitDef::new("s", [0, 0, 1, 0, 0, 0, 0, 0])],
         vec![EnumType {
             name: "ControllerDesign".into(),
-            items: Design::ALL.iter().map(|d| (d.fmu_name().to_string(), format!("z1 = {}", d.z1_output()))).collect(),
+            items: Design::ALL.iter().map(|d| (d.fmu_name().to_string(), format!("z1 = {}", d.z1_label(&Weights::default())))).collect(),
         }],
         v,
     )
@@ -118,4 +119,33 @@ pub fn design_of(v: i32) -> Option<Design> {
     usize::try_from(v - 1)
         .ok()
         .and_then(|i| Design::ALL.get(i).copied())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Masters, SSP files and rigs keep value references: a new variable gets the next one,
+    /// the existing ones never move.
+    #[test]
+    fn value_references_are_stable() {
+        let names = [
+            "a1",
+            "a2",
+            "a3",
+            "a4",
+            "F1",
+            "F2",
+            "F3",
+            "F4",
+            "design",
+            "sample_period",
+            "force_limit",
+            "anti_windup",
+            "loop_delay",
+        ];
+        for (vr, name) in names.iter().enumerate() {
+            assert_eq!(spec().vr(name), Some(vr as u32), "{name}");
+        }
+    }
 }

@@ -363,6 +363,23 @@ pub fn tune(
     start: TuneStart,
     progress: &mut dyn FnMut(&str),
 ) -> Result<DesignRecord, HinfError> {
+    let (s, steps) = tune_synthesis(design, kind, w, target, rel_tol, start, progress)?;
+    let mut r = evaluate(s, w)?;
+    r.tuning = steps;
+    Ok(r)
+}
+
+/// The K_w1 search of [`tune`] without the evaluation: the synthesis whose RMS force is within
+/// `rel_tol` of `target`, and the steps that led to it.
+pub fn tune_synthesis(
+    design: Design,
+    kind: Kind,
+    w: &Weights,
+    target: f64,
+    rel_tol: f64,
+    start: TuneStart,
+    progress: &mut dyn FnMut(&str),
+) -> Result<(Synthesized, Vec<TuningStep>), HinfError> {
     let positive = |v: f64| v.is_finite() && v > 0.0;
     if !(positive(target) && positive(rel_tol) && positive(start.kw1) && positive(start.slope)) {
         return Err(HinfError::InvalidArgument(format!(
@@ -403,9 +420,7 @@ pub fn tune(
         let (s, f) = run(x.exp(), ratio, &mut steps)?;
         ratio = Some(s.solution.gamma_opt / s.kw1);
         if f.abs() <= rel_tol {
-            let mut r = evaluate(s, w)?;
-            r.tuning = steps;
-            return Ok(r);
+            return Ok((s, steps));
         }
         pts.push((x, f));
         let slope = match pts.as_slice() {

@@ -1,7 +1,9 @@
-//! The design pipeline: the three designs, each tuned to the target RMS force in
-//! continuous time and then for the sampled loop, on all cores.
+//! The design pipeline: every design, each tuned to the target RMS force in continuous time
+//! and then for the sampled loop, on all cores; and the Occupants design's trade-off between
+//! the two front heads.
 
-use crate::design::{tune, DesignRecord, Kind, TuneStart};
+use crate::analysis::{evaluation_system, SampledLoop, SIGNALS};
+use crate::design::{tune, tune_synthesis, wk, DesignRecord, Kind, TuneStart};
 use crate::plant::Design;
 use crate::weights::Weights;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -117,6 +119,116 @@ pub fn tune_designs(
     run_designs(designs, threads, progress, &|d, pr| {
         tune_design(d, w, dt, pr)
     })
+}
+
+/// Number of points of [`occupants_tradeoff`].
+pub const TRADEOFF_POINTS: usize = 12;
+
+/// One point of the Occupants design's trade-off between the heads of seats 1 and 2.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TradeoffPoint {
+    /// θ of the head weights (cos θ, sin θ) [degrees]: 0 weighs head 1 only, 90 head 2 only.
+    pub angle_deg: f64,
+    pub head1_weight: f64,
+    pub head2_weight: f64,
+    /// K_w1 tuned to the target RMS force.
+    pub kw1: f64,
+    pub rms_force_n: f64,
+    /// Wk-weighted RMS of the heads of seats 1 and 2 [m/s²].
+    pub head1_weighted_rms: f64,
+    pub head2_weighted_rms: f64,
+    /// Spectral radius of the sampled loop (the design delay).
+    pub spectral_radius: f64,
+}
+
+/// The trade-off curve of the Occupants design between the two front heads: for
+/// [`TRADEOFF_POINTS`] angles θ evenly from 0° to 90°, head weights (cos θ, sin θ)
+/// (`occupants_head1/2` of `w`; the rear seats as in `w`), the sampled loop at `dt` tuned to
+/// [`TARGET_RMS_FORCE_N`] from `kw1_start` (the shipped Occupants K_w1 is a good start), and
+/// the analytic head-1 and head-2 Wk RMS of the evaluation loop. On `threads` threads.
+pub fn occupants_tradeoff(
+    w: &Weights,
+    dt: f64,
+    kw1_start: f64,
+    threads: usize,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Vec<TradeoffPoint>, String> {
+    let eval = evaluation_system(
+        &vehicle_model::PlantParams::default(),
+        w,
+        Some(&wk().map_err(|e| e.to_string())?),
+    )
+    .map_err(|e| e.to_string())?;
+    let head = |name: &str| {
+        SIGNALS
+            .iter()
+            .position(|s| *s == name)
+            .ok_or(format!("{name} not evaluated"))
+    };
+    let (h1, h2) = (head("head1.az")?, head("head2.az")?);
+    let point = |k: usize| -> Result<TradeoffPoint, String> {
+        let theta = 90.0 * k as f64 / (TRADEOFF_POINTS - 1) as f64;
+        let (c, s) = (theta.to_radians().cos(), theta.to_radians().sin());
+        let mut wt = *w;
+        // exact zeros at the ends (cos 90° is 6e-17): that head is left out of z1
+        wt.occupants_head1 = if k == TRADEOFF_POINTS - 1 { 0.0 } else { c };
+        wt.occupants_head2 = if k == 0 { 0.0 } else { s };
+        let (syn, _) = tune_synthesis(
+            Design::Occupants,
+            Kind::Sampled { dt },
+            &wt,
+            TARGET_RMS_FORCE_N,
+            FORCE_REL_TOL,
+            TuneStart::new(kw1_start),
+            &mut |_| {},
+        )
+        .map_err(|e| format!("occupants trade-off at {theta:.1} degrees: {e}"))?;
+        let lp = SampledLoop::new(&eval, &syn.implemented, dt).map_err(|e| e.to_string())?;
+        let st = lp.stats(true).map_err(|e| e.to_string())?;
+        let p = TradeoffPoint {
+            angle_deg: theta,
+            head1_weight: wt.occupants_head1,
+            head2_weight: wt.occupants_head2,
+            kw1: syn.kw1,
+            rms_force_n: st.rms_force_n,
+            head1_weighted_rms: st.weighted_rms[h1],
+            head2_weighted_rms: st.weighted_rms[h2],
+            spectral_radius: lp.spectral_radius().map_err(|e| e.to_string())?,
+        };
+        progress(&format!(
+            "  occupants trade-off {theta:5.1} deg: K_w1 = {:.1}, head 1 {:.4}, head 2 {:.4} m/s2, {:.1} N",
+            p.kw1, p.head1_weighted_rms, p.head2_weighted_rms, p.rms_force_n
+        ));
+        Ok(p)
+    };
+    let next = AtomicUsize::new(0);
+    let slots: Vec<Mutex<Option<Result<TradeoffPoint, String>>>> =
+        (0..TRADEOFF_POINTS).map(|_| Mutex::new(None)).collect();
+    let worker = || loop {
+        let i = next.fetch_add(1, Ordering::Relaxed);
+        if i >= TRADEOFF_POINTS {
+            break;
+        }
+        let r = point(i);
+        if let Ok(mut slot) = slots[i].lock() {
+            *slot = Some(r);
+        }
+    };
+    std::thread::scope(|sc| {
+        for _ in 1..threads.clamp(1, TRADEOFF_POINTS) {
+            sc.spawn(worker);
+        }
+        worker();
+    });
+    slots
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .ok()
+                .flatten()
+                .unwrap_or_else(|| Err("occupants trade-off: a point was not computed".into()))
+        })
+        .collect()
 }
 
 #[cfg(test)]

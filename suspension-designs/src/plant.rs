@@ -1,5 +1,6 @@
-//! Generalized plants of the three designs (paper §3, Fig. 6), built from the plant crate's
-//! own matrices, in continuous time and for the sampled loop a co-simulation master runs.
+//! Generalized plants of the designs (paper §3, Fig. 6, and the Occupants design that weighs
+//! every occupied seat's head), built from the plant crate's own matrices, in continuous time
+//! and for the sampled loop a co-simulation master runs.
 
 use crate::tf::append_all;
 use crate::weights::Weights;
@@ -18,18 +19,45 @@ pub enum Design {
     SeatPosition,
     /// "Vehicle CoG Control": the vertical acceleration of the body's centre of gravity.
     VehicleCoG,
+    /// Every occupant: the vertical head accelerations of the occupied seats (both front seats
+    /// by default), each through W1 with its relative weight ([`Weights::occupants_head`]).
+    Occupants,
 }
 
 impl Design {
-    pub const ALL: [Design; 3] = [Design::Passenger, Design::SeatPosition, Design::VehicleCoG];
+    /// Every design, in the order of the controller FMU's `design` enumeration (1-based).
+    pub const ALL: [Design; 4] = [
+        Design::Passenger,
+        Design::SeatPosition,
+        Design::VehicleCoG,
+        Design::Occupants,
+    ];
 
-    /// The plant output weighted by W1.
-    pub fn z1_output(self) -> &'static str {
+    /// The paper's three designs.
+    pub const PAPER: [Design; 3] = [Design::Passenger, Design::SeatPosition, Design::VehicleCoG];
+
+    /// The plant outputs weighted by W1 (z1) with their relative weights: one for the paper's
+    /// designs, the head of each seat with a positive [`Weights::occupants_head`] weight for
+    /// [`Design::Occupants`].
+    pub fn z1_outputs(self, w: &Weights) -> Vec<(&'static str, f64)> {
+        const HEADS: [&str; 4] = ["head1.az", "head2.az", "head3.az", "head4.az"];
         match self {
-            Design::Passenger => "head1.az",
-            Design::SeatPosition => "seat1.az",
-            Design::VehicleCoG => "cog.az",
+            Design::Passenger => vec![("head1.az", 1.0)],
+            Design::SeatPosition => vec![("seat1.az", 1.0)],
+            Design::VehicleCoG => vec![("cog.az", 1.0)],
+            Design::Occupants => HEADS
+                .iter()
+                .zip(w.occupants_head())
+                .filter(|(_, g)| *g > 0.0)
+                .map(|(h, g)| (*h, g))
+                .collect(),
         }
+    }
+
+    /// What z1 is, for documentation ("head1.az", "head1.az + head2.az").
+    pub fn z1_label(self, w: &Weights) -> String {
+        let z = self.z1_outputs(w);
+        z.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(" + ")
     }
 
     /// Lower-case name used in file names and reports.
@@ -38,6 +66,7 @@ impl Design {
             Design::Passenger => "passenger",
             Design::SeatPosition => "seat",
             Design::VehicleCoG => "cog",
+            Design::Occupants => "occupants",
         }
     }
 
@@ -47,15 +76,22 @@ impl Design {
             Design::Passenger => "Passenger",
             Design::SeatPosition => "SeatPosition",
             Design::VehicleCoG => "VehicleCoG",
+            Design::Occupants => "Occupants",
         }
     }
 }
 
-/// The design model of the paper's Table 3: the vehicle with one passenger, front-left.
-pub fn design_plant_params() -> PlantParams {
+/// The design model: for the paper's designs that of its Table 3, the vehicle with one
+/// passenger, front-left; for [`Design::Occupants`] both front passengers (as in the
+/// evaluation plant) and each rear seat whose head has a positive weight.
+pub fn design_plant_params(design: Design, w: &Weights) -> PlantParams {
     let mut p = PlantParams::default();
+    let heads = w.occupants_head();
     for (k, s) in p.seats.iter_mut().enumerate() {
-        s.occupied = k == 0;
+        s.occupied = match design {
+            Design::Occupants => k < 2 || heads[k] > 0.0,
+            _ => k == 0,
+        };
     }
     p
 }
@@ -165,13 +201,21 @@ pub fn implemented_controller(
 /// Names of the four measured accelerations.
 pub const MEASUREMENTS: [&str; 4] = ["a1", "a2", "a3", "a4"];
 
-fn perf_outputs(design: Design) -> Vec<&'static str> {
-    vec![design.z1_output(), "vcg", "zt1", "zt2", "zt3", "zt4"]
+/// The performance outputs of the plant: z1's outputs, then vcg and zt1..4.
+fn perf_outputs(design: Design, w: &Weights) -> Vec<&'static str> {
+    let mut o: Vec<&'static str> = design.z1_outputs(w).into_iter().map(|(n, _)| n).collect();
+    o.extend(["vcg", "zt1", "zt2", "zt3", "zt4"]);
+    o
 }
 
-/// The diagonal weight block diag(K_w1 W1, K_w2 W2, K_w3 W3 ×4, K_w4 W4 ×4).
-fn weight_block(w: &Weights, kw1: f64) -> Result<StateSpace, HinfError> {
-    let mut parts = vec![w.w1(kw1)?, w.w2()?];
+/// The diagonal weight block diag(K_w1 g_i W1 (each z1 output, relative weight g_i), K_w2 W2,
+/// K_w3 W3 ×4, K_w4 W4 ×4).
+fn weight_block(design: Design, w: &Weights, kw1: f64) -> Result<StateSpace, HinfError> {
+    let mut parts = Vec::new();
+    for (_, g) in design.z1_outputs(w) {
+        parts.push(w.w1(kw1 * g)?);
+    }
+    parts.push(w.w2()?);
     for _ in 0..4 {
         parts.push(w.w3()?);
     }
@@ -198,46 +242,48 @@ fn measurement_block(
     }
 }
 
-/// Adds the sensor noise σ_n n to the measurements y (rows 10..14, columns 4..8) after
-/// the measurement block.
+/// Adds the sensor noise σ_n n to the measurements y (the last four rows, columns 4..8)
+/// after the measurement block.
 fn add_sensor_noise(mut g: StateSpace, w: &Weights, design: Design) -> StateSpace {
+    let y0 = g.d.nrows() - 4;
     for i in 0..4 {
-        g.d[(10 + i, 4 + i)] += w.sensor_noise(design);
+        g.d[(y0 + i, 4 + i)] += w.sensor_noise(design);
     }
     g
 }
 
 /// The continuous generalized plant of eq (18): inputs [w_g (4), n (4), F (4)], outputs
-/// [z1, z2, z3 (4), z4 (4), y (4)] with y = a1..a4 + σ_n n.
+/// [z1 (one per z1 output), z2, z3 (4), z4 (4), y (4)] with y = a1..a4 + σ_n n.
 pub fn generalized_continuous(
     design: Design,
     w: &Weights,
     kw1: f64,
 ) -> Result<StateSpace, HinfError> {
-    let lin = design_plant_params()
+    let lin = design_plant_params(design, w)
         .build()
         .map_err(|e| HinfError::InvalidArgument(e.to_string()))?;
-    let mut outs = perf_outputs(design);
+    let mut outs = perf_outputs(design, w);
+    let np = outs.len();
     outs.extend(MEASUREMENTS);
-    let g = plant_with_road(&lin, w, Road::Design, &outs)?; // inputs [wg, F], outputs [s1, vcg, zt(4), a(4)]
+    let g = plant_with_road(&lin, w, Road::Design, &outs)?; // inputs [wg, F], outputs [s1.., vcg, zt(4), a(4)]
     let n = g.nstates();
-    // core: inputs [wg, n, F], outputs [s1, vcg, zt(4), F(4), y(4)]
+    // core: inputs [wg, n, F], outputs [s1.., vcg, zt(4), F(4), y(4)]
     let mut b = DMatrix::zeros(n, 12);
     b.columns_mut(0, 4).copy_from(&g.b.columns(0, 4));
     b.columns_mut(8, 4).copy_from(&g.b.columns(4, 4));
-    let mut c = DMatrix::zeros(14, n);
-    let mut d = DMatrix::zeros(14, 12);
-    c.rows_mut(0, 6).copy_from(&g.c.rows(0, 6));
-    d.view_mut((0, 8), (6, 4))
-        .copy_from(&g.d.view((0, 4), (6, 4)));
+    let mut c = DMatrix::zeros(np + 8, n);
+    let mut d = DMatrix::zeros(np + 8, 12);
+    c.rows_mut(0, np).copy_from(&g.c.rows(0, np));
+    d.view_mut((0, 8), (np, 4))
+        .copy_from(&g.d.view((0, 4), (np, 4)));
     for i in 0..4 {
-        d[(6 + i, 8 + i)] = 1.0;
+        d[(np + i, 8 + i)] = 1.0;
     }
-    c.rows_mut(10, 4).copy_from(&g.c.rows(6, 4));
-    d.view_mut((10, 8), (4, 4))
-        .copy_from(&g.d.view((6, 4), (4, 4)));
+    c.rows_mut(np + 4, 4).copy_from(&g.c.rows(np, 4));
+    d.view_mut((np + 4, 8), (4, 4))
+        .copy_from(&g.d.view((np, 4), (4, 4)));
     let core = StateSpace::new(g.a.clone(), b, c, d, None)?;
-    let wb = weight_block(w, kw1)?.append(&measurement_block(w, design, None)?)?;
+    let wb = weight_block(design, w, kw1)?.append(&measurement_block(w, design, None)?)?;
     Ok(add_sensor_noise(core.series(&wb)?, w, design))
 }
 
@@ -267,7 +313,8 @@ pub const MAX_DELAY: usize = 20;
 /// (p_k = F_{k−1} held over the last step; for `delay` ≥ 1 the line L_1 … L_delay with
 /// F_k = L_1, L_j⁺ = L_{j+1}, L_delay⁺ = v_k; for `delay` = 0 F_k = v_k), and measurements
 /// y_k = a(t_k⁻) + σ_n n_k sampled at the end of the step with the force held over it.
-/// Inputs [w (4), n (4), v (4)], outputs [z1, z2, z3 (4), z4 (4), y (4)] with the weights
+/// Inputs [w (4), n (4), v (4)], outputs [z1 (one per z1 output), z2, z3 (4), z4 (4), y (4)]
+/// with the weights
 /// discretized by Tustin's method and W4 acting on v (a shift does not change the energy of
 /// z4). `delay` = 1 is the design model of the shipped controllers.
 pub fn generalized_discrete_with_delay(
@@ -282,34 +329,35 @@ pub fn generalized_discrete_with_delay(
             "loop delay {delay} samples: at most {MAX_DELAY}"
         )));
     }
-    let lin = design_plant_params()
+    let lin = design_plant_params(design, w)
         .build()
         .map_err(|e| HinfError::InvalidArgument(e.to_string()))?;
-    let mut outs = perf_outputs(design);
+    let mut outs = perf_outputs(design, w);
+    let np = outs.len();
     outs.extend(MEASUREMENTS);
     let g = c2d_zoh(&plant_with_road(&lin, w, Road::Design, &outs)?, dt)?;
     let nc = g.nstates();
     let n = nc + 4 + 4 * delay;
     let mut a = DMatrix::zeros(n, n);
     let mut b = DMatrix::zeros(n, 12);
-    let mut c = DMatrix::zeros(14, n);
-    let mut d = DMatrix::zeros(14, 12);
+    let mut c = DMatrix::zeros(np + 8, n);
+    let mut d = DMatrix::zeros(np + 8, 12);
     a.view_mut((0, 0), (nc, nc)).copy_from(&g.a);
     b.view_mut((0, 0), (nc, 4)).copy_from(&g.b.columns(0, 4));
-    c.view_mut((0, 0), (6, nc)).copy_from(&g.c.rows(0, 6));
+    c.view_mut((0, 0), (np, nc)).copy_from(&g.c.rows(0, np));
     if delay == 0 {
         // F_k = v_k: into ξ⁺, p⁺ and the performance outputs directly
         b.view_mut((0, 8), (nc, 4)).copy_from(&g.b.columns(4, 4));
-        d.view_mut((0, 8), (6, 4))
-            .copy_from(&g.d.view((0, 4), (6, 4)));
+        d.view_mut((0, 8), (np, 4))
+            .copy_from(&g.d.view((0, 4), (np, 4)));
         for i in 0..4 {
             b[(nc + i, 8 + i)] = 1.0; // p⁺ = v
         }
     } else {
         let l1 = nc + 4;
         a.view_mut((0, l1), (nc, 4)).copy_from(&g.b.columns(4, 4)); // F_k = L_1
-        c.view_mut((0, l1), (6, 4))
-            .copy_from(&g.d.view((0, 4), (6, 4)));
+        c.view_mut((0, l1), (np, 4))
+            .copy_from(&g.d.view((0, 4), (np, 4)));
         for i in 0..4 {
             a[(nc + i, l1 + i)] = 1.0; // p⁺ = L_1
             for j in 1..delay {
@@ -319,14 +367,17 @@ pub fn generalized_discrete_with_delay(
         }
     }
     for i in 0..4 {
-        d[(6 + i, 8 + i)] = 1.0;
+        d[(np + i, 8 + i)] = 1.0;
     }
-    c.view_mut((10, 0), (4, nc)).copy_from(&g.c.rows(6, 4));
-    c.view_mut((10, nc), (4, 4))
-        .copy_from(&g.d.view((6, 4), (4, 4))); // a(t_k^-) uses p_k
+    c.view_mut((np + 4, 0), (4, nc)).copy_from(&g.c.rows(np, 4));
+    c.view_mut((np + 4, nc), (4, 4))
+        .copy_from(&g.d.view((np, 4), (4, 4))); // a(t_k^-) uses p_k
     let core = StateSpace::new(a, b, c, d, Some(dt))?;
-    let wb =
-        c2d_tustin(&weight_block(w, kw1)?, dt)?.append(&measurement_block(w, design, Some(dt))?)?;
+    let wb = c2d_tustin(&weight_block(design, w, kw1)?, dt)?.append(&measurement_block(
+        w,
+        design,
+        Some(dt),
+    )?)?;
     Ok(add_sensor_noise(core.series(&wb)?, w, design))
 }
 

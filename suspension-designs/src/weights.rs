@@ -7,7 +7,7 @@ use hinf::{HinfError, StateSpace};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// Every number of the generalized plant apart from K_w1. The same for the three designs.
+/// Every number of the generalized plant apart from K_w1. The same for every design.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Weights {
     /// W1: band-pass peaking (gain 1) at the passenger's head resonance [Hz].
@@ -62,6 +62,21 @@ pub struct Weights {
     pub lowpass_hz_seat: f64,
     /// The low-pass of the VehicleCoG design (0: none).
     pub lowpass_hz_cog: f64,
+    /// σ_n of the Occupants design.
+    pub sensor_noise_occupants: f64,
+    /// The low-pass of the Occupants design (0: none).
+    pub lowpass_hz_occupants: f64,
+    /// Relative weight of the head of seat 1 (front-left) in the Occupants design's z1 (its
+    /// W1 channel is K_w1 times it); 0 leaves it out. Seats 1 and 2 are occupied in that
+    /// design's plant whatever their weight.
+    pub occupants_head1: f64,
+    /// Relative weight of the head of seat 2 (front-right).
+    pub occupants_head2: f64,
+    /// Relative weight of the head of seat 3 (rear-left); > 0 also seats a passenger there
+    /// in the Occupants design's plant.
+    pub occupants_head3: f64,
+    /// Relative weight of the head of seat 4 (rear-right), like `occupants_head3`.
+    pub occupants_head4: f64,
 }
 
 impl Default for Weights {
@@ -89,6 +104,12 @@ impl Default for Weights {
             lowpass_hz_passenger: 30.0,
             lowpass_hz_seat: 0.0,
             lowpass_hz_cog: 0.0,
+            sensor_noise_occupants: 0.06,
+            lowpass_hz_occupants: 30.0,
+            occupants_head1: 1.0,
+            occupants_head2: 1.0,
+            occupants_head3: 0.0,
+            occupants_head4: 0.0,
         }
     }
 }
@@ -100,12 +121,27 @@ fn band_pass(f_hz: f64, zeta: f64, k: f64) -> Result<StateSpace, HinfError> {
 
 impl Weights {
     /// The filters that 0 switches off.
-    const MAY_BE_ZERO: [&'static str; 4] = [
+    const MAY_BE_ZERO: [&'static str; 9] = [
         "washout_hz",
         "lowpass_hz_passenger",
         "lowpass_hz_seat",
         "lowpass_hz_cog",
+        "lowpass_hz_occupants",
+        "occupants_head1",
+        "occupants_head2",
+        "occupants_head3",
+        "occupants_head4",
     ];
+
+    /// The Occupants design's head weights of seats 1..4.
+    pub fn occupants_head(&self) -> [f64; 4] {
+        [
+            self.occupants_head1,
+            self.occupants_head2,
+            self.occupants_head3,
+            self.occupants_head4,
+        ]
+    }
 
     /// σ_n of `design`'s measurements.
     pub fn sensor_noise(&self, design: Design) -> f64 {
@@ -113,6 +149,7 @@ impl Weights {
             Design::Passenger => self.sensor_noise_passenger,
             Design::SeatPosition => self.sensor_noise_seat,
             Design::VehicleCoG => self.sensor_noise_cog,
+            Design::Occupants => self.sensor_noise_occupants,
         }
     }
 
@@ -123,6 +160,7 @@ impl Weights {
             Design::Passenger => &mut w.sensor_noise_passenger,
             Design::SeatPosition => &mut w.sensor_noise_seat,
             Design::VehicleCoG => &mut w.sensor_noise_cog,
+            Design::Occupants => &mut w.sensor_noise_occupants,
         };
         *n *= factor;
         w
@@ -134,6 +172,7 @@ impl Weights {
             Design::Passenger => self.lowpass_hz_passenger,
             Design::SeatPosition => self.lowpass_hz_seat,
             Design::VehicleCoG => self.lowpass_hz_cog,
+            Design::Occupants => self.lowpass_hz_occupants,
         }
     }
 
@@ -155,6 +194,9 @@ impl Weights {
                     ))
                 }
             }
+        }
+        if self.occupants_head().iter().all(|g| *g == 0.0) {
+            return Err("weights: the Occupants design needs a positive occupants_head1..4".into());
         }
         Ok(())
     }

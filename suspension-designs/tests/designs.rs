@@ -1,4 +1,4 @@
-//! The three designs rebuilt from scratch (synthesis and K_w1 tuning), checked against the
+//! Every design rebuilt from scratch (synthesis and K_w1 tuning), checked against the
 //! requirements: stable loops (continuous, and sampled at 1 ms), verified norms, 1000 N RMS
 //! force, the Passenger design's advantage for the head of passenger 1, and robustness to
 //! the loop delay, sensor bias and the car.
@@ -215,4 +215,27 @@ fn robust_to_loop_delay_sensor_bias_and_the_car() {
             .iter()
             .all(|c| c.spectral_radius < 1.0 && c.head1_weighted_rms.is_some()));
     }
+}
+
+/// The Occupants design weighs both front heads (z1 has two rows: the generalized plant has
+/// one output more than the Passenger design's), and at equal force it lowers the larger of
+/// the two heads below what the Passenger design (head 1 only) and the Vehicle CoG design
+/// (both heads through the body) leave, each head well below the passive car.
+#[test]
+fn occupants_design_lowers_both_front_heads() {
+    let ds = designs();
+    let get = |d: Design| ds.iter().find(|(c, _)| c.design == d).unwrap();
+    let (_, occ) = get(Design::Occupants);
+    let (_, pas) = get(Design::Passenger);
+    let (_, cog) = get(Design::VehicleCoG);
+    assert_eq!(occ.plant.c.nrows(), pas.plant.c.nrows() + 1);
+    let heads = |r: &DesignRecord| (r.stats.weighted_rms[3], r.stats.weighted_rms[6]);
+    let larger = |r: &DesignRecord| heads(r).0.max(heads(r).1);
+    let (h1, h2) = heads(occ);
+    let w = Weights::default();
+    let (passive, _, _) = suspension_designs::design::passive(&w, DT).unwrap();
+    assert!(h1 < 0.4 * passive.weighted_rms[3] && h2 < 0.4 * passive.weighted_rms[6]);
+    assert!((h1 / h2 - 1.0).abs() < 0.01, "symmetric car, equal weights: {h1} {h2}");
+    assert!(larger(occ) < 0.5 * larger(pas), "{} vs {}", larger(occ), larger(pas));
+    assert!(larger(occ) < 0.5 * larger(cog), "{} vs {}", larger(occ), larger(cog));
 }

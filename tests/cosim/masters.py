@@ -36,7 +36,7 @@ PLANT_REC = {"sensor.a1": 60, "sensor.a2": 61, "sensor.a3": 62, "sensor.a4": 63,
 CTL_F = {"F1": 4, "F2": 5, "F3": 6, "F4": 7}
 CTL_DESIGN_VR = 8
 REC_NAMES = list(PLANT_REC) + list(CTL_F)
-DESIGN_VALUE = {"Passenger": 1, "SeatPosition": 2, "VehicleCoG": 3}
+DESIGN_VALUE = {"Passenger": 1, "SeatPosition": 2, "VehicleCoG": 3, "Occupants": 4}
 
 
 def integer_design_copy(controller_fmu, out_dir):

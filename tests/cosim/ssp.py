@@ -38,7 +38,7 @@ NS = ('xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
 SSV_NS = 'xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"'
 OSP_NS = "http://opensimulationplatform.com/SSP/OSPAnnotations"
 
-DESIGNS = {"Passenger": 1, "SeatPosition": 2, "VehicleCoG": 3}
+DESIGNS = {"Passenger": 1, "SeatPosition": 2, "VehicleCoG": 3, "Occupants": 4}
 DEFAULT_DESIGN = "Passenger"
 STEP = 0.001
 PLANT, CONTROLLER = "plant", "controller"

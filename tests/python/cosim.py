@@ -9,7 +9,9 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 
-DESIGNS = ["Passenger", "SeatPosition", "VehicleCoG"]
+DESIGNS = ["Passenger", "SeatPosition", "VehicleCoG", "Occupants"]
+#: The paper's three designs (tests whose expected values were measured on them).
+PAPER_DESIGNS = DESIGNS[:3]
 
 
 def collecting_callbacks(log):

@@ -28,8 +28,8 @@ from reproduce import pipeline, report  # noqa: E402
 from reproduce.sim import SIGNALS, SUBJECTS, Paths  # noqa: E402
 from reproduce.plots import FILES  # noqa: E402
 
-KEYS = ["passive", "cog", "seat", "passenger"]
-DESIGN_KEYS = ["cog", "seat", "passenger"]
+KEYS = ["passive", "cog", "seat", "passenger", "occupants"]
+DESIGN_KEYS = ["cog", "seat", "passenger", "occupants"]
 
 
 @pytest.fixture(scope="module")
@@ -152,7 +152,7 @@ def test_master_orderings_are_the_records_loop_delays(out, plant_fmu):
                 assert m["rms_force_N"] == main["analytic"]["rms_force_N"]
                 assert m["weighted_rms"] == main["analytic"]["weighted_rms"]
                 assert m["time_domain"]["weighted_rms_head1"] == main["time_domain"]["weighted_rms"]["head1"]
-            label = {"cog": "Vehicle CoG", "seat": "Seat Position", "passenger": "Passenger"}[k]
+            label = {"cog": "Vehicle CoG", "seat": "Seat Position", "passenger": "Passenger", "occupants": "Occupants"}[k]
             assert f"| {o['label']} | {o['loop_delay']} | {label} | {m['spectral_radius']:.5f} |" in md
     per = r["claims"][0]["per_ordering"]
     assert [p["ordering"] for p in per] == [o["id"] for o in mo]
@@ -194,3 +194,27 @@ def test_cli_help_and_missing_fmus_message(tmp_path):
                        capture_output=True, text=True, env=env)
     assert e.returncode == 2
     assert "bash scripts/build.sh" in e.stderr and "Traceback" not in e.stderr
+
+
+def test_every_occupant_section_and_tradeoff(out):
+    """The Occupants design in the report: its heads against the Passenger (head 1) and
+    Vehicle CoG (head 2) designs, and the trade-off curve of suspension-designs --tradeoff:
+    12 head weightings from head 1 only (θ = 0) to head 2 only (90°), each at 1000 N, mirror
+    images of each other on the symmetric car, the ends leaving the unweighted head near the
+    passive car's value."""
+    d_out, r = out
+    o = r["occupants"]
+    d = o["designs"]
+    assert max(d["occupants"]["head1"], d["occupants"]["head2"]) < 0.5 * d["passenger"]["head2"]
+    assert max(d["occupants"]["head1"], d["occupants"]["head2"]) < 0.5 * d["cog"]["head2"]
+    t = o["tradeoff"]
+    assert len(t) == 12 and t[0]["angle_deg"] == 0.0 and t[-1]["angle_deg"] == 90.0
+    assert all(abs(p["rms_force_N"] / 1000.0 - 1) < 0.01 and p["spectral_radius"] < 1.0 for p in t)
+    for p, q in zip(t, t[::-1]):
+        assert p["head1"] == pytest.approx(q["head2"], rel=1e-3)
+    passive = r["designs"]["passive"]["analytic"]["weighted_rms"]
+    assert t[0]["head2"] == pytest.approx(passive["head2"], rel=0.02)
+    assert t[0]["head1"] < 0.2 * passive["head1"]
+    md = (d_out / "index.md").read_text()
+    assert "## Every occupant" in md and "fig19_occupants_tradeoff.png" in md
+    assert (d_out / "fig19_occupants_tradeoff.png").stat().st_size > 10_000

@@ -20,7 +20,7 @@ from python.cosim import DESIGNS, against_analytic, run_loop  # noqa: E402
 from reproduce.sim import matched_road  # noqa: E402
 
 FS = 1000.0
-KEY = {"Passenger": "passenger", "SeatPosition": "seat", "VehicleCoG": "cog"}
+KEY = {"Passenger": "passenger", "SeatPosition": "seat", "VehicleCoG": "cog", "Occupants": "occupants"}
 LONG = 300.0  # s
 DISCARD = 5.0  # s: start-up and the Wk filter
 REC = ["head1.az", "zs1", "zs2", "zs3", "zs4"]

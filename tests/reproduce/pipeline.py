@@ -216,6 +216,7 @@ def run(out_dir=None, duration=10.0, seed=1, long_duration=300.0, seeds=8, disca
         "robustness": robustness,
         "master_orderings": _master_orderings(drec, td_orders, duration),
         "bias_response": _bias_response(drec),
+        "occupants": _occupants(drec, paths.tradeoff_file()),
         "design_records": {k: {"continuous": recs[k]["continuous"]["record"], "discrete": drec[k]} for k in recs},
     }
     series.update(td=td_series, td_metrics=td, rob=rob_series, rob_metrics=rob_td, freq=freq)
@@ -306,4 +307,24 @@ def _bias_response(drec, bias=BIAS):
         out["designs"][key] = {"dc_gain_N_per_m_s2": g.tolist(), "dc_gain_max_abs_N_per_m_s2": float(np.abs(g).max()),
                                "steady_force_N": [float(x) for x in f],
                                "steady_force_max_abs_N": float(np.abs(f).max())}
+    return out
+
+
+def _occupants(drec, tradeoff):
+    """Every occupant at 1000 N: the analytic head-1 and head-2 Wk RMS of each design (design
+    records, discrete 1 ms loop) and the Occupants design's trade-off curve between the two
+    heads (suspension-designs --tradeoff: head weights (cos θ, sin θ), each point tuned to the
+    target force), if the build wrote it."""
+    heads = {}
+    for key, _, _ in DESIGNS:
+        st = drec[key]["stats"]
+        w = dict(zip(SIGNALS, map(float, st["weighted_rms"])))
+        heads[key] = {"head1": w["head1"], "head2": w["head2"], "rms_force_N": float(st["rms_force_n"])}
+    out = {"source": "design records (discrete 1 ms loop, Lyapunov); trade-off: dist/designs/occupants_tradeoff.json",
+           "designs": heads, "tradeoff": None}
+    if tradeoff is not None:
+        out["tradeoff"] = [{"angle_deg": p["angle_deg"], "head1_weight": p["head1_weight"],
+                            "head2_weight": p["head2_weight"], "kw1": p["kw1"], "rms_force_N": p["rms_force_n"],
+                            "head1": p["head1_weighted_rms"], "head2": p["head2_weighted_rms"],
+                            "spectral_radius": p["spectral_radius"]} for p in tradeoff["points"]]
     return out

@@ -5,12 +5,13 @@ import numpy as np
 
 from .sim import LABEL, RUNS, SIGNALS, SUBJECTS
 
-COLORS = {"passive": "0.6", "cog": "tab:blue", "seat": "tab:green", "passenger": "tab:red",
+COLORS = {"passive": "0.6", "cog": "tab:blue", "seat": "tab:green", "passenger": "tab:red", "occupants": "tab:brown",
           "nominal": "k", "subject1": "tab:orange", "subject2": "tab:purple", "subject3": "tab:cyan"}
 FILES = {
     11: "fig11_time_histories.png", 12: "fig12_forces.png", 13: "fig13_lissajous.png",
     14: "fig14_psd.png", 15: "fig15_rms_ratio.png", 16: "fig16_seat_to_head.png",
     17: "fig17_psd_subjects.png", 18: "fig18_rms_subjects.png",
+    19: "fig19_occupants_tradeoff.png",
 }
 
 
@@ -182,4 +183,30 @@ def make_all(out_dir, results, series):
     ax.set_title("Fig. 18  passenger 1's head, Passenger design, per subject", fontsize=9)
     ax.legend(fontsize=7)
     save(fig, 18)
+
+    # Fig. 19 (not in the paper): head 1 against head 2, the Occupants design's trade-off curve
+    # with every design marked (analytic, at each design's RMS force)
+    occ = results.get("occupants") or {}
+    fig, ax = plt.subplots(figsize=(6.5, 5.5))
+    pts = occ.get("tradeoff") or []
+    if pts:
+        ax.plot([p["head1"] for p in pts], [p["head2"] for p in pts], "-o", color=COLORS["occupants"], ms=4,
+                lw=1.0, label="Occupants, weights (cos θ, sin θ)")
+        for p in pts[::3]:
+            ax.annotate(f"{p['angle_deg']:.0f}°", (p["head1"], p["head2"]), fontsize=7, xytext=(4, 4),
+                        textcoords="offset points")
+    for key, _, lab in RUNS:
+        m = (occ.get("designs") or {}).get(key)
+        if key == "passive":
+            w = results["designs"]["passive"]["analytic"]["weighted_rms"]
+            m = {"head1": w["head1"], "head2": w["head2"]}
+        if m:
+            ax.plot(m["head1"], m["head2"], "s", color=COLORS[key], ms=8, label=lab)
+    ax.set_xlabel("head 1 (front left) Wk-weighted RMS [m/s²]")
+    ax.set_ylabel("head 2 (front right) Wk-weighted RMS [m/s²]")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.legend(fontsize=8)
+    ax.set_title("Fig. 19  both front heads at 1000 N RMS force (analytic, 1 ms loop)")
+    save(fig, 19)
     return written

@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 
-from .sim import DESIGNS, LABEL, RUNS, SIGNALS, SUBJECTS
+from .sim import DESIGNS, LABEL, PAPER, RUNS, SIGNALS, SUBJECTS
 
 EQUAL_FORCE_TOL = 0.05  # forces within +-5 % of each other count as "equal force"
 
@@ -102,6 +102,7 @@ def tables(res):
         T.append(t)
 
     T.append(ordering_table(res))
+    T.append(occupants_table(res))
 
     dur = res["config"]["duration_s"]
     for what, fmt, get in (("head-1 Wk-weighted RMS [m/s²]", WRMS, lambda m: m["weighted_rms"]["head1"]),
@@ -206,13 +207,13 @@ def bias_table(res):
 
 def claim_a_per_ordering(res):
     """Claim (a) decided under each master ordering with the rule of the main verdict: the
-    Passenger design has the lowest analytic head-1 Wk RMS of the three designs at that loop
-    delay, and the designs' analytic RMS forces are within EQUAL_FORCE_TOL of each other."""
+    Passenger design has the lowest analytic head-1 Wk RMS of the paper's three designs at that
+    loop delay, and the designs' analytic RMS forces are within EQUAL_FORCE_TOL of each other."""
     out = []
     for o in res["master_orderings"]["orderings"]:
-        v = {k: o["designs"][k]["weighted_rms"]["head1"] for k, _, _ in DESIGNS}
-        vt = {k: o["designs"][k]["time_domain"]["weighted_rms_head1"] for k, _, _ in DESIGNS}
-        f = [o["designs"][k]["rms_force_N"] for k, _, _ in DESIGNS]
+        v = {k: o["designs"][k]["weighted_rms"]["head1"] for k, _, _ in PAPER}
+        vt = {k: o["designs"][k]["time_domain"]["weighted_rms_head1"] for k, _, _ in PAPER}
+        f = [o["designs"][k]["rms_force_N"] for k, _, _ in PAPER]
         spread = max(f) / min(f) - 1.0
         ok, eq = min(v, key=v.get) == "passenger", spread <= EQUAL_FORCE_TOL
         out.append({"ordering": o["id"], "label": o["label"], "loop_delay": o["loop_delay"],
@@ -223,7 +224,7 @@ def claim_a_per_ordering(res):
     return out
 
 def _forces(d, src):
-    return {k: d[k][src]["rms_force_N"] for k, _, _ in DESIGNS}
+    return {k: d[k][src]["rms_force_N"] for k, _, _ in PAPER}
 
 
 def _force_text(d, src):
@@ -247,7 +248,7 @@ def claims(res):
                      "(the paper's is at 1000 N), so a lower acceleration may simply be bought with more force."))
 
     def lowest(metric_fn, src):
-        v = {k: metric_fn(d[k][src]) for k, _, _ in DESIGNS}
+        v = {k: metric_fn(d[k][src]) for k, _, _ in PAPER}
         return min(v, key=v.get) == "passenger", v
 
     def fmt(v, f=WRMS):
@@ -276,7 +277,7 @@ def claims(res):
                 "verdict": verdict, "holds_ordering": ok_a, "equal_force": eq,
                 "text": f"head-1 PSD band mean 4-7 Hz [(m/s²)²/Hz], analytic: {fmt(va, PSD)}; 10 s run (Welch): {fmt(vt, PSD)}. "
                         f"Force PSD 4-7 Hz F1 [N²/Hz], 10 s: " +
-                        ", ".join(f"{LABEL[k]} {_sig(d[k]['time_domain']['psd_force_4_7Hz_per_wheel'][0], 3)}" for k, _, _ in DESIGNS)
+                        ", ".join(f"{LABEL[k]} {_sig(d[k]['time_domain']['psd_force_4_7Hz_per_wheel'][0], 3)}" for k, _, _ in PAPER)
                         + ". " + force_note})
     # (c)
     ra = d["passenger"]["analytic"]["ratio_to_cog"]["head2"]
@@ -290,12 +291,12 @@ def claims(res):
                         f"10 s run {rt:.3f}; Seat Position / Vehicle CoG: analytic {d['seat']['analytic']['ratio_to_cog']['head2']:.3f}. "
                         f"Passive / Vehicle CoG: {d['passive']['analytic']['ratio_to_cog']['head2']:.3f}. " + force_note})
     # (d)
-    c = {k: d[k]["analytic"]["corr_F1_F2"] for k, _, _ in DESIGNS}
-    ct = {k: d[k]["time_domain"]["corr_F1_F2"] for k, _, _ in DESIGNS}
-    c34 = {k: d[k]["analytic"]["corr_F3_F4"] for k, _, _ in DESIGNS}
+    c = {k: d[k]["analytic"]["corr_F1_F2"] for k, _, _ in PAPER}
+    ct = {k: d[k]["time_domain"]["corr_F1_F2"] for k, _, _ in PAPER}
+    c34 = {k: d[k]["analytic"]["corr_F3_F4"] for k, _, _ in PAPER}
     ok_cog = c["cog"] > 0.0
     ok_other = c["seat"] < 0.0 and c["passenger"] < 0.0
-    ratio21 = {k: d[k]["analytic"]["rms_force_per_wheel_N"][1] / d[k]["analytic"]["rms_force_per_wheel_N"][0] for k, _, _ in DESIGNS}
+    ratio21 = {k: d[k]["analytic"]["rms_force_per_wheel_N"][1] / d[k]["analytic"]["rms_force_per_wheel_N"][0] for k, _, _ in PAPER}
     out.append({"id": "d", "claim": "Vehicle CoG forces in phase left-right; Seat Position and Passenger left-right opposite",
                 "verdict": "confirmed" if ok_cog and ok_other else ("partly: CoG in phase, the others not opposite" if ok_cog else "not confirmed"),
                 "holds_ordering": ok_cog and ok_other, "equal_force": eq,
@@ -386,6 +387,51 @@ def _kw1_text(res):
                      for k, _, _ in DESIGNS if k in dr)
 
 
+def occupants_text(res):
+    """The answer of the Occupants section: how far both front heads come down together at
+    1000 N, against the Passenger design (head 1) and the Vehicle CoG design (head 2)."""
+    o = res.get("occupants")
+    if not o:
+        return ""
+    d = o["designs"]
+    occ, pas, cog, pv = d["occupants"], d["passenger"], d["cog"], res["designs"]["passive"]["analytic"]["weighted_rms"]
+    txt = (f"At {occ['rms_force_N']:.0f} N RMS force the Occupants design (both front heads in z1, equal weights) "
+           f"brings head 1 to {occ['head1']:.4f} and head 2 to {occ['head2']:.4f} m/s² (Wk-weighted RMS, analytic; "
+           f"passive car {pv['head1']:.4f} / {pv['head2']:.4f}). The Passenger design reaches {pas['head1']:.4f} on "
+           f"head 1 ({occ['head1'] / pas['head1']:.2f}x less than the Occupants design's head 1) but leaves head 2 at "
+           f"{pas['head2']:.4f}; the Vehicle CoG design gives head 2 {cog['head2']:.4f} "
+           f"({cog['head2'] / occ['head2']:.2f}x the Occupants design's). Both heads together: the larger of the two is "
+           f"{max(occ['head1'], occ['head2']):.4f} for Occupants, {max(pas['head1'], pas['head2']):.4f} for Passenger, "
+           f"{max(cog['head1'], cog['head2']):.4f} for Vehicle CoG.")
+    t = o.get("tradeoff")
+    if t:
+        best = min(t, key=lambda p: max(p["head1"], p["head2"]))
+        txt += (f" Trade-off (Fig. 19, {len(t)} head weightings (cos θ, sin θ), each tuned to "
+                f"{sum(p['rms_force_N'] for p in t) / len(t):.0f} N): head 1 from {min(p['head1'] for p in t):.4f} "
+                f"(θ = 0, head 2 {t[0]['head2']:.4f}) to {max(p['head1'] for p in t):.4f} (θ = 90°); the smallest "
+                f"larger-of-the-two is {max(best['head1'], best['head2']):.4f} at θ = {best['angle_deg']:.1f}°. "
+                "The points are H∞ designs, not RMS optima: the curve is not monotonic (a weighting between "
+                "the ends can be beaten on both heads by another), which says how loosely an H∞ weight steers "
+                "a weighted RMS.")
+    return txt
+
+
+def occupants_table(res):
+    o = res.get("occupants") or {}
+    t = Table("Every occupant: head 1 and head 2 Wk-weighted RMS [m/s²] at the designs' RMS force (analytic) and "
+              "the Occupants design's trade-off points", ["design / θ", "weights (head 1, head 2)", "F rms [N]",
+                                                         "head1", "head2", "larger"])
+    for key, _, lab in DESIGNS:
+        m = o.get("designs", {}).get(key)
+        if m:
+            t.add(lab, "-", f"{m['rms_force_N']:.0f}", _sig(m["head1"], 4), _sig(m["head2"], 4),
+                  _sig(max(m["head1"], m["head2"]), 4))
+    for p in o.get("tradeoff") or []:
+        t.add(f"Occupants θ = {p['angle_deg']:.1f}°", f"{p['head1_weight']:.3f}, {p['head2_weight']:.3f}",
+              f"{p['rms_force_N']:.0f}", _sig(p["head1"], 4), _sig(p["head2"], 4), _sig(max(p["head1"], p["head2"]), 4))
+    return t
+
+
 def claims_text(cl):
     lines = ["Claims of the paper (section 4.5) checked against this reproduction", "=" * 66]
     for c in cl:
@@ -411,13 +457,14 @@ def index_md(res, cl, tabs, figs):
         md.append(f"- **({c['id']}) {c['claim']}: {c['verdict']}.** {c['text']}")
         if c["verdict"] != "confirmed":
             md.append(f"  *Why it may differ:* {WHY[c['id']]}")
+    md += ["", "## Every occupant", "", occupants_text(res), ""]
     md += ["", "## Statistics", "", statistics_text(res), "", "## Tables", ""]
     for t in tabs:
         md += [t.markdown(), ""]
     md += ["## Figures", ""]
     names = {11: "time histories", 12: "actuating forces", 13: "Lissajous figures", 14: "PSDs",
              15: "RMS ratios", 16: "seat-to-head transmissibility of the subjects", 17: "head 1 PSD per subject",
-             18: "head 1 RMS per subject"}
+             18: "head 1 RMS per subject", 19: "head 1 against head 2: the Occupants trade-off"}
     for n, f in FILES.items():
         md += [f"### Fig. {n}: {names[n]}", "", f"![Fig. {n}]({f})", ""]
     return "\n".join(md)

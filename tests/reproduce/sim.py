@@ -33,7 +33,9 @@ SPEED = 16.6  # m/s (60 km/h), paper §4.2
 
 #: (key in results/design files, FMU enumeration name, label)
 DESIGNS = [("cog", "VehicleCoG", "Vehicle CoG"), ("seat", "SeatPosition", "Seat Position"),
-           ("passenger", "Passenger", "Passenger")]
+           ("passenger", "Passenger", "Passenger"), ("occupants", "Occupants", "Occupants")]
+#: The paper's three designs: the claims of its section 4.5 compare these.
+PAPER = DESIGNS[:3]
 RUNS = [("passive", None, "Passive")] + DESIGNS
 LABEL = {k: lab for k, _, lab in RUNS}
 FMU_NAME = {k: n for k, n, _ in RUNS}
@@ -82,6 +84,17 @@ class Paths:
                         z.extract(n, d)
             self._res = d / "resources"
         return self._res
+
+    def tradeoff_file(self):
+        """The Occupants design's head-1/head-2 trade-off (suspension-designs --tradeoff),
+        None if the build did not write it."""
+        p = self.designs / "occupants_tradeoff.json"
+        if not p.exists():
+            return None
+        try:
+            return json.loads(p.read_text())
+        except (OSError, ValueError) as e:
+            raise ReproduceError(f"cannot read {p}: {e}")
 
     def design_file(self, key):
         try:

@@ -1,17 +1,21 @@
 //! `suspension-designs [--dt SECONDS] [--resources DIR] [--designs DIR] [--only NAME]
-//! [--threads N] [--weights FILE.json] [--fixed-kw1 K]`
+//! [--threads N] [--weights FILE.json] [--fixed-kw1 K] [--tradeoff FILE.json]`
 //!
-//! Builds the paper's three designs, continuous and for the sampled loop at `--dt`
+//! Builds the designs (the paper's three and Occupants), continuous and for the sampled loop at `--dt`
 //! (default 0.001 s), each with K_w1 tuned to 1000 N RMS force on the ISO 8608 class C road,
 //! on `--threads` threads (default: all cores; the designs are independent), prints the tuning's progress and a summary
 //! table, and writes
-//! `DIR/controllers.json` (the controller FMU's resources) and `DIR/<design>.json` records.
+//! `DIR/controllers.json` (the controller FMU's resources) and `DIR/<design>.json` records;
+//! `--tradeoff` also writes the Occupants design's head-1/head-2 trade-off curve
+//! (`pipeline::occupants_tradeoff`, 12 tunings of the sampled loop).
 
 use std::process::ExitCode;
 use std::time::Instant;
 use suspension_designs::design::{design_at, passive, DesignRecord, Kind};
 use suspension_designs::output::{design_file, parse_design, resource_file};
-use suspension_designs::pipeline::{run_designs, tune_design, TARGET_RMS_FORCE_N};
+use suspension_designs::pipeline::{
+    occupants_tradeoff, run_designs, tune_design, TARGET_RMS_FORCE_N, TRADEOFF_POINTS,
+};
 use suspension_designs::{Design, Weights};
 
 struct Args {
@@ -22,6 +26,7 @@ struct Args {
     fixed_kw1: Option<f64>,
     threads: usize,
     weights: Weights,
+    tradeoff: Option<String>,
 }
 
 fn parse(args: &[String]) -> Result<Args, String> {
@@ -33,6 +38,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
         fixed_kw1: None,
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         weights: Weights::default(),
+        tradeoff: None,
     };
     let mut it = args.iter();
     while let Some(x) = it.next() {
@@ -47,7 +53,7 @@ fn parse(args: &[String]) -> Result<Args, String> {
             "--designs" => a.designs = Some(val()?),
             "--only" => {
                 let v = val()?;
-                a.only = Some(parse_design(&v).ok_or_else(|| format!("unknown design '{v}' (passenger, seat, cog)"))?);
+                a.only = Some(parse_design(&v).ok_or_else(|| format!("unknown design '{v}' (passenger, seat, cog, occupants)"))?);
             }
             "--weights" => {
                 let f = val()?;
@@ -60,8 +66,9 @@ fn parse(args: &[String]) -> Result<Args, String> {
                     return Err("--threads must be at least 1".into());
                 }
             }
+            "--tradeoff" => a.tradeoff = Some(val()?),
             "--fixed-kw1" => a.fixed_kw1 = Some(val()?.parse().map_err(|e| format!("--fixed-kw1: {e}"))?),
-            "-h" | "--help" => return Err("usage: suspension-designs [--dt SECONDS] [--resources DIR] [--designs DIR] [--only passenger|seat|cog] [--threads N (default: all cores)] [--weights FILE.json (fields replacing the default weights, e.g. {\"w1_zeta\": 1.0})] [--fixed-kw1 K (no tuning; quick builds for development)]".into()),
+            "-h" | "--help" => return Err("usage: suspension-designs [--dt SECONDS] [--resources DIR] [--designs DIR] [--only passenger|seat|cog|occupants] [--threads N (default: all cores)] [--weights FILE.json (fields replacing the default weights, e.g. {\"w1_zeta\": 1.0})] [--fixed-kw1 K (no tuning; quick builds for development)] [--tradeoff FILE.json (the Occupants design's head-1/head-2 trade-off, 12 tunings)]".into()),
             _ => return Err(format!("unknown argument '{x}' (see --help)")),
         }
     }
@@ -210,6 +217,27 @@ fn run(a: Args) -> Result<(), String> {
             &format!("{dir}/controllers.json"),
             &resource_file(a.dt, &discs),
         )?;
+    }
+    if let Some(file) = &a.tradeoff {
+        let start = results
+            .iter()
+            .find(|(_, s)| s.design == Design::Occupants)
+            .map_or(30000.0, |(_, s)| s.kw1);
+        let t1 = Instant::now();
+        eprintln!(
+            "the Occupants design's trade-off between the front heads ({TRADEOFF_POINTS} tunings):"
+        );
+        let pts = occupants_tradeoff(&w, a.dt, start, a.threads, &pr)?;
+        write(
+            file,
+            &serde_json::json!({
+                "what": "Occupants design: head weights (cos theta, sin theta) of seats 1 and 2, the sampled loop tuned to the target RMS force, analytic Wk-weighted RMS of the evaluation loop",
+                "sample_period": a.dt,
+                "target_rms_force_n": TARGET_RMS_FORCE_N,
+                "points": pts,
+            }),
+        )?;
+        eprintln!("trade-off computed in {:.1} s", t1.elapsed().as_secs_f64());
     }
     eprintln!("designs built in {:.1} s", t0.elapsed().as_secs_f64());
     Ok(())
