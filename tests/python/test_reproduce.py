@@ -30,6 +30,7 @@ from reproduce.plots import FILES  # noqa: E402
 
 KEYS = ["passive", "cog", "seat", "passenger", "occupants"]
 DESIGN_KEYS = ["cog", "seat", "passenger", "occupants"]
+PAPER_KEYS = ["cog", "seat", "passenger"]  # the designs the paper's claims compare
 
 
 @pytest.fixture(scope="module")
@@ -157,10 +158,10 @@ def test_master_orderings_are_the_records_loop_delays(out, plant_fmu):
     per = r["claims"][0]["per_ordering"]
     assert [p["ordering"] for p in per] == [o["id"] for o in mo]
     for p, o in zip(per, mo):
-        h = {k: o["designs"][k]["weighted_rms"]["head1"] for k in DESIGN_KEYS}
+        h = {k: o["designs"][k]["weighted_rms"]["head1"] for k in PAPER_KEYS}
         assert p["lowest"] == min(h, key=h.get)
         assert p["holds_ordering"] == (p["lowest"] == "passenger")
-        f = [o["designs"][k]["rms_force_N"] for k in DESIGN_KEYS]
+        f = [o["designs"][k]["rms_force_N"] for k in PAPER_KEYS]
         assert p["force_spread"] == pytest.approx(max(f) / min(f) - 1)
     # our designs: the Passenger design lowest on head 1 at every delay (the records' margin is 20-25 %)
     assert all(p["holds_ordering"] for p in per)
