@@ -47,30 +47,23 @@ fn another_sample_period_gets_the_first_noise_weight_stable_at_every_delay() {
     let w = Weights::default();
     let dt = 2e-3;
     let check = checked_delays(DESIGN_DELAY);
-    let c = synthesize_checked(
-        Design::Passenger,
-        dt,
-        DESIGN_DELAY,
-        &w,
-        1.3e5,
-        None,
-        &check,
-        &NOISE_SCALES,
-    )
-    .unwrap();
+    let with = |scales: &[f64]| {
+        synthesize_checked(
+            Design::Passenger,
+            dt,
+            DESIGN_DELAY,
+            &w,
+            1.3e5,
+            None,
+            &check,
+            scales,
+        )
+        .unwrap()
+    };
+    let c = with(&NOISE_SCALES);
     assert_eq!(c.noise_scale, 2.0);
     assert!(c.stable(), "{:?}", c.radii);
-    let c = synthesize_checked(
-        Design::Passenger,
-        dt,
-        DESIGN_DELAY,
-        &w,
-        1.3e5,
-        None,
-        &check,
-        &NOISE_SCALES[..1],
-    )
-    .unwrap();
+    let c = with(&NOISE_SCALES[..1]);
     assert_eq!(c.noise_scale, 1.0);
     assert!(!c.stable() && c.radii[0].1 >= 1.0, "{:?}", c.radii);
 }

@@ -7,12 +7,9 @@ use suspension_designs::design::{synthesize_design_with_delay, wk, Kind};
 use suspension_designs::robustness::{delay_radii, NOISE_SCALES};
 use suspension_designs::*;
 
-/// K_w1 of the shipped designs (dist/designs/*.json, tuned to 1000 N at 1 ms).
-const KW1: [(Design, f64); 3] = [
-    (Design::Passenger, 133373.7),
-    (Design::SeatPosition, 31879.8),
-    (Design::VehicleCoG, 43657.4),
-];
+#[path = "common/shipped.rs"]
+mod shipped;
+use shipped::KW1;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let periods: Vec<f64> = std::env::args()

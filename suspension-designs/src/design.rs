@@ -67,6 +67,9 @@ pub struct DesignRecord {
     /// Sampled loop only: Wk-weighted head-1 RMS with passenger 1 replaced by the subjects
     /// of Table 4 (nominal, subject1..3) [m/s²].
     pub robustness_head1_weighted_rms: Option<[f64; 4]>,
+    /// The same with the subjects in seat 2 (passenger 1 nominal): head-2 Wk-weighted RMS
+    /// (sampled loop) for passenger 2 = nominal, subject1..3 [m/s²].
+    pub robustness_head2_weighted_rms: Option<[f64; 4]>,
     /// The controller's DC gain from each measurement (column) to each force (row)
     /// [N per m/s²] ([`crate::robustness::dc_gain`]).
     pub dc_gain_n_per_m_s2: Vec<Vec<f64>>,
@@ -212,6 +215,7 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
     let cl = plant.lft(&sol.controller, 4, 4)?;
     let mut psd = None;
     let mut robust = None;
+    let mut robust2 = None;
     let mut delays = None;
     let mut grid = None;
     let mut corners = None;
@@ -228,16 +232,21 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
             let st = lp.stats(true)?;
             let rho = lp.spectral_radius()?;
             psd = Some(band_mean(&lp, 3, 4.0, 7.0)?);
-            let mut r = [0.0; 4];
-            for (i, s) in Subject::ALL.iter().enumerate() {
-                let mut p = PlantParams::default();
-                p.seats[0].passenger = s.passenger();
-                let ev = evaluation_system(&p, w, Some(&wk()?))?;
-                r[i] = SampledLoop::new(&ev, &implemented, dt)?
-                    .stats(true)?
-                    .weighted_rms[3];
-            }
-            robust = Some(r);
+            // Wk-weighted RMS of the head `row` of SIGNALS with each subject in `seat`
+            let subjects = |seat: usize, row: usize| -> Result<[f64; 4], HinfError> {
+                let mut r = [0.0; 4];
+                for (ri, s) in r.iter_mut().zip(Subject::ALL) {
+                    let mut p = PlantParams::default();
+                    p.seats[seat].passenger = s.passenger();
+                    let ev = evaluation_system(&p, w, Some(&wk()?))?;
+                    *ri = SampledLoop::new(&ev, &implemented, dt)?
+                        .stats(true)?
+                        .weighted_rms[row];
+                }
+                Ok(r)
+            };
+            robust = Some(subjects(0, 3)?);
+            robust2 = Some(subjects(1, 6)?);
             delays = Some(delay_stats(&eval, &implemented, dt, &DELAYS)?);
             grid = Some(grid_stability(w, &implemented, dt, &DELAYS)?);
             corners = Some(corner_stats(w, &wk()?, &implemented, dt)?);
@@ -263,6 +272,7 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
         stats,
         psd_head1_4_7hz: psd,
         robustness_head1_weighted_rms: robust,
+        robustness_head2_weighted_rms: robust2,
         dc_gain_n_per_m_s2: {
             let g = dc_gain(&implemented)?;
             g.row_iter().map(|r| r.iter().copied().collect()).collect()

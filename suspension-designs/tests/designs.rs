@@ -235,7 +235,20 @@ fn occupants_design_lowers_both_front_heads() {
     let w = Weights::default();
     let (passive, _, _) = suspension_designs::design::passive(&w, DT).unwrap();
     assert!(h1 < 0.4 * passive.weighted_rms[3] && h2 < 0.4 * passive.weighted_rms[6]);
-    assert!((h1 / h2 - 1.0).abs() < 0.01, "symmetric car, equal weights: {h1} {h2}");
-    assert!(larger(occ) < 0.5 * larger(pas), "{} vs {}", larger(occ), larger(pas));
-    assert!(larger(occ) < 0.5 * larger(cog), "{} vs {}", larger(occ), larger(cog));
+    assert!(
+        (h1 / h2 - 1.0).abs() < 0.01,
+        "symmetric car, equal weights: {h1} {h2}"
+    );
+    assert!(
+        larger(occ) < 0.5 * larger(pas),
+        "{} vs {}",
+        larger(occ),
+        larger(pas)
+    );
+    assert!(
+        larger(occ) < 0.5 * larger(cog),
+        "{} vs {}",
+        larger(occ),
+        larger(cog)
+    );
 }

@@ -109,9 +109,10 @@ def test_ssp_archive_layout_schema_and_determinism(archive, plant_fmu, controlle
     with zipfile.ZipFile(archive) as z:
         names = sorted(z.namelist())
         assert names == sorted(["SystemStructure.ssd", "SeatPosition.ssd", "VehicleCoG.ssd",
+                                "Occupants.ssd",
                                 "resources/VehiclePassenger.fmu", "resources/HinfController.fmu",
                                 "resources/Passenger.ssv", "resources/SeatPosition.ssv",
-                                "resources/VehicleCoG.ssv"])
+                                "resources/VehicleCoG.ssv", "resources/Occupants.ssv"])
         assert z.read("resources/HinfController.fmu") == controller_fmu.read_bytes()
         for n in names:
             if n.endswith(".ssd"):

@@ -219,3 +219,21 @@ def test_every_occupant_section_and_tradeoff(out):
     md = (d_out / "index.md").read_text()
     assert "## Every occupant" in md and "fig19_occupants_tradeoff.png" in md
     assert (d_out / "fig19_occupants_tradeoff.png").stat().st_size > 10_000
+
+
+def test_subjects_in_either_seat_table(out, plant_fmu):
+    """Every design's records carry head 1 with each subject in seat 1 and head 2 with each in
+    seat 2; the report's table shows them; the Occupants design keeps both heads low for every
+    subject (below half the passive car's nominal value)."""
+    d, r = out
+    md = (d / "index.md").read_text()
+    assert "**Robustness to the passengers, every design" in md
+    passive = r["designs"]["passive"]["analytic"]["weighted_rms"]
+    for k in DESIGN_KEYS:
+        rec = r["design_records"][k]["discrete"]
+        assert len(rec["robustness_head1_weighted_rms"]) == 4 and len(rec["robustness_head2_weighted_rms"]) == 4
+    occ = r["design_records"]["occupants"]["discrete"]
+    assert max(occ["robustness_head1_weighted_rms"]) < 0.5 * passive["head1"]
+    assert max(occ["robustness_head2_weighted_rms"]) < 0.5 * passive["head2"]
+    # the nominal entries are the records' own head values
+    assert occ["robustness_head2_weighted_rms"][0] == pytest.approx(occ["stats"]["weighted_rms"][6], rel=1e-9)

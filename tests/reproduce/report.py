@@ -103,6 +103,7 @@ def tables(res):
 
     T.append(ordering_table(res))
     T.append(occupants_table(res))
+    T.append(subjects_either_seat_table(res))
 
     dur = res["config"]["duration_s"]
     for what, fmt, get in (("head-1 Wk-weighted RMS [m/s²]", WRMS, lambda m: m["weighted_rms"]["head1"]),
@@ -414,6 +415,21 @@ def occupants_text(res):
                 "the ends can be beaten on both heads by another), which says how loosely an H∞ weight steers "
                 "a weighted RMS.")
     return txt
+
+
+def subjects_either_seat_table(res):
+    """Every design with each Table 4 subject in seat 1 (head 1) and in seat 2 (head 2): the
+    design records' analytic values of the discrete 1 ms loop."""
+    t = Table("Robustness to the passengers, every design: head-1 Wk-weighted RMS [m/s²] with the subject in "
+              "seat 1, head-2 with the subject in seat 2 (the other passenger nominal; analytic, design records)",
+              ["design"] + [f"head1, {s} in seat 1" for s in SUBJECTS] + [f"head2, {s} in seat 2" for s in SUBJECTS])
+    dr = res.get("design_records", {})
+    for key, _, lab in DESIGNS:
+        r = dr.get(key, {}).get("discrete", {})
+        h1, h2 = r.get("robustness_head1_weighted_rms"), r.get("robustness_head2_weighted_rms")
+        if h1 and h2:
+            t.add(lab, *(_sig(x, 4) for x in h1), *(_sig(x, 4) for x in h2))
+    return t
 
 
 def occupants_table(res):
