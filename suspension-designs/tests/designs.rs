@@ -252,3 +252,40 @@ fn occupants_design_lowers_both_front_heads() {
         larger(cog)
     );
 }
+
+/// Any occupancy in the design options: a positive weight on a rear head seats a passenger
+/// there in the Occupants design's plant and adds that head to z1; the synthesis (fixed K_w1)
+/// then weighs three heads and its sampled loop is stable.
+#[test]
+fn occupants_design_takes_any_occupancy() {
+    use suspension_designs::design::design_at;
+    use suspension_designs::plant::design_plant_params;
+    let w = Weights {
+        occupants_head3: 1.0,
+        ..Weights::default()
+    };
+    assert_eq!(
+        Design::Occupants.z1_outputs(&w),
+        vec![("head1.az", 1.0), ("head2.az", 1.0), ("head3.az", 1.0)]
+    );
+    let seats = design_plant_params(Design::Occupants, &w).seats;
+    assert_eq!(
+        seats.iter().map(|s| s.occupied).collect::<Vec<_>>(),
+        vec![true, true, true, false]
+    );
+    let r = design_at(
+        Design::Occupants,
+        suspension_designs::design::Kind::Sampled { dt: DT },
+        &w,
+        2e4,
+    )
+    .unwrap();
+    assert_eq!(r.plant.c.nrows(), 3 + 5 + 8);
+    assert!(r.cosim_spectral_radius_1ms < 1.0);
+    let bad = Weights {
+        occupants_head1: 0.0,
+        occupants_head2: 0.0,
+        ..Weights::default()
+    };
+    assert!(bad.validate().is_err());
+}

@@ -55,10 +55,11 @@ def test_fmpy_jacobi_loop_matches_monolithic_rust(plant_fmu, controller_fmu, clo
     assert rel.max() < 1e-9, sorted(zip(rel, np.array(names)[act]))[-3:]
 
 
-def test_gauss_seidel_exchange_closes_the_same_loop(plant_fmu, controller_fmu, road):
-    rec = ["head1.az", "a1", "sensor.a1"]
-    _, yj = run_loop(plant_fmu, controller_fmu, road[:3000], "Passenger", record=rec, order="jacobi")
-    _, yg = run_loop(plant_fmu, controller_fmu, road[:3000], "Passenger", record=rec, order="gauss-seidel")
+@pytest.mark.parametrize("design", ["Passenger", "Occupants"])
+def test_gauss_seidel_exchange_closes_the_same_loop(plant_fmu, controller_fmu, road, design):
+    rec = ["head1.az", "head2.az", "a1", "sensor.a1"]
+    _, yj = run_loop(plant_fmu, controller_fmu, road[:3000], design, record=rec, order="jacobi")
+    _, yg = run_loop(plant_fmu, controller_fmu, road[:3000], design, record=rec, order="gauss-seidel")
     assert np.array_equal(yj, yg)
 
 
