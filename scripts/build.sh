@@ -22,7 +22,25 @@ done
 source scripts/platforms.sh
 start=$(date +%s)
 cargo build --release --workspace
-"$target/release/suspension-designs" --resources "$target/fmu-resources/HinfController" --designs dist/designs --tradeoff dist/designs/occupants_tradeoff.json ${DESIGNS_ARGS:-}
+# The designs are a deterministic function of the suspension-designs binary and its arguments:
+# rerun only when either changed (a second build, e.g. --all-platforms after the host build,
+# reuses them).
+designs_args=(--resources "$target/fmu-resources/HinfController" --designs dist/designs
+  --tradeoff dist/designs/occupants_tradeoff.json ${DESIGNS_ARGS:-})
+stamp="$(sha256sum "$target/release/suspension-designs" | cut -d' ' -f1) ${designs_args[*]}"
+outputs_exist() {
+  for f in "$target/fmu-resources/HinfController/controllers.json" dist/designs/occupants_tradeoff.json \
+           dist/designs/{passenger,seat,cog,occupants,passive}.json; do
+    [ -f "$f" ] || return 1
+  done
+}
+if [ -f dist/designs/.stamp ] && [ "$(cat dist/designs/.stamp)" = "$stamp" ] && outputs_exist; then
+  echo "designs: up to date (dist/designs/.stamp)"
+else
+  rm -f dist/designs/.stamp
+  "$target/release/suspension-designs" "${designs_args[@]}"
+  echo "$stamp" > dist/designs/.stamp
+fi
 if [ $all_platforms = 1 ] && ! have_zigbuild; then
   bash scripts/setup-venv.sh
 fi

@@ -5,4 +5,4 @@ cd "$(dirname "$0")/.."
 bash scripts/setup-venv.sh
 bash scripts/build.sh
 cargo test --release --workspace
-.venv/bin/python -m pytest -q tests/python
+.venv/bin/python -m pytest -q --durations=25 tests/python
