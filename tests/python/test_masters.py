@@ -78,7 +78,7 @@ def test_libcosim_difference_is_its_step_size_arithmetic(plant_fmu, controller_f
     assert np.array_equal(y, M.fmpy_loop_libcosim_times(plant_fmu, controller_fmu, road[:n]))
 
 
-@pytest.mark.parametrize("design", ["SeatPosition", "VehicleCoG"])
+@pytest.mark.parametrize("design", ["SeatPosition", "VehicleCoG", "Occupants"])
 def test_libcosim_osp_other_designs(plant_fmu, controller_fmu, road, reference, design, tmp_path):
     """libcosim drops Enumeration variables: the design is chosen through an Integer-declared
     copy of the controller FMU (same binary) and an OSP initial value."""
