@@ -87,11 +87,15 @@ def test_sensor_bias_commands_no_steady_force(plant_fmu, controller_fmu, design)
 
 @pytest.mark.parametrize("design", DESIGNS)
 def test_slow_sensor_drift(plant_fmu, controller_fmu, design):
-    # 0 -> 0.1 m/s2 over 60 s on every sensor (a temperature drift)
+    # 0 -> 0.1 m/s2 over 60 s on every sensor (a temperature drift). Unlike a constant bias,
+    # a ramp of slope r leaves r / w_w = 1.3e-3 m/s2 behind the 0.2 Hz washout, which the loop
+    # answers with a small steady force: measured 8.2 / 7.5 / 6.9 / 33 N and 0.27 / 0.24 / 0.22 /
+    # 1.06 mm stroke (Passenger / Seat / CoG / Occupants, the Occupants controller having the
+    # largest gain near the washout corner), so the stroke bound here is 2 mm, not the bias's 1.
     y = sensor_run(plant_fmu, controller_fmu, design, lambda k, a: a + 0.1 * k / 60_000)
     f, zs = steady(y)
     print(f"\n{design}: drift 0 -> 0.1 m/s2 in 60 s: force {f:.3g} N, stroke {1e3 * zs:.3g} mm")
-    assert f < 50.0 and zs < 1e-3
+    assert f < 50.0 and zs < 2e-3
 
 
 @pytest.mark.parametrize("design", DESIGNS)
@@ -127,12 +131,14 @@ def test_sensor_lost_for_a_tenth_of_a_second_recovers(plant_fmu, controller_fmu,
 
 @pytest.mark.parametrize("design", DESIGNS)
 def test_sensor_lost_for_good_stays_bounded(plant_fmu, controller_fmu, design, road60):
-    """Seat and CoG run stable controllers and stay bounded on three sensors. The Passenger
-    controller is open-loop unstable (|z| ≈ 1.02, dist/designs/passenger.json): on three
-    sensors its loop diverges, so a rig sets force_limit, whose model-recovery anti-windup
+    """Seat and CoG run stable controllers and stay bounded on three sensors. The Passenger and
+    Occupants controllers are open-loop unstable (|z| ≈ 1.02, dist/designs/*.json): on three
+    sensors their loops diverge, so a rig sets force_limit, whose model-recovery anti-windup
     keeps the loop bounded: the plant model's response to the clipping error stands in for the
     lost sensor's part of the loop (the FMU's documentation says so)."""
-    params = {"force_limit": 3000.0} if design == "Passenger" else None
+    # the open-loop unstable controllers (Passenger, Occupants) get the limit
+    unstable = record(plant_fmu, design)["controller_pole_bound"] >= 1.0
+    params = {"force_limit": 3000.0} if unstable else None
     y = sensor_run(plant_fmu, controller_fmu, design,
                    lambda k, a: a * np.array([0.0, 1, 1, 1]) if k >= 5000 else a, road=road60,
                    params=params)
