@@ -15,7 +15,7 @@ use suspension_designs::{Design, Weights};
 
 use fmi2Status::*;
 
-/// A resource directory with controllers of the three designs at a moderate K_w1 (fast to
+/// A resource directory with controllers of every design at a moderate K_w1 (fast to
 /// synthesize; the shipped ones are tuned to 1000 N by `suspension-designs`).
 fn resources() -> &'static PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
