@@ -10,7 +10,6 @@ use fmi_cs::{
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
-use suspension_designs::analysis::{evaluation_system, SampledLoop};
 use suspension_designs::output::RESOURCE_FORMAT;
 use suspension_designs::robustness::{synthesize_checked, NOISE_SCALES};
 use suspension_designs::{Design, Weights, DESIGN_DELAY, MAX_DELAY};
@@ -417,12 +416,7 @@ impl Controller {
             scales,
         )
         .map_err(failed)?;
-        let eval = evaluation_system(&PlantParams::default(), w, None).map_err(failed)?;
-        // the RMS force on the evaluation road in the loop it is synthesized for
-        let f = SampledLoop::with_delay(&eval, &c.synthesized.implemented, t, delay)
-            .and_then(|lp| lp.stats(false))
-            .map_err(failed)?
-            .rms_force_n;
+        let f = c.rms_force_n;
         log.info(&format!(
             "{} controller synthesized for sample_period {t} s and loop_delay {delay} at K_w1 = {:.1}, sensor-noise weight x{}: gamma = {:.3}, RMS force {:.1} N, {:.2} s",
             d.fmu_name(),

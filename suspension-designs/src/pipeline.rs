@@ -52,6 +52,42 @@ pub fn tune_design(
 /// A job of [`run_designs`]: builds one design, reporting progress lines.
 pub type DesignJob<'a, T> = dyn Fn(Design, &mut dyn FnMut(&str)) -> Result<T, String> + Sync + 'a;
 
+/// Runs `job(i)` for i in 0..n on up to `threads` worker threads (scoped), returning each
+/// result at its index; after a failure no further index is started (those stay `None`, as
+/// does one whose worker panicked).
+fn run_indexed<T: Send>(
+    n: usize,
+    threads: usize,
+    job: &(dyn Fn(usize) -> Result<T, String> + Sync),
+) -> Vec<Option<Result<T, String>>> {
+    let next = AtomicUsize::new(0);
+    let failed = AtomicBool::new(false);
+    let slots: Vec<Mutex<Option<Result<T, String>>>> = (0..n).map(|_| Mutex::new(None)).collect();
+    let worker = || loop {
+        let i = next.fetch_add(1, Ordering::Relaxed);
+        if i >= n || failed.load(Ordering::Relaxed) {
+            break;
+        }
+        let r = job(i);
+        if r.is_err() {
+            failed.store(true, Ordering::Relaxed);
+        }
+        if let Ok(mut slot) = slots[i].lock() {
+            *slot = Some(r);
+        }
+    };
+    std::thread::scope(|sc| {
+        for _ in 1..threads.clamp(1, n.max(1)) {
+            sc.spawn(worker);
+        }
+        worker();
+    });
+    slots
+        .into_iter()
+        .map(|m| m.into_inner().ok().flatten())
+        .collect()
+}
+
 /// Runs `job` for every design on up to `threads` worker threads (the designs are
 /// independent), returning the results in the order of `designs`. `progress` lines of
 /// different designs may interleave; each names its design. After a failure no further
@@ -62,35 +98,9 @@ pub fn run_designs<T: Send>(
     progress: &(dyn Fn(&str) + Sync),
     job: &DesignJob<'_, T>,
 ) -> Result<Vec<T>, String> {
-    let next = AtomicUsize::new(0);
-    let failed = AtomicBool::new(false);
-    let slots: Vec<Mutex<Option<Result<T, String>>>> =
-        designs.iter().map(|_| Mutex::new(None)).collect();
-    let worker = || loop {
-        let i = next.fetch_add(1, Ordering::Relaxed);
-        let Some(&d) = designs.get(i) else { break };
-        if failed.load(Ordering::Relaxed) {
-            break;
-        }
-        let r = job(d, &mut |s: &str| progress(s));
-        if r.is_err() {
-            failed.store(true, Ordering::Relaxed);
-        }
-        if let Ok(mut slot) = slots[i].lock() {
-            *slot = Some(r);
-        }
-    };
-    let n = threads.clamp(1, designs.len().max(1));
-    std::thread::scope(|sc| {
-        for _ in 1..n {
-            sc.spawn(worker);
-        }
-        worker();
+    let results = run_indexed(designs.len(), threads, &|i| {
+        job(designs[i], &mut |s: &str| progress(s))
     });
-    let results: Vec<Option<Result<T, String>>> = slots
-        .into_iter()
-        .map(|m| m.into_inner().ok().flatten())
-        .collect();
     // the first error in design order; a design not run (after a failure) is no error
     let mut out = Vec::with_capacity(designs.len());
     let mut missing = None;
@@ -201,33 +211,9 @@ pub fn occupants_tradeoff(
         ));
         Ok(p)
     };
-    let next = AtomicUsize::new(0);
-    let slots: Vec<Mutex<Option<Result<TradeoffPoint, String>>>> =
-        (0..TRADEOFF_POINTS).map(|_| Mutex::new(None)).collect();
-    let worker = || loop {
-        let i = next.fetch_add(1, Ordering::Relaxed);
-        if i >= TRADEOFF_POINTS {
-            break;
-        }
-        let r = point(i);
-        if let Ok(mut slot) = slots[i].lock() {
-            *slot = Some(r);
-        }
-    };
-    std::thread::scope(|sc| {
-        for _ in 1..threads.clamp(1, TRADEOFF_POINTS) {
-            sc.spawn(worker);
-        }
-        worker();
-    });
-    slots
+    run_indexed(TRADEOFF_POINTS, threads, &point)
         .into_iter()
-        .map(|m| {
-            m.into_inner()
-                .ok()
-                .flatten()
-                .unwrap_or_else(|| Err("occupants trade-off: a point was not computed".into()))
-        })
+        .map(|r| r.unwrap_or_else(|| Err("occupants trade-off: a point was not computed".into())))
         .collect()
 }
 

@@ -103,6 +103,8 @@ pub struct Checked {
     pub noise_scale: f64,
     /// Spectral radius of its sampled loop on the nominal car at each checked delay.
     pub radii: Vec<(usize, f64)>,
+    /// Stationary RMS force [N] on the evaluation road in the loop it was synthesized for.
+    pub rms_force_n: f64,
 }
 
 impl Checked {
@@ -114,7 +116,7 @@ impl Checked {
 
 /// Synthesizes `design` for sample period `dt` and loop delay `delay` at `kw1` (the γ hint as
 /// in [`crate::design::synthesize_design`]) and checks its loop on the nominal car at each of
-/// `check` ([`delay_radii`]); with the design's sensor-noise weight times each of `scales` in
+/// `check` ([`delay_radii`]), with the RMS force of the loop it is synthesized for; with the design's sensor-noise weight times each of `scales` in
 /// turn, it returns the first controller stable at every checked delay, or, if none is, the
 /// first one synthesized (its radii say where it is unstable). Method: synthesis against
 /// several delay models with a check on each (the sampled loops of [`loop_dynamics`]).
@@ -157,6 +159,7 @@ pub fn synthesize_checked(
             radii: delay_radii(&eval, &s.implemented, dt, check)?,
             synthesized: s,
             noise_scale: scale,
+            rms_force_n: f64::NAN,
         };
         if c.stable() {
             first = Some(c);
@@ -164,7 +167,7 @@ pub fn synthesize_checked(
         }
         first.get_or_insert(c);
     }
-    let c = match (first, error) {
+    let mut c = match (first, error) {
         (Some(c), _) => c,
         (None, Some(e)) => return Err(e),
         (None, None) => {
@@ -178,6 +181,9 @@ pub fn synthesize_checked(
             "the loop it was synthesized for (loop delay {delay}) has spectral radius {r}"
         )));
     }
+    c.rms_force_n = SampledLoop::with_delay(&eval, &c.synthesized.implemented, dt, delay)?
+        .stats(false)?
+        .rms_force_n;
     Ok(c)
 }
 
