@@ -7,10 +7,14 @@ use fmi_cs::{
     ByteReader, ByteWrite, Described, FmuModel, InstanceContext, Log, ModelError, StepError,
     StepStatus,
 };
+use hinf::io::StateSpaceJson;
+use hinf::realization::is_quasi_triangular;
 use nalgebra::{DMatrix, DVector};
+use serde::Deserialize;
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
-use suspension_designs::output::RESOURCE_FORMAT;
+use suspension_designs::output::{AS_SYNTHESIZED, RESOURCE_FORMAT, SCHUR};
 use suspension_designs::robustness::{synthesize_checked, NOISE_SCALES};
 use suspension_designs::{Design, Weights, DESIGN_DELAY, MAX_DELAY};
 // the step kernel (plain slices, AVX2 + FMA dispatched at run time), shared with the plant
@@ -42,6 +46,28 @@ impl Shipped {
         }
     }
 
+    /// A shipped controller whose running coordinates are known (`Some(None)`: run it in its
+    /// own coordinates), or computed at the first initialization that runs it (`None`).
+    pub fn with_coordinates(
+        kw1: f64,
+        gamma: f64,
+        gamma_opt: Option<f64>,
+        k: Matrices,
+        coordinates: Option<Option<Matrices>>,
+    ) -> Self {
+        let s = Shipped::new(kw1, gamma, gamma_opt, k);
+        if let Some(c) = coordinates {
+            let _ = s.coordinates.set(c);
+        }
+        s
+    }
+
+    /// The running coordinates if they are known yet: `Some(Some(m))` the Schur coordinates
+    /// `m`, `Some(None)` the controller's own.
+    pub fn known_coordinates(&self) -> Option<&Option<Matrices>> {
+        self.coordinates.get()
+    }
+
     fn coordinates(&self) -> Option<Matrices> {
         self.coordinates
             .get_or_init(|| schur_coordinates(&self.k))
@@ -58,6 +84,31 @@ pub struct Matrices {
     pub d: DMatrix<f64>,
 }
 
+impl From<hinf::StateSpace> for Matrices {
+    fn from(s: hinf::StateSpace) -> Self {
+        Matrices {
+            a: s.a,
+            b: s.b,
+            c: s.c,
+            d: s.d,
+        }
+    }
+}
+
+impl Matrices {
+    /// As a discrete system (`None` if the dimensions disagree or an entry is not finite).
+    fn to_state_space(&self) -> Option<hinf::StateSpace> {
+        hinf::StateSpace::new(
+            self.a.clone(),
+            self.b.clone(),
+            self.c.clone(),
+            self.d.clone(),
+            None,
+        )
+        .ok()
+    }
+}
+
 /// The resource file's content.
 #[derive(Debug, Clone)]
 pub struct Resources {
@@ -66,10 +117,44 @@ pub struct Resources {
     pub designs: Vec<(Design, Shipped)>,
 }
 
+/// `controllers.json` as written: one typed pass over its 10⁵ numbers (three times faster
+/// than a `serde_json::Value` tree, and than keeping the designs as raw text to parse later).
+#[derive(Deserialize)]
+struct ResourceJson {
+    #[serde(default)]
+    format: Option<String>,
+    #[serde(default)]
+    sample_period: Option<f64>,
+    #[serde(default)]
+    weights: Option<Weights>,
+    #[serde(default)]
+    designs: HashMap<String, DesignJson>,
+}
+
+/// One design of `controllers.json` (`suspension_designs::output::resource_file`).
+#[derive(Deserialize)]
+struct DesignJson {
+    #[serde(default)]
+    controller: Option<StateSpaceJson>,
+    #[serde(default)]
+    kw1: Option<f64>,
+    #[serde(default)]
+    gamma: Option<f64>,
+    #[serde(default)]
+    gamma_opt: Option<f64>,
+    /// The coordinates the controller is written in: [`SCHUR`] or [`AS_SYNTHESIZED`]; absent:
+    /// not known (the FMU tries the Schur form at the first initialization that runs it).
+    #[serde(default)]
+    coordinates: Option<String>,
+}
+
 impl Resources {
     /// Reads and checks `controllers.json` (written by
     /// `suspension_designs::output::resource_file`; each controller in the state-space JSON
-    /// form read by [`hinf::io::plant_from_json`]).
+    /// form of [`hinf::io::StateSpaceJson`]). A controller written in its Schur coordinates
+    /// ([`SCHUR`], quasi-upper-triangular) runs as it is, one whose Schur form was refused
+    /// ([`AS_SYNTHESIZED`]) runs in its own coordinates; for one without `coordinates` the
+    /// Schur form is tried at the first initialization that runs it ([`schur_coordinates`]).
     pub fn load(dir: &Path) -> Result<Self, ModelError> {
         let path = dir.join("controllers.json");
         let bad = |reason: String| ModelError::Resource {
@@ -78,23 +163,29 @@ impl Resources {
         };
         let text = std::fs::read_to_string(&path)
             .map_err(|e| bad(format!("cannot read the controller resource: {e}")))?;
-        let v: serde_json::Value = serde_json::from_str(&text)
+        let v: ResourceJson = serde_json::from_str(&text)
             .map_err(|e| bad(format!("corrupt controller resource: {e}")))?;
-        if v["format"] != RESOURCE_FORMAT {
+        if v.format.as_deref() != Some(RESOURCE_FORMAT) {
             return Err(bad(format!("not a '{RESOURCE_FORMAT}' file")));
         }
-        let sample_period = v["sample_period"]
-            .as_f64()
+        let sample_period = v
+            .sample_period
             .filter(|t| *t > 0.0)
             .ok_or_else(|| bad("sample_period missing".into()))?;
-        let weights: Weights = serde_json::from_value(v["weights"].clone())
-            .map_err(|e| bad(format!("weights: {e}")))?;
+        let weights = v.weights.ok_or_else(|| bad("weights missing".into()))?;
         let mut designs = Vec::new();
+        let mut entries = v.designs;
         for d in Design::ALL {
             let name = d.fmu_name();
-            let e = &v["designs"][name];
-            let k = hinf::io::plant_from_json(&e["controller"])
-                .map_err(|e| bad(format!("{name}.controller: {e}")))?;
+            let e = entries
+                .remove(name)
+                .ok_or_else(|| bad(format!("{name}.controller missing")))?;
+            let system = |key: &str, s: Option<StateSpaceJson>| {
+                s.ok_or_else(|| bad(format!("{name}.{key} missing")))?
+                    .into_state_space()
+                    .map_err(|e| bad(format!("{name}.{key}: {e}")))
+            };
+            let k = system("controller", e.controller)?;
             if k.b.ncols() != 4 || k.c.nrows() != 4 {
                 return Err(bad(format!(
                     "{name}.controller has {} inputs and {} outputs, expected 4 and 4",
@@ -102,23 +193,32 @@ impl Resources {
                     k.c.nrows()
                 )));
             }
-            let m = Matrices {
-                a: k.a,
-                b: k.b,
-                c: k.c,
-                d: k.d,
+            let number =
+                |key: &str, x: Option<f64>| x.ok_or_else(|| bad(format!("{name}.{key} missing")));
+            let kw1 = number("kw1", e.kw1)?;
+            let gamma = number("gamma", e.gamma)?;
+            let gamma_opt = e.gamma_opt.filter(|g| g.is_finite() && *g > 0.0);
+            let running = match e.coordinates.as_deref() {
+                None => None,
+                Some(SCHUR) if is_quasi_triangular(&k.a) => Some(Some(Matrices::from(k.clone()))),
+                Some(AS_SYNTHESIZED) => Some(None),
+                Some(SCHUR) => {
+                    return Err(bad(format!(
+                        "{name}.controller is not quasi-upper-triangular, but its coordinates \
+                         are '{SCHUR}'"
+                    )))
+                }
+                Some(other) => {
+                    return Err(bad(format!(
+                        "{name}.coordinates is '{other}', expected '{SCHUR}' or \
+                         '{AS_SYNTHESIZED}'"
+                    )))
+                }
             };
-            let number = |key: &str| {
-                e[key]
-                    .as_f64()
-                    .ok_or_else(|| bad(format!("{name}.{key} missing")))
-            };
-            let kw1 = number("kw1")?;
-            let gamma = number("gamma")?;
-            let gamma_opt = e["gamma_opt"]
-                .as_f64()
-                .filter(|g| g.is_finite() && *g > 0.0);
-            designs.push((d, Shipped::new(kw1, gamma, gamma_opt, m)));
+            designs.push((
+                d,
+                Shipped::with_coordinates(kw1, gamma, gamma_opt, Matrices::from(k), running),
+            ));
         }
         Ok(Resources {
             sample_period,
@@ -139,87 +239,11 @@ pub fn checked_delays(delay: usize) -> Vec<usize> {
     (delay.saturating_sub(1)..=delay + 1).collect()
 }
 
-/// Deflation tolerance of the real Schur iteration of [`schur_coordinates`]: nalgebra's
-/// criterion with ε = f64::EPSILON did not converge in 10 000 iterations on the 69- and
-/// 85-state designs (their eigenvalues cluster near z = 1); 1e-14 converges in 1.5–3 ms after
-/// balancing, with ‖Q T Qᵀ − Ã‖_F / ‖Ã‖_F ≈ 3e-14 (2-vCPU AMD EPYC VM).
-const SCHUR_EPS: f64 = 1e-14;
-/// Iteration cap of that Schur iteration (the dense coordinates are used if it is reached).
-const SCHUR_MAX_ITER: usize = 1000;
-
-/// The controller in balanced real Schur coordinates x = D Q x̃: `(T, QᵀD⁻¹B, C D Q, D_K)`
-/// with `T = Qᵀ Ã Q` quasi-upper-triangular, `Ã = D⁻¹ A D` balanced by powers of 2
-/// ([`hinf::decomp::balance`], exact in floating point) and Q orthogonal (nalgebra's real
-/// Schur form, [`SCHUR_EPS`], [`SCHUR_MAX_ITER`]; the entries below the first subdiagonal,
-/// rounding residue, must be below 1e-13·‖Ã‖_F and are set to zero), or `None` if the Schur
-/// iteration does not converge, the residue is larger or the impulse response changed
-/// ([`same_markov_parameters`]).
+/// The running coordinates of `k`: its balanced real Schur coordinates if
+/// [`hinf::realization::schur_coordinates`] accepts them, `None` (run as it is) if not.
 fn schur_coordinates(k: &Matrices) -> Option<Matrices> {
-    let n = k.a.nrows();
-    let (ab, d) = hinf::decomp::balance(&k.a);
-    if d.len() != n {
-        return None;
-    }
-    let tol = 1e-13 * ab.norm();
-    let (q, mut t) = nalgebra::linalg::Schur::try_new(ab, SCHUR_EPS, SCHUR_MAX_ITER)?.unpack();
-    for j in 0..n {
-        for i in j + 2..n {
-            if t[(i, j)].abs() > tol {
-                return None;
-            }
-            t[(i, j)] = 0.0;
-        }
-    }
-    if t.iter().chain(q.iter()).any(|v| !v.is_finite()) {
-        return None;
-    }
-    // D⁻¹ B and C D: rows / columns scaled by powers of 2
-    let mut db = k.b.clone();
-    let mut cd = k.c.clone();
-    for (i, di) in d.iter().enumerate() {
-        db.row_mut(i).unscale_mut(*di);
-        cd.column_mut(i).scale_mut(*di);
-    }
-    let m = Matrices {
-        a: t,
-        b: q.transpose() * db,
-        c: cd * &q,
-        d: k.d.clone(),
-    };
-    same_markov_parameters(k, &m).then_some(m)
+    hinf::realization::schur_coordinates(&k.to_state_space()?).map(Matrices::from)
 }
-
-/// Whether the realizations `k` and `m` have the same first [`MARKOV_SAMPLES`] Markov
-/// parameters applied to one input direction, C Aʲ B w with w = (1, 1/2, 1/4, 1/8) (the
-/// impulse response; matrix–vector products only), within 1e-10 of their largest entry: the
-/// check that a change of coordinates kept the controller. A Schur form with a small backward
-/// error can still move an ill-conditioned eigenvalue: for the 85-state Passenger design (an
-/// unstable pair at |z| = 1.024 among eigenvalues clustered near z = 1) the balanced Schur
-/// coordinates changed the forces by 4e-5 of their peak over 500 samples (`tests/abi.rs`), the
-/// Seat and CoG designs' by 2e-12.
-fn same_markov_parameters(k: &Matrices, m: &Matrices) -> bool {
-    let w = DVector::from_row_slice(&[1.0, 0.5, 0.25, 0.125]);
-    let (mut xk, mut xm) = (&k.b * &w, &m.b * &w);
-    let (mut nk, mut nm) = (xk.clone(), xm.clone());
-    let (mut hk, mut hm) = (DVector::zeros(k.c.nrows()), DVector::zeros(m.c.nrows()));
-    let (mut err, mut peak) = (0.0_f64, 0.0_f64);
-    for _ in 0..MARKOV_SAMPLES {
-        hk.gemv(1.0, &k.c, &xk, 0.0);
-        hm.gemv(1.0, &m.c, &xm, 0.0);
-        for (a, b) in hk.iter().zip(hm.iter()) {
-            err = err.max((a - b).abs());
-            peak = peak.max(a.abs());
-        }
-        nk.gemv(1.0, &k.a, &xk, 0.0);
-        nm.gemv(1.0, &m.a, &xm, 0.0);
-        std::mem::swap(&mut xk, &mut nk);
-        std::mem::swap(&mut xm, &mut nm);
-    }
-    err.is_finite() && err <= 1e-10 * peak
-}
-
-/// Number of Markov parameters [`same_markov_parameters`] compares.
-const MARKOV_SAMPLES: usize = 200;
 
 /// Running controller: matrices, state and buffers (no allocation per sample).
 ///
@@ -933,7 +957,11 @@ mod tests {
             )
         };
         let r = err(&k("[[1, 2, 3, \"x\"]]", c4, d4));
-        assert!(r.starts_with("Passenger.controller: io: B must be"), "{r}");
+        assert_eq!(
+            r,
+            "corrupt controller resource: invalid type: string \"x\", expected f64 at line 3 \
+             column 67"
+        );
         assert_eq!(
             err(&k("[[1, 2, 3]]", c4, d4)),
             "Passenger.controller: io: B must be 1x4, row 0 has 3 entries"
@@ -984,15 +1012,48 @@ mod tests {
         assert_eq!(checked_delays(5), vec![4, 5, 6]);
     }
 
+    /// A controller written in Schur coordinates runs as it is, one refused in its own
+    /// coordinates, one without a word on them gets its Schur form tried when it first runs;
+    /// a wrong word is an error.
     #[test]
-    fn schur_coordinates_keep_the_impulse_response_and_the_check_sees_a_change() {
+    fn the_resource_file_says_which_coordinates_its_controllers_are_in() {
+        let d = temp_dir("coordinates");
         let k = matrices(false);
-        let m = schur_coordinates(&k).unwrap();
-        assert_eq!(m.a[(2, 0)], 0.0, "quasi-upper-triangular");
-        assert!(same_markov_parameters(&k, &m));
-        let mut changed = m.clone();
-        changed.a[(0, 0)] += 1e-6;
-        assert!(!same_markov_parameters(&k, &changed));
+        let mut dense = k.clone();
+        dense.a[(2, 0)] = 0.3;
+        let load = |k: &Matrices, coordinates: Option<&str>| {
+            let mut designs = serde_json::Map::new();
+            for x in Design::ALL {
+                let mut e = serde_json::json!({"kw1": 1, "gamma": 2,
+                    "controller": hinf::io::ss_to_json(&k.to_state_space().unwrap())});
+                if let Some(c) = coordinates {
+                    e["coordinates"] = c.into();
+                }
+                designs.insert(x.fmu_name().into(), e);
+            }
+            let v = serde_json::json!({"format": RESOURCE_FORMAT, "sample_period": 1e-3,
+                "weights": Weights::default(), "designs": designs});
+            std::fs::write(d.join("controllers.json"), v.to_string()).unwrap();
+            Resources::load(&d)
+        };
+        let known =
+            |r: Result<Resources, ModelError>| r.unwrap().designs[0].1.known_coordinates().cloned();
+        assert_eq!(known(load(&k, Some(SCHUR))), Some(Some(k.clone())));
+        assert_eq!(known(load(&dense, Some(AS_SYNTHESIZED))), Some(None));
+        assert_eq!(known(load(&dense, None)), None);
+        let reason = |r: Result<Resources, ModelError>| match r {
+            Err(ModelError::Resource { reason, .. }) => reason,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            reason(load(&dense, Some(SCHUR))),
+            "Passenger.controller is not quasi-upper-triangular, but its coordinates are 'schur'"
+        );
+        assert_eq!(
+            reason(load(&k, Some("modal"))),
+            "Passenger.coordinates is 'modal', expected 'schur' or 'as_synthesized'"
+        );
+        std::fs::remove_dir_all(&d).unwrap();
     }
 
     /// The running coordinates of a shipped controller are computed once per resources, by the

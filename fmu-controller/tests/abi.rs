@@ -9,7 +9,7 @@ use std::ffi::{c_char, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::ptr::{null, null_mut};
 use std::sync::OnceLock;
-use suspension_designs::design::{design_at, Kind};
+use suspension_designs::design::{design_at, DesignRecord, Kind};
 use suspension_designs::output::resource_file;
 use suspension_designs::{Design, Weights};
 
@@ -18,7 +18,17 @@ use fmi2Status::*;
 /// A resource directory with controllers of every design at a moderate K_w1 (fast to
 /// synthesize; the shipped ones are tuned to 1000 N by `suspension-designs`).
 fn resources() -> &'static PathBuf {
-    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    &setup().0
+}
+
+/// The designs of [`resources`], as synthesized (the resource file may hold each controller in
+/// other coordinates).
+fn synthesized() -> &'static [DesignRecord] {
+    &setup().1
+}
+
+fn setup() -> &'static (PathBuf, Vec<DesignRecord>) {
+    static DIR: OnceLock<(PathBuf, Vec<DesignRecord>)> = OnceLock::new();
     DIR.get_or_init(|| {
         let dir = std::env::temp_dir().join(format!("hinfctl-test-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -33,7 +43,7 @@ fn resources() -> &'static PathBuf {
             resource_file(1e-3, &refs).to_string(),
         )
         .unwrap();
-        dir
+        (dir, recs)
     })
 }
 
@@ -130,16 +140,17 @@ fn run(c: fmi2Component, steps: usize, h_samples: usize) -> Vec<[f64; 4]> {
 
 #[test]
 fn shipped_controller_is_reproduced_sample_by_sample() {
-    let res = fmu_controller::Resources::load(resources()).unwrap();
-    for (idx, (design, shipped)) in res.designs.iter().enumerate() {
+    for (idx, rec) in synthesized().iter().enumerate() {
+        let design = rec.design;
         let c = instantiate(resources());
         assert!(!c.is_null());
         init(c, idx as i32 + 1);
         let got = run(c, 500, 1);
-        let k = &shipped.k;
+        let k = &rec.controller;
         let mut x = nalgebra::DVector::zeros(k.a.nrows());
-        // the FMU runs the controller in real Schur coordinates (an orthogonal similarity):
-        // equal up to rounding, measured against the peak command of the run
+        // the FMU runs the controller in real Schur coordinates (an orthogonal similarity, as
+        // the resource file holds it): equal up to rounding, measured against the peak
+        // command of the run
         let (mut err, mut peak) = (0.0_f64, 0.0_f64);
         for (s, g) in got.iter().enumerate() {
             let y = nalgebra::DVector::from_row_slice(&y_at(s));
@@ -160,6 +171,31 @@ fn shipped_controller_is_reproduced_sample_by_sample() {
             "{design:?}: the controller acts"
         );
         unsafe { fmi::fmi2FreeInstance(c) };
+    }
+}
+
+/// The resource file holds each controller in the coordinates it runs in, said by
+/// `coordinates`: the Schur coordinates where they keep the synthesized controller's impulse
+/// response, so no initialization computes a Schur form.
+#[test]
+fn resource_file_ships_each_controller_in_its_running_coordinates() {
+    let res = fmu_controller::Resources::load(resources()).unwrap();
+    for ((design, shipped), rec) in res.designs.iter().zip(synthesized()) {
+        assert_eq!(*design, rec.design);
+        let k = &shipped.k;
+        let ss = hinf::StateSpace::new(k.a.clone(), k.b.clone(), k.c.clone(), k.d.clone(), None)
+            .unwrap();
+        let known = shipped.known_coordinates();
+        assert!(known.is_some(), "{design:?}: coordinates not said");
+        if known.unwrap().is_some() {
+            assert!(hinf::realization::is_quasi_triangular(&k.a), "{design:?}");
+            assert!(
+                hinf::realization::same_markov_parameters(&rec.controller, &ss),
+                "{design:?}"
+            );
+        } else {
+            assert_eq!(k.a, rec.controller.a, "{design:?}: as synthesized");
+        }
     }
 }
 

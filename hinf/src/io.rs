@@ -47,6 +47,47 @@ pub fn matrix_from_json(
     to_mat(&rows(v, name)?, nr, nc, name)
 }
 
+/// A state-space system as it is written in JSON (`{"A","B","C","D","dt"?}`, arrays of rows),
+/// for typed deserialization inside a larger document (`serde_json::from_str` of a struct
+/// holding it is several times faster than going through a [`Value`] tree). Convert it with
+/// [`StateSpaceJson::into_state_space`].
+#[derive(Debug, Clone, Default, Deserialize)]
+pub struct StateSpaceJson {
+    #[serde(rename = "A", default)]
+    a: Option<Vec<Vec<f64>>>,
+    #[serde(rename = "B", default)]
+    b: Option<Vec<Vec<f64>>>,
+    #[serde(rename = "C", default)]
+    c: Option<Vec<Vec<f64>>>,
+    #[serde(rename = "D", default)]
+    d: Option<Vec<Vec<f64>>>,
+    #[serde(default)]
+    dt: Option<f64>,
+}
+
+impl StateSpaceJson {
+    /// The system: empty matrices as `[]` (or absent), the dimensions implied by the other
+    /// matrices; `dt` 0 or absent: continuous time. The dimensions and the entries are checked
+    /// by [`StateSpace::new`].
+    pub fn into_state_space(self) -> Result<StateSpace, HinfError> {
+        let [a, b, c, d] = [self.a, self.b, self.c, self.d].map(Option::unwrap_or_default);
+        let n = a.len();
+        let m = d.first().or(b.first()).map_or(0, Vec::len);
+        let p = if !d.is_empty() { d.len() } else { c.len() };
+        let dt = match self.dt {
+            Some(0.0) => None,
+            o => o,
+        };
+        StateSpace::new(
+            to_mat(&a, n, n, "A")?,
+            to_mat(&b, n, m, "B")?,
+            to_mat(&c, p, n, "C")?,
+            to_mat(&d, p, m, "D")?,
+            dt,
+        )
+    }
+}
+
 /// Parse `{"A","B","C","D", "dt"?}` (arrays of rows, as written by [`ss_to_json`]; empty
 /// matrices as `[]`, the dimensions implied by the other matrices; `dt` 0 or absent:
 /// continuous time). The dimensions and the entries are checked by [`StateSpace::new`].
@@ -56,13 +97,6 @@ pub fn plant_from_json(v: &Value) -> Result<StateSpace, HinfError> {
             "a state-space system must be a JSON object with the matrices A, B, C, D".into(),
         ));
     }
-    let a = rows(v, "A")?;
-    let b = rows(v, "B")?;
-    let c = rows(v, "C")?;
-    let d = rows(v, "D")?;
-    let n = a.len();
-    let m = d.first().or(b.first()).map_or(0, Vec::len);
-    let p = if !d.is_empty() { d.len() } else { c.len() };
     let dt = match v.get("dt") {
         None | Some(Value::Null) => None,
         Some(x) => Some(
@@ -70,17 +104,14 @@ pub fn plant_from_json(v: &Value) -> Result<StateSpace, HinfError> {
                 .ok_or_else(|| HinfError::Io("dt must be a number".into()))?,
         ),
     };
-    let dt = match dt {
-        Some(0.0) => None,
-        o => o,
-    };
-    StateSpace::new(
-        to_mat(&a, n, n, "A")?,
-        to_mat(&b, n, m, "B")?,
-        to_mat(&c, p, n, "C")?,
-        to_mat(&d, p, m, "D")?,
+    StateSpaceJson {
+        a: Some(rows(v, "A")?),
+        b: Some(rows(v, "B")?),
+        c: Some(rows(v, "C")?),
+        d: Some(rows(v, "D")?),
         dt,
-    )
+    }
+    .into_state_space()
 }
 
 /// Matrix as array of rows.

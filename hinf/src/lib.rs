@@ -38,6 +38,7 @@ pub mod linalg;
 pub mod lyap;
 pub mod norm;
 pub mod observer;
+pub mod realization;
 pub mod riccati;
 pub mod ss;
 pub mod synth;

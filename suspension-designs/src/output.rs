@@ -4,6 +4,7 @@
 use crate::design::DesignRecord;
 use crate::plant::Design;
 use hinf::io::ss_to_json;
+use hinf::realization::schur_coordinates;
 use serde_json::{json, Value};
 
 /// Format tag of the controller FMU's resource file.
@@ -34,11 +35,26 @@ pub fn design_file(cont: &DesignRecord, disc: &DesignRecord) -> Value {
     })
 }
 
-/// The controller FMU's resource file: the discrete controllers of the three designs at one
-/// sample period, with their K_w1 and γ.
+/// `coordinates` of a controller of the resource file written in its balanced real Schur
+/// coordinates ([`hinf::realization::schur_coordinates`]; quasi-upper-triangular A).
+pub const SCHUR: &str = "schur";
+/// `coordinates` of a controller of the resource file written as synthesized (its Schur form
+/// was refused).
+pub const AS_SYNTHESIZED: &str = "as_synthesized";
+
+/// The controller FMU's resource file: the discrete controllers of the designs at one sample
+/// period, with their K_w1 and γ, each in the coordinates the FMU runs it in (`coordinates`):
+/// its balanced real Schur coordinates ([`SCHUR`]; one sample then touches about half the
+/// entries of the dense form) where [`schur_coordinates`] accepts them, as synthesized
+/// ([`AS_SYNTHESIZED`]) where it refuses them. The design files keep the synthesized
+/// realization.
 pub fn resource_file(dt: f64, discs: &[&DesignRecord]) -> Value {
     let mut designs = serde_json::Map::new();
     for r in discs {
+        let (controller, coordinates) = match schur_coordinates(&r.controller) {
+            Some(m) => (m, SCHUR),
+            None => (r.controller.clone(), AS_SYNTHESIZED),
+        };
         designs.insert(
             r.design.fmu_name().to_string(),
             json!({
@@ -46,7 +62,8 @@ pub fn resource_file(dt: f64, discs: &[&DesignRecord]) -> Value {
                 "gamma": r.gamma,
                 "gamma_opt": r.gamma_opt,
                 "rms_force_n": r.stats.rms_force_n,
-                "controller": ss_to_json(&r.controller),
+                "controller": ss_to_json(&controller),
+                "coordinates": coordinates,
             }),
         );
     }
