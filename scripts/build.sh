@@ -22,6 +22,7 @@ done
 source scripts/platforms.sh
 start=$(date +%s)
 cargo build --release --workspace
+embed_descriptions
 # The designs are a deterministic function of the suspension-designs binary and its arguments:
 # rerun only when either changed (a second build, e.g. --all-platforms after the host build,
 # reuses them).

@@ -23,6 +23,8 @@ t=$(date +%s)
 FMU_PLATFORMS_REQUIRED=1 .venv/bin/python -m pytest -q tests/python/test_platforms.py
 echo "== platform tests (native, Wine, qemu): $(( $(date +%s) - t )) s"
 t=$(date +%s)
+# the descriptions of the build above: the FMU crates are not rebuilt for the tests
+embed_descriptions
 qemu_test() { aarch64_cargo test "$@"; }
 # fmi-cs and fmu-plant whole; fmu-controller's unit tests (its ABI integration test re-synthesizes
 # controllers, about 6 minutes under emulation: FMU_QEMU_FULL=1 runs it too; the controller's

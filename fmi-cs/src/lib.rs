@@ -49,9 +49,22 @@ pub use spec::{
 /// Exports the complete FMI 2.0 C API (co-simulation functions, and the Model Exchange ones
 /// as functions that return `fmi2Error`) for the model type `$m`.
 ///
-/// Invoke it exactly once, in the `cdylib` crate of the FMU.
+/// Invoke it exactly once, in the `cdylib` crate of the FMU. With
+/// `embedded_description = BYTES` (a `&[u8; N]`, normally the `include_bytes!` of the file the
+/// build script `fmi-cs/embed_description.rs` writes) it also
+/// exports the data symbol `fmi2csEmbeddedModelDescription`: the NUL-terminated bytes of the
+/// model description the binary was built to carry (a lone NUL: none), which `packaging check`
+/// reads from ELF and PE files of every platform without loading them, and which the FMU's
+/// on-platform tests compare with what `fmi2csModelDescription()` generates.
 #[macro_export]
 macro_rules! export_fmi2 {
+    ($m:ty, embedded_description = $bytes:expr) => {
+        $crate::export_fmi2!($m);
+        /// The model description this binary was built to carry, NUL-terminated (a lone NUL:
+        /// none); see [`fmi_cs::export_fmi2!`].
+        #[no_mangle]
+        pub static fmi2csEmbeddedModelDescription: [u8; $bytes.len()] = *$bytes;
+    };
     ($m:ty) => {
         #[doc(hidden)]
         pub mod __fmi2_exports {

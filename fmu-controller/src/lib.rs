@@ -22,4 +22,7 @@ pub mod variables;
 
 pub use controller::{Controller, Resources};
 
-fmi_cs::export_fmi2!(crate::controller::Controller);
+fmi_cs::export_fmi2!(
+    crate::controller::Controller,
+    embedded_description = include_bytes!(concat!(env!("OUT_DIR"), "/modelDescription.xml"))
+);

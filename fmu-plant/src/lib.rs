@@ -15,4 +15,7 @@ pub mod variables;
 pub use plant::Plant;
 pub use vehicle_model as model;
 
-fmi_cs::export_fmi2!(crate::plant::Plant);
+fmi_cs::export_fmi2!(
+    crate::plant::Plant,
+    embedded_description = include_bytes!(concat!(env!("OUT_DIR"), "/modelDescription.xml"))
+);

@@ -6,9 +6,9 @@
 use std::collections::BTreeSet;
 
 use object::read::elf::{Dyn, FileHeader};
-use object::{elf, Architecture, BinaryFormat, Object};
+use object::{elf, Architecture, BinaryFormat, Object, ObjectSection};
 
-use crate::{Platform, MODEL_DESCRIPTION_SYMBOL, REQUIRED_SYMBOLS};
+use crate::{Platform, EMBEDDED_DESCRIPTION_SYMBOL, MODEL_DESCRIPTION_SYMBOL, REQUIRED_SYMBOLS};
 
 /// The oldest glibc the Linux binaries must load on (the manylinux2014 baseline).
 pub const GLIBC_BASELINE: (u32, u32) = (2, 17);
@@ -88,6 +88,39 @@ pub fn inspect(data: &[u8]) -> Result<BinaryInfo, String> {
         _ => {}
     }
     Ok(info)
+}
+
+/// The bytes of the exported data symbol [`EMBEDDED_DESCRIPTION_SYMBOL`] up to its NUL, read
+/// from the section holding its address (ELF or PE; the address of a PE export includes the
+/// image base, as the sections' addresses do). `Ok(None)`: the symbol is not exported;
+/// `Ok(Some(empty))`: the binary carries no description.
+pub fn embedded_description(data: &[u8]) -> Result<Option<Vec<u8>>, String> {
+    let file = object::File::parse(data).map_err(|e| format!("not an object file: {e}"))?;
+    let exports = file.exports().map_err(|e| format!("export table: {e}"))?;
+    let Some(export) = exports
+        .iter()
+        .find(|e| e.name() == EMBEDDED_DESCRIPTION_SYMBOL.as_bytes())
+    else {
+        return Ok(None);
+    };
+    let address = export.address();
+    let section = file
+        .sections()
+        .find(|s| (s.address()..s.address().saturating_add(s.size())).contains(&address))
+        .ok_or_else(|| format!("{EMBEDDED_DESCRIPTION_SYMBOL}: no section holds {address:#x}"))?;
+    let bytes = section
+        .data()
+        .map_err(|e| format!("{EMBEDDED_DESCRIPTION_SYMBOL}: section data: {e}"))?;
+    let start = usize::try_from(address - section.address())
+        .ok()
+        .filter(|o| *o <= bytes.len())
+        .ok_or_else(|| format!("{EMBEDDED_DESCRIPTION_SYMBOL}: {address:#x} is not in the file"))?;
+    let rest = &bytes[start..];
+    let end = rest
+        .iter()
+        .position(|b| *b == 0)
+        .ok_or_else(|| format!("{EMBEDDED_DESCRIPTION_SYMBOL}: no terminating NUL"))?;
+    Ok(Some(rest[..end].to_vec()))
 }
 
 /// `DT_NEEDED` and the `GLIBC_*` version needs of a 64-bit ELF file.
@@ -240,6 +273,18 @@ mod tests {
         );
         assert_eq!(p.len(), 1, "{p:?}");
         assert!(p[0].contains("not an object file"), "{p:?}");
+        let e = embedded_description(b"\x7fELF junk").unwrap_err();
+        assert!(e.contains("not an object file"), "{e}");
+    }
+
+    /// An object file without the data export has no embedded description (the shipped
+    /// binaries' are compared in tests/python/test_platforms.py, on every platform).
+    #[test]
+    fn a_binary_without_the_export_embeds_nothing() {
+        let Ok(exe) = std::env::current_exe().and_then(std::fs::read) else {
+            return;
+        };
+        assert_eq!(embedded_description(&exe), Ok(None));
     }
 
     /// The running test executable is an x86-64 (or aarch64) Linux ELF file: its platform,

@@ -9,7 +9,7 @@ use modeldescription::{guid_from_content, Causality, FmiModelDescription};
 use crate::archive::{check_entry_name, read_zip_entries};
 use crate::binary::check_binary;
 use crate::library::FmuLibrary;
-use crate::{binary_entry, binary_entry_for, Error, Platform};
+use crate::{binary_entry, binary_entry_for, Error, Platform, EMBEDDED_DESCRIPTION_SYMBOL};
 
 /// Outcome of a check: errors make it fail, warnings are only reported.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -183,14 +183,66 @@ pub fn check_binaries(
     else {
         return;
     };
+    let xml = entries.get("modelDescription.xml");
     let mut problems = Vec::new();
     for p in &r.platforms {
         let name = binary_entry_for(*p, id);
         if let Some(data) = entries.get(&name).filter(|d| !d.is_empty()) {
             problems.extend(check_binary(*p, &name, data, max_glibc));
+            if let Some(xml) = xml {
+                match check_embedded_description(*p, &name, data, xml) {
+                    Ok(Some(warning)) => r.warnings.push(warning),
+                    Ok(None) => {}
+                    Err(e) => problems.push(e),
+                }
+            }
         }
     }
     r.errors.extend(problems);
+}
+
+/// Compares the description the binary `entry` of `platform` embeds
+/// ([`crate::binary::embedded_description`]) with the archive's `xml`, byte for byte. A
+/// binary without one is an error, except the linux64 one, which [`check_fmu_file`] loads
+/// and compares (`Ok(Some(warning))`).
+pub fn check_embedded_description(
+    platform: Platform,
+    entry: &str,
+    data: &[u8],
+    xml: &[u8],
+) -> Result<Option<String>, String> {
+    let embedded = crate::binary::embedded_description(data)
+        .map_err(|e| format!("{entry}: {e}"))?
+        .ok_or_else(|| format!("{entry} does not export {EMBEDDED_DESCRIPTION_SYMBOL}"))?;
+    if embedded.is_empty() {
+        let here = platform == Platform::Linux64;
+        let what = format!(
+            "{entry} carries no embedded model description (scripts/build.sh builds the shipped \
+             binaries with one)"
+        );
+        return if here {
+            Ok(Some(format!(
+                "{what}; it is compared by loading it (unless --no-load)"
+            )))
+        } else {
+            Err(format!("{what}: it can only be compared on its platform"))
+        };
+    }
+    if embedded != xml {
+        let at = embedded
+            .iter()
+            .zip(xml)
+            .position(|(a, b)| a != b)
+            .unwrap_or(embedded.len().min(xml.len()));
+        return Err(format!(
+            "{entry}: its embedded model description differs from the archive's \
+             modelDescription.xml (first difference at byte {at}; embedded {} bytes, archive {} \
+             bytes)",
+            embedded.len(),
+            xml.len()
+        ));
+    }
+    Ok(None)
 }
 
 /// Full check of an `.fmu` file: [`check_entries`], [`check_binaries`] (glibc versions up

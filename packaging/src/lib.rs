@@ -57,6 +57,11 @@ impl FmuCrate {
 /// The non-standard symbol returning the NUL-terminated modelDescription.xml.
 pub const MODEL_DESCRIPTION_SYMBOL: &str = "fmi2csModelDescription";
 
+/// The non-standard data symbol holding the NUL-terminated model description the binary was
+/// built to carry (a lone NUL: none), read from the file without loading it
+/// (`fmi_cs::export_fmi2!`).
+pub const EMBEDDED_DESCRIPTION_SYMBOL: &str = "fmi2csEmbeddedModelDescription";
+
 /// Functions of `fmi2Functions.h` every FMU library must export: the common
 /// and co-simulation ones, plus the model-exchange ones that importers such
 /// as fmpy resolve unconditionally.

@@ -14,6 +14,7 @@ usage:
                   [--no-cargo] [--target-dir DIR] [--workspace DIR]
                   [--platform-dir PLATFORM=DIR]... [--max-glibc X.Y|any]
   packaging check [--no-load] [--max-glibc X.Y|any] FILE.fmu...
+  packaging describe LIBRARY OUT.xml
 
 build: cargo-builds the FMU crates, checks each library (modelDescription
        from fmi2csModelDescription(), validation, exported fmi2* functions,
@@ -23,8 +24,13 @@ build: cargo-builds the FMU crates, checks each library (modelDescription
 check: checks archive entries, the modelDescription.xml, every binary
        statically (format, exported fmi2* functions, imported libraries,
        glibc versions), and (unless --no-load) dlopens the linux64 binary and
-       compares its description. --max-glibc: the highest GLIBC_ symbol
-       version a Linux binary may need (default 2.17; any: not checked).";
+       compares its description, and compares the description each binary
+       embeds (fmi2csEmbeddedModelDescription) with the archive's.
+       --max-glibc: the highest GLIBC_ symbol version a Linux binary may need
+       (default 2.17; any: not checked).
+describe: dlopens a library of this platform and writes the description its
+       fmi2csModelDescription() generates to OUT.xml (what the platform builds
+       of scripts/platforms.sh embed).";
 
 fn parse_glibc(v: &str) -> Result<Option<(u32, u32)>> {
     if v == "any" {
@@ -54,6 +60,7 @@ fn run(args: &[String]) -> Result<ExitCode> {
     match args.first().map(String::as_str) {
         Some("build") => cmd_build(&args[1..]),
         Some("check") => cmd_check(&args[1..]),
+        Some("describe") => cmd_describe(&args[1..]),
         Some("-h" | "--help" | "help") => {
             println!("{USAGE}");
             Ok(ExitCode::SUCCESS)
@@ -132,6 +139,19 @@ fn cmd_build(args: &[String]) -> Result<ExitCode> {
     for p in &built {
         println!("{}", p.fmu_path.display());
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn cmd_describe(args: &[String]) -> Result<ExitCode> {
+    let [lib, out] = args else {
+        bail!("describe needs a library and an output file\n{USAGE}");
+    };
+    let library = packaging::library::FmuLibrary::open(std::path::Path::new(lib))
+        .with_context(|| format!("cannot load {lib}"))?;
+    let xml = library
+        .model_description_xml()
+        .with_context(|| format!("{lib}: no model description"))?;
+    std::fs::write(out, xml).with_context(|| format!("cannot write {out}"))?;
     Ok(ExitCode::SUCCESS)
 }
 

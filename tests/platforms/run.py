@@ -130,15 +130,17 @@ class Extracted:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
-def describe(platform: str, exe: pathlib.Path, lib: pathlib.Path, work: pathlib.Path) -> tuple[bytes, str]:
-    """The bytes fmi2csModelDescription() returns on the platform, and the program's line."""
-    out = work / f"describe-{platform}.xml"
+def describe(platform: str, exe: pathlib.Path, lib: pathlib.Path,
+             work: pathlib.Path) -> tuple[bytes, bytes, str]:
+    """The bytes fmi2csModelDescription() returns on the platform, those of the data export
+    fmi2csEmbeddedModelDescription (up to its NUL), and the program's line."""
+    out, embedded = work / f"describe-{platform}.xml", work / f"embedded-{platform}.xml"
     argv, env, cwd = command(platform, exe)
-    r = subprocess.run([*argv, host_path(platform, lib), host_path(platform, out)], capture_output=True,
-                       text=True, env=env, cwd=cwd, timeout=600)
+    r = subprocess.run([*argv, host_path(platform, lib), host_path(platform, out), host_path(platform, embedded)],
+                       capture_output=True, text=True, env=env, cwd=cwd, timeout=600)
     if r.returncode != 0:
         raise RuntimeError(f"describe on {platform} failed ({r.returncode}): {r.stderr.strip()[-2000:]}")
-    return out.read_bytes(), r.stdout.strip()
+    return out.read_bytes(), embedded.read_bytes(), r.stdout.strip()
 
 
 def run_loop(platform: str, exe: pathlib.Path, plant: Extracted, ctl: Extracted, road, design="Passenger",

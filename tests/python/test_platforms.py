@@ -119,6 +119,33 @@ def test_packaging_check_reads_every_platform(plant_fmu, controller_fmu):
         assert found == carried, line
         if REQUIRED:
             assert found == list(plat.PLATFORMS), line
+            # every binary's embedded description compared statically (scripts/build.sh)
+            assert "carries no embedded model description" not in r.stdout, r.stdout
+
+
+def test_packaging_check_compares_each_embedded_description(plant_fmu, controller_fmu, tmp_path):
+    """An archive whose modelDescription.xml is not the one its binaries were built with fails
+    `packaging check` for every binary, read from the file (foreign platforms included)."""
+    import zipfile
+    exe = plat.TARGET / "release" / "packaging"
+    if not exe.exists():
+        subprocess.run(["cargo", "build", "--release", "-p", "packaging"], check=True)
+    for fmu in (plant_fmu, controller_fmu):
+        edited = tmp_path / pathlib.Path(fmu).name
+        with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(edited, "w", zipfile.ZIP_DEFLATED) as dst:
+            for info in src.infolist():
+                data = src.read(info)
+                if info.filename == "modelDescription.xml":
+                    data = data.replace(b'description="', b'description="(edited) ', 1)
+                dst.writestr(info, data)
+        r = subprocess.run([str(exe), "check", "--no-load", str(edited)], capture_output=True, text=True)
+        assert r.returncode == 1, r.stdout + r.stderr
+        with zipfile.ZipFile(fmu) as z:
+            binaries = [n for n in z.namelist() if n.startswith("binaries/") and not n.endswith("/")]
+        assert binaries
+        for b in binaries:
+            assert f"error: {b}: its embedded model description differs from the archive's" in r.stdout, \
+                r.stdout
 
 
 def test_fmpy_validates_and_lists_the_platforms(plant_fmu, controller_fmu):
@@ -136,9 +163,11 @@ def test_embedded_description_equals_the_archive(platform, plant_fmu, controller
     _require((plant_fmu, controller_fmu), platform)
     exe = driver(platform, work, plat.DESCRIBE)
     for e in extracted:
-        xml, line = plat.describe(platform, exe, e.lib(platform), work)
+        xml, embedded, line = plat.describe(platform, exe, e.lib(platform), work)
         assert "version=2.0 types=default" in line, line
         assert xml == e.xml, f"{e.id} on {platform}: the binary's description differs from the archive's"
+        # the bytes `packaging check` compares without loading the binary are those it generates
+        assert embedded == xml, f"{e.id} on {platform}: the embedded description is not the generated one"
 
 
 @pytest.mark.parametrize("design", DESIGNS)
