@@ -441,3 +441,58 @@ fn loop_delay_synthesizes_a_controller_for_the_masters_delay() {
         fmi::fmi2FreeInstance(c);
     }
 }
+
+/// `loop-statistics` gives the design records' analytic statistics for the nominal car and
+/// says which cases it cannot evaluate.
+#[test]
+fn loop_statistics_reproduces_the_records_and_names_bad_cases() {
+    let dir = resources();
+    let work = dir.join("loop-statistics");
+    std::fs::create_dir_all(&work).unwrap();
+    let w = Weights::default();
+    let mut cases: Vec<serde_json::Value> = synthesized()
+        .iter()
+        .map(|r| serde_json::json!({"design": r.design.fmu_name(), "params": {}, "speed": w.speed, "gd_n0": w.road_gd_n0}))
+        .collect();
+    cases.push(serde_json::json!({"design": "Passenger", "params": {"passenger1.mass": 1.0}}));
+    cases.push(serde_json::json!({"design": "Passenger", "params": {"passenger1.mb": -3.0}}));
+    cases.push(serde_json::json!({"design": null, "params": {"passenger1.kp3": 57600.0}}));
+    let inp = work.join("in.json");
+    let out = work.join("out.json");
+    std::fs::write(
+        &inp,
+        serde_json::json!({"resources": dir, "cases": cases}).to_string(),
+    )
+    .unwrap();
+    let st = std::process::Command::new(env!("CARGO_BIN_EXE_loop-statistics"))
+        .arg(&inp)
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let got = v["cases"].as_array().unwrap();
+    for (rec, g) in synthesized().iter().zip(got) {
+        let head1 = g["weighted_rms"]["head1.az"].as_f64().unwrap();
+        let force = g["rms_force_n"].as_f64().unwrap();
+        assert!(
+            (head1 / rec.stats.weighted_rms[3] - 1.0).abs() < 1e-9,
+            "{:?}: {head1} vs {}",
+            rec.design,
+            rec.stats.weighted_rms[3]
+        );
+        assert!((force / rec.stats.rms_force_n - 1.0).abs() < 1e-9);
+        assert!(g["spectral_radius"].as_f64().unwrap() < 1.0);
+    }
+    let n = synthesized().len();
+    assert_eq!(
+        got[n]["error"],
+        "the plant has no parameter \"passenger1.mass\""
+    );
+    assert_eq!(
+        got[n + 1]["error"],
+        "invalid parameter passenger1.mb = -3: must be finite and > 0"
+    );
+    assert_eq!(got[n + 2]["rms_force_n"], 0.0, "the passive car");
+}

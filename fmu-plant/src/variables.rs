@@ -5,29 +5,10 @@ use fmi_cs::spec::{Causality, Initial, Kind, Variability};
 use fmi_cs::{Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable};
 use std::sync::OnceLock;
 use vehicle_model::{PlantParams, N_INPUTS};
-
-/// A scalar parameter of [`PlantParams`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Param {
-    /// Vehicle parameter by position in [`VEHICLE_PARAMS`].
-    Vehicle(usize),
-    /// Seat `k` (0-based) position: 0 px, 1 py, 2 pz.
-    SeatPos(usize, usize),
-    /// Passenger of seat `k`: a field of [`PASSENGER_FIELDS`].
-    Passenger(usize, PassengerField),
-}
-
-/// The scalar fields of a passenger.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PassengerField {
-    Mb,
-    Mh,
-    Kp(usize),
-    Cp(usize),
-    R(usize),
-    Ihr,
-    Ihp,
-}
+// the parameter names, units and descriptions, shared with the analytic loop statistics
+pub use vehicle_model::names::{
+    param_mut, Param, PassengerField, VehicleField, PASSENGER_FIELDS, VEHICLE_PARAMS,
+};
 
 /// What a value reference means to the plant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -63,170 +44,6 @@ pub const DEFAULT_STROKE_LIMITS: [f64; 2] = [0.08, 0.08];
 
 /// Wheel names in wheel order.
 pub const WHEEL_NAMES: [&str; 4] = ["front-left", "front-right", "rear-left", "rear-right"];
-
-/// Vehicle parameters: (name, unit, description, accessor).
-pub type VehicleField = (
-    &'static str,
-    &'static str,
-    &'static str,
-    fn(&mut PlantParams) -> &mut f64,
-);
-
-pub const VEHICLE_PARAMS: [VehicleField; 16] = [
-    ("Mb", "kg", "Sprung (body) mass (Table 1)", |p| {
-        &mut p.vehicle.mb
-    }),
-    ("Ir", "kg.m2", "Body roll inertia (Table 1)", |p| {
-        &mut p.vehicle.ir
-    }),
-    ("Ip", "kg.m2", "Body pitch inertia (Table 1)", |p| {
-        &mut p.vehicle.ip
-    }),
-    ("Mt", "kg", "Unsprung mass of each wheel (Table 1)", |p| {
-        &mut p.vehicle.mt
-    }),
-    ("Kf", "N/m", "Front suspension spring (Table 1)", |p| {
-        &mut p.vehicle.kf
-    }),
-    ("Kr", "N/m", "Rear suspension spring (Table 1)", |p| {
-        &mut p.vehicle.kr
-    }),
-    ("Kt", "N/m", "Tire stiffness (Table 1)", |p| {
-        &mut p.vehicle.kt
-    }),
-    (
-        "Cf",
-        "N.s/m",
-        "Front passive damper (not in the paper; see MODEL.md)",
-        |p| &mut p.vehicle.cf,
-    ),
-    (
-        "Cr",
-        "N.s/m",
-        "Rear passive damper (not in the paper; see MODEL.md)",
-        |p| &mut p.vehicle.cr,
-    ),
-    ("Lf", "m", "Distance CoG to front axle (Table 1)", |p| {
-        &mut p.vehicle.lf
-    }),
-    ("Lr", "m", "Distance CoG to rear axle (Table 1)", |p| {
-        &mut p.vehicle.lr
-    }),
-    ("Tf", "m", "Front track (Table 1)", |p| &mut p.vehicle.tf),
-    ("Tr", "m", "Rear track (Table 1)", |p| &mut p.vehicle.tr),
-    ("Hr", "m", "Roll centre to CoG distance (Table 1)", |p| {
-        &mut p.vehicle.hr
-    }),
-    ("Hp", "m", "Pitch centre to CoG distance (Table 1)", |p| {
-        &mut p.vehicle.hp
-    }),
-    ("g", "m/s2", "Gravitational acceleration (eqs 2, 3)", |p| {
-        &mut p.vehicle.g
-    }),
-];
-
-/// Passenger fields: (suffix, unit, description, field).
-pub const PASSENGER_FIELDS: [(&str, &str, &str, PassengerField); 22] = [
-    ("mb", "kg", "Trunk (body) mass", PassengerField::Mb),
-    ("mh", "kg", "Head mass", PassengerField::Mh),
-    (
-        "kp1",
-        "N/m",
-        "Trunk-head vertical spring",
-        PassengerField::Kp(0),
-    ),
-    ("kp2", "N.m/rad", "Head pitch spring", PassengerField::Kp(1)),
-    (
-        "kp3",
-        "N/m",
-        "Seat-trunk vertical spring",
-        PassengerField::Kp(2),
-    ),
-    (
-        "kp4",
-        "N/m",
-        "Seat-trunk longitudinal spring (each of two)",
-        PassengerField::Kp(3),
-    ),
-    (
-        "kp5",
-        "N/m",
-        "Seat-trunk lateral spring (each of two)",
-        PassengerField::Kp(4),
-    ),
-    ("kp6", "N.m/rad", "Head roll spring", PassengerField::Kp(5)),
-    (
-        "cp1",
-        "N.s/m",
-        "Trunk-head vertical damper",
-        PassengerField::Cp(0),
-    ),
-    (
-        "cp2",
-        "N.m.s/rad",
-        "Head pitch damper",
-        PassengerField::Cp(1),
-    ),
-    (
-        "cp3",
-        "N.s/m",
-        "Seat-trunk vertical damper",
-        PassengerField::Cp(2),
-    ),
-    (
-        "cp4",
-        "N.s/m",
-        "Seat-trunk longitudinal damper (each of two)",
-        PassengerField::Cp(3),
-    ),
-    (
-        "cp5",
-        "N.s/m",
-        "Seat-trunk lateral damper (each of two)",
-        PassengerField::Cp(4),
-    ),
-    (
-        "cp6",
-        "N.m.s/rad",
-        "Head roll damper",
-        PassengerField::Cp(5),
-    ),
-    ("r1", "m", "Lever arm r1 (head roll)", PassengerField::R(0)),
-    ("r2", "m", "Lever arm r2 (head pitch)", PassengerField::R(1)),
-    ("r3", "m", "Lever arm r3", PassengerField::R(2)),
-    ("r4", "m", "Lever arm r4", PassengerField::R(3)),
-    ("r5", "m", "Lever arm r5", PassengerField::R(4)),
-    (
-        "r6",
-        "m",
-        "Lever arm r6 (not used by eqs 7-12)",
-        PassengerField::R(5),
-    ),
-    ("Ihr", "kg.m2", "Head roll inertia", PassengerField::Ihr),
-    ("Ihp", "kg.m2", "Head pitch inertia", PassengerField::Ihp),
-];
-
-/// The f64 a parameter binding refers to.
-pub fn param_mut(p: &mut PlantParams, which: Param) -> &mut f64 {
-    match which {
-        Param::Vehicle(i) => (VEHICLE_PARAMS[i.min(VEHICLE_PARAMS.len() - 1)].3)(p),
-        Param::SeatPos(k, 0) => &mut p.seats[k].px,
-        Param::SeatPos(k, 1) => &mut p.seats[k].py,
-        Param::SeatPos(k, _) => &mut p.seats[k].pz,
-        Param::Passenger(k, f) => {
-            let q = &mut p.seats[k].passenger;
-            match f {
-                PassengerField::Mb => &mut q.mb,
-                PassengerField::Mh => &mut q.mh,
-                PassengerField::Kp(i) => &mut q.kp[i],
-                PassengerField::Cp(i) => &mut q.cp[i],
-                PassengerField::R(i) => &mut q.r[i],
-                PassengerField::Ihr => &mut q.ihr,
-                PassengerField::Ihp => &mut q.ihp,
-            }
-        }
-    }
-}
 
 /// Integration methods of the `method` parameter (enumeration items 1, 2).
 pub const METHOD_EXACT: i32 = 1;
@@ -525,4 +342,25 @@ fn build_spec() -> ModelSpec<Binding> {
 pub fn spec() -> &'static Described<Binding> {
     static SPEC: OnceLock<Described<Binding>> = OnceLock::new();
     SPEC.get_or_init(|| Described::new(build_spec()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The names `vehicle_model::names` parses (the analytic loop statistics of design studies
+    /// set parameters by them) are the FMU's own: every Real parameter's name parses to its
+    /// binding.
+    #[test]
+    fn every_real_parameter_name_parses_to_its_binding() {
+        let mut n = 0;
+        for v in &spec().spec().variables {
+            if let Binding::Real(p) = v.binding {
+                assert_eq!(Param::parse(&v.name), Some(p), "{}", v.name);
+                assert_eq!(p.name(), v.name);
+                n += 1;
+            }
+        }
+        assert_eq!(n, 16 + 4 * (3 + 22));
+    }
 }

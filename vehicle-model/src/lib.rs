@@ -34,6 +34,7 @@
 
 mod error;
 mod integrate;
+pub mod names;
 mod params;
 mod plant;
 
