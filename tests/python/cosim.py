@@ -51,6 +51,15 @@ class Slave:
         else:
             self.callbacks = collecting_callbacks(log)
             self.fmu.instantiate(callbacks=self.callbacks, loggingOn=True)
+        self._start(params)
+
+    def restart(self, params=None):
+        """fmi2Reset, then the parameters and initialization of a new instance (the instance
+        and the loaded library are reused)."""
+        self.fmu.reset()
+        self._start(params)
+
+    def _start(self, params):
         self.fmu.setupExperiment(startTime=0.0)
         for k, v in (params or {}).items():
             t = self.var[k].type
@@ -107,7 +116,7 @@ ORDERS = ("jacobi", "gauss-seidel", "plant-first", "controller-first")
 
 def run_loop(plant_fmu, controller_fmu, road, design, dt=1e-3, order="jacobi", record=None,
              plant_params=None, controller_params=None, latency=0, sensor=None,
-             controller_log=None):
+             controller_log=None, instances=None, plant_log=None):
     """Runs the loop over the road samples (N, 4). Returns (names, array (N, len(names))),
     recorded at each communication point t_k: plant outputs as the mean of their values
     just before and just after the exchange (they jump where they depend directly on the held
@@ -117,15 +126,27 @@ def run_loop(plant_fmu, controller_fmu, road, design, dt=1e-3, order="jacobi", r
     plant (a rig's transport delay; the loop delay becomes 1 + latency for Jacobi).
     sensor: None or f(k, a) -> a', what the controller reads instead of the plant's
     sensor.a1..4 at step k (bias, drift, a lost sample). controller_log: None or a list that
-    receives the controller's log messages (Slave's `log`)."""
+    receives the controller's log messages (Slave's `log`), plant_log the plant's. instances: None (new instances,
+    freed at the end) or a dict that keeps them between calls ("plant", "controller": Slaves
+    restarted with fmi2Reset and the new parameters, created on first use, not freed)."""
     if order not in ORDERS:
         raise ValueError(f"order {order!r}: one of {ORDERS}")
-    plant = Slave(plant_fmu, "plant", plant_params)
+
+    def slave(role, path, params, log=None):
+        if instances is None:
+            return Slave(path, role, params, log=log)
+        if role in instances:
+            instances[role].restart(params)
+        else:
+            instances[role] = Slave(path, role, params, log=log)
+        return instances[role]
+
+    plant = slave("plant", plant_fmu, plant_params, log=plant_log)
     ctl = None
     if design is not None:
         params = {"design": design}
         params.update(controller_params or {})
-        ctl = Slave(controller_fmu, "controller", params, log=controller_log)
+        ctl = slave("controller", controller_fmu, params, log=controller_log)
     names = record or [v.name for v in plant.md.modelVariables if v.causality == "output" and v.type == "Real"]
     rec = plant.port(names)
     zr = plant.port(["zr1", "zr2", "zr3", "zr4"])
@@ -185,9 +206,10 @@ def run_loop(plant_fmu, controller_fmu, road, design, dt=1e-3, order="jacobi", r
             cstep(cc, t, dt, 1)
         elif ctl is not None and order in ("jacobi", "gauss-seidel"):
             cstep(cc, t, dt, 1)
-    plant.free()
-    if ctl is not None:
-        ctl.free()
+    if instances is None:
+        plant.free()
+        if ctl is not None:
+            ctl.free()
     return names + ["F1", "F2", "F3", "F4"], out
 
 
