@@ -1,9 +1,9 @@
 """Throughput of design studies (tests/study): cases per second through a plain single-process
 loop (fmi2Reset between cases, and new instances per case) and on a LocalCluster of 1 and 2
 workers, and the fixed cost per case (the intercept of the time per case against the simulated
-duration: instantiation or reset, road, metrics, scheduling).
+duration: instantiation or reset, road, metrics, the analytic statistics, scheduling).
 
-    PYTHONPATH=tests .venv/bin/python bench/study.py [--cases 24] [--duration 10]
+    PYTHONPATH=tests .venv/bin/python bench/study.py [--cases 48] [--duration 10]
 
 Prints a Markdown table (tests/study/README.md quotes it with the machine it ran on).
 """
@@ -35,7 +35,7 @@ num = {cases}
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--cases", type=int, default=24)
+    ap.add_argument("--cases", type=int, default=48)
     ap.add_argument("--duration", type=float, default=10.0)
     a = ap.parse_args()
     plant, ctl = ROOT / "dist" / "VehiclePassenger.fmu", ROOT / "dist" / "HinfController.fmu"
@@ -44,7 +44,14 @@ def main():
             ("plain loop, new instances", dict(engine="serial", reuse=False)),
             ("dask, 1 worker", dict(engine="dask", workers=1)),
             ("dask, 2 workers", dict(engine="dask", workers=2))]
-    print(f"{a.cases} cases of the Passenger design, {a.duration} s each (1 ms loop through fmpy)\n")
+    import time
+    from dask.distributed import Client, LocalCluster
+    t0 = time.perf_counter()
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c, \
+            Client(c):
+        startup = time.perf_counter() - t0
+    print(f"{a.cases} cases of the Passenger design, {a.duration} s each (1 ms loop through fmpy); "
+          f"starting a LocalCluster of 2 workers takes {startup:.1f} s (in the dask rows)\n")
     print("| engine | cases/s | s per case | fixed cost per case [s] |")
     print("|---|---|---|---|")
     for label, kw in runs:

@@ -216,3 +216,65 @@ def test_a_failing_case_is_recorded_with_its_error(tmp_path, variables, plant_fm
     row = {d: (e, h) for d, e, h in zip(t["design"], t["error"], t["head1_wk_rms"])}
     assert row["Passive"][0] == "" and np.isfinite(row["Passive"][1])
     assert "FMICallException" in row["SeatPosition"][0] and np.isnan(row["SeatPosition"][1]), row
+
+
+def test_the_report_groups_names_values_and_ranges(tmp_path):
+    """Road classes (names), a grid (a few values) and a continuous draw (quantile bins) are each
+    a box plot; the percentile and worst-case tables name every design."""
+    import pyarrow as pa
+    from study.report import write_report
+    rng = np.random.default_rng(3)
+    n = 40
+    t = pa.table({"key": [f"k{i}" for i in range(n)], "design": ["Passive", "Passenger"] * (n // 2),
+                  "road_class": ["C", "D"] * (n // 2), "speed_kmh": [60.0] * n, "seed": [1] * n,
+                  "param.passenger1.kp3": [5e4, 9e4, 1.3e5, 9e4] * (n // 4),
+                  "param.passenger1.mb": rng.normal(45, 5, n).tolist(),
+                  "head1_wk_rms": rng.uniform(0.1, 1.0, n).tolist(), "head2_wk_rms": [0.5] * n,
+                  "rms_force_n": rng.uniform(0, 2000, n).tolist(), "analytic_head1_wk_rms": [0.4] * n,
+                  "analytic_rms_force_n": [1000.0] * n, "error": [""] * (n - 1) + ["FMICallException: x"]})
+    report = write_report(t, tmp_path, "t").read_text()
+    for name in ("road_class", "passenger1_kp3", "passenger1_mb"):
+        assert (tmp_path / f"box_{name}.png").stat().st_size > 1000, name
+    assert report.index("| Passive |") < report.index("| Passenger |")
+    assert "## Failed cases" in report and "FMICallException: x" in report
+
+
+def test_an_existing_cluster_started_with_the_dask_commands(tmp_path, variables, plant_fmu, controller_fmu):
+    """`dask scheduler` (without this checkout on its path) and `dask worker` processes: the
+    study runs on them; a worker without the study code is refused with a clear error."""
+    import socket
+    bin_dir = pathlib.Path(sys.executable).parent
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    bare = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    procs = [subprocess.Popen([str(bin_dir / "dask"), "scheduler", "--port", str(port), "--no-dashboard"],
+                              env=bare, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+
+    def worker(env):
+        procs.append(subprocess.Popen([str(bin_dir / "dask"), "worker", address, "--nworkers", "1",
+                                       "--nthreads", "1", "--no-dashboard"], env=env,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+
+    def wait_for(n):
+        from dask.distributed import Client
+        with Client(address, timeout="30s") as c:
+            c.wait_for_workers(n, timeout=60)
+    try:
+        worker(dict(bare, PYTHONPATH=str(ROOT / "tests")))
+        wait_for(1)
+        s = run_study(_quick(variables, 4, "external"), plant_fmu, controller_fmu, tmp_path / "ok",
+                      scheduler=address, chunk=1, progress=False)
+        assert (s["computed"], s["failed"]) == (4, 0), s
+        worker(bare)
+        wait_for(2)
+        with pytest.raises(StudyError) as e:
+            run_study(_quick(variables, 4, "external"), plant_fmu, controller_fmu, tmp_path / "bad",
+                      scheduler=address, chunk=1, progress=False)
+        assert "cannot import the study code" in str(e.value), str(e.value)
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)

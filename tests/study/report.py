@@ -10,6 +10,9 @@ import numpy as np
 
 PERCENTILES = (5, 50, 95)
 SHOWN = [("head1_wk_rms", "head-1 Wk RMS [m/s²]"), ("rms_force_n", "RMS force [N]")]
+#: The percentile table: the simulated metrics and the analytic stationary ones.
+TABLED = [SHOWN[0], ("analytic_head1_wk_rms", "head-1 Wk RMS, analytic"), ("head2_wk_rms", "head-2 Wk RMS"),
+          SHOWN[1], ("analytic_rms_force_n", "RMS force, analytic")]
 
 
 def _columns(table):
@@ -21,7 +24,10 @@ def _fmt(x):
 
 
 def _bins(values, n=5):
-    """Labels grouping a varied quantity: its values if there are few, else n quantile bins."""
+    """Labels grouping a varied quantity: its values if they are names (road classes) or few,
+    else n quantile bins."""
+    if any(isinstance(x, str) for x in values):
+        return [str(x) for x in values], sorted({str(x) for x in values})
     v = np.asarray(values, dtype=float)
     uniq = np.unique(v)
     if uniq.size <= 8:
@@ -41,7 +47,8 @@ def write_report(table, out_dir, title):
     c = _columns(table)
     n = len(c.get("key", []))
     ok = [i for i in range(n) if not c["error"][i]]
-    designs = list(dict.fromkeys(c["design"][i] for i in range(n)))
+    order = ["Passive", "Passenger", "SeatPosition", "VehicleCoG", "Occupants"]
+    designs = sorted(set(c["design"]) if n else [], key=lambda d: (order.index(d) if d in order else len(order), d))
     varied = [k for k in c if k.startswith("param.")]
     for k in ("road_class", "speed_kmh", "seed"):
         if len(set(c[k])) > 1:
@@ -53,8 +60,9 @@ def write_report(table, out_dir, title):
               "---|" * (len(PERCENTILES) + 1)]
     for d in designs:
         rows = [i for i in ok if c["design"][i] == d]
-        for m, label in SHOWN:
+        for m, label in TABLED:
             v = np.array([c[m][i] for i in rows], dtype=float)
+            v = v[np.isfinite(v)]
             if v.size == 0:
                 lines.append(f"| {d} | {label} | 0 |" + " – |" * (len(PERCENTILES) + 1))
                 continue

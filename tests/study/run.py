@@ -138,9 +138,15 @@ def _run_dask(chunks, args, scheduler, workers, bar, pending, flush):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=40)
         client = Client(cluster)
+    def task(chunk, *a):
+        # a nested function is pickled by value: the scheduler of an existing cluster, which
+        # unpickles the graph, need not import the study code (its workers must)
+        import importlib
+        return importlib.import_module("study.evaluate").run_cases(chunk, *a)
+
     try:
         _check_workers(client, args[0], args[1])
-        futures = [client.submit(run_cases, ch, *args, pure=False, retries=2) for ch in chunks]
+        futures = [client.submit(task, ch, *args, pure=False, retries=2) for ch in chunks]
         for fut in as_completed(futures):
             rows = fut.result()
             bar.update(rows)
