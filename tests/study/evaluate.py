@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import pathlib
 import subprocess
 import sys
@@ -38,8 +39,7 @@ METRICS = ["head1_wk_rms", "head2_wk_rms", "seat1_wk_rms", "cog_wk_rms", "rms_fo
            "peak_force_n", "stroke_rms_max_m", "analytic_head1_wk_rms", "analytic_head2_wk_rms",
            "analytic_rms_force_n", "seconds", "warnings"]
 #: The analytic loop statistics (cargo build --release -p fmu-controller).
-LOOP_STATISTICS = pathlib.Path(__import__("os").environ.get("CARGO_TARGET_DIR", ROOT / "target")) \
-    / "release" / "loop-statistics"
+LOOP_STATISTICS = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "release" / "loop-statistics"
 
 
 def analytic_cases(binary, resources, cases):

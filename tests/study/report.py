@@ -8,6 +8,10 @@ import pathlib
 
 import numpy as np
 
+from python.cosim import DESIGNS
+
+from .spec import PASSIVE
+
 PERCENTILES = (5, 50, 95)
 SHOWN = [("head1_wk_rms", "head-1 Wk RMS [m/s²]"), ("rms_force_n", "RMS force [N]")]
 #: The percentile table: the simulated metrics and the analytic stationary ones.
@@ -47,7 +51,7 @@ def write_report(table, out_dir, title):
     c = _columns(table)
     n = len(c.get("key", []))
     ok = [i for i in range(n) if not c["error"][i]]
-    order = ["Passive", "Passenger", "SeatPosition", "VehicleCoG", "Occupants"]
+    order = [PASSIVE] + DESIGNS
     designs = sorted(set(c["design"]) if n else [], key=lambda d: (order.index(d) if d in order else len(order), d))
     varied = [k for k in c if k.startswith("param.")]
     for k in ("road_class", "speed_kmh", "seed"):

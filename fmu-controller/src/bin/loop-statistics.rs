@@ -24,9 +24,60 @@ use std::process::ExitCode;
 use suspension_designs::analysis::{evaluation_system, SampledLoop, SIGNALS};
 use suspension_designs::design::wk;
 use suspension_designs::output::parse_design;
+use suspension_designs::Design;
 use vehicle_model::PlantParams;
 
-fn case(v: &Value, res: &Resources, wkf: &hinf::StateSpace) -> Result<Value, String> {
+/// The loop's controllers, built once: the passive car's (no states, zero gain) and each
+/// shipped design's, as discrete systems at the resources' sample period.
+struct Controllers {
+    passive: hinf::StateSpace,
+    designs: Vec<(Design, hinf::StateSpace)>,
+}
+
+impl Controllers {
+    fn new(res: &Resources) -> Result<Self, String> {
+        let dt = Some(res.sample_period);
+        let passive = hinf::StateSpace::new(
+            DMatrix::zeros(0, 0),
+            DMatrix::zeros(0, 4),
+            DMatrix::zeros(4, 0),
+            DMatrix::zeros(4, 4),
+            dt,
+        )
+        .map_err(|e| e.to_string())?;
+        let designs = res
+            .designs
+            .iter()
+            .map(|(d, s)| {
+                let k = &s.k;
+                hinf::StateSpace::new(k.a.clone(), k.b.clone(), k.c.clone(), k.d.clone(), dt)
+                    .map(|ss| (*d, ss))
+                    .map_err(|e| e.to_string())
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Controllers { passive, designs })
+    }
+
+    /// The controller of a case's `design` (null: the passive car).
+    fn of(&self, design: Option<&str>) -> Result<&hinf::StateSpace, String> {
+        let Some(name) = design else {
+            return Ok(&self.passive);
+        };
+        let d = parse_design(name).ok_or_else(|| format!("unknown design {name:?}"))?;
+        self.designs
+            .iter()
+            .find(|(x, _)| *x == d)
+            .map(|(_, k)| k)
+            .ok_or_else(|| format!("no shipped controller for {name}"))
+    }
+}
+
+fn case(
+    v: &Value,
+    res: &Resources,
+    controllers: &Controllers,
+    wkf: &hinf::StateSpace,
+) -> Result<Value, String> {
     let dt = res.sample_period;
     let mut p = PlantParams::default();
     if let Some(params) = v.get("params").and_then(Value::as_object) {
@@ -46,34 +97,9 @@ fn case(v: &Value, res: &Resources, wkf: &hinf::StateSpace) -> Result<Value, Str
     if let Some(g) = v.get("gd_n0").and_then(Value::as_f64) {
         w.road_gd_n0 = g;
     }
-    let k = match v.get("design").and_then(Value::as_str) {
-        None => hinf::StateSpace::new(
-            DMatrix::zeros(0, 0),
-            DMatrix::zeros(0, 4),
-            DMatrix::zeros(4, 0),
-            DMatrix::zeros(4, 4),
-            Some(dt),
-        )
-        .map_err(|e| e.to_string())?,
-        Some(name) => {
-            let d = parse_design(name).ok_or_else(|| format!("unknown design {name:?}"))?;
-            let (_, s) = res
-                .designs
-                .iter()
-                .find(|(x, _)| *x == d)
-                .ok_or_else(|| format!("no shipped controller for {name}"))?;
-            hinf::StateSpace::new(
-                s.k.a.clone(),
-                s.k.b.clone(),
-                s.k.c.clone(),
-                s.k.d.clone(),
-                Some(dt),
-            )
-            .map_err(|e| e.to_string())?
-        }
-    };
+    let k = controllers.of(v.get("design").and_then(Value::as_str))?;
     let eval = evaluation_system(&p, &w, Some(wkf)).map_err(|e| e.to_string())?;
-    let lp = SampledLoop::new(&eval, &k, dt).map_err(|e| e.to_string())?;
+    let lp = SampledLoop::new(&eval, k, dt).map_err(|e| e.to_string())?;
     let rho = lp.spectral_radius().map_err(|e| e.to_string())?;
     if rho >= 1.0 {
         return Ok(json!({"spectral_radius": rho, "weighted_rms": null, "rms_force_n": null}));
@@ -97,9 +123,10 @@ fn run(args: &[String]) -> Result<(), String> {
     let res = Resources::load(std::path::Path::new(dir)).map_err(|e| e.to_string())?;
     let cases = v["cases"].as_array().ok_or("cases missing")?;
     let wkf = wk().map_err(|e| e.to_string())?;
+    let controllers = Controllers::new(&res)?;
     let results: Vec<Value> = cases
         .iter()
-        .map(|c| case(c, &res, &wkf).unwrap_or_else(|e| json!({"error": e})))
+        .map(|c| case(c, &res, &controllers, &wkf).unwrap_or_else(|e| json!({"error": e})))
         .collect();
     std::fs::write(out, json!({"cases": results}).to_string()).map_err(|e| format!("{out}: {e}"))
 }
