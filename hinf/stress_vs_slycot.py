@@ -3,13 +3,13 @@
 n in {3, 6, 10, 15, 20, 30}, D11 != 0, D22 != 0, using the helpers of
 tests/python/test_hinf_slycot.py.
 
-    .venv-hinf/bin/python hinf/stress_vs_slycot.py 150 [HINFSYN_BIN]
+    .venv/bin/python hinf/stress_vs_slycot.py 150 [HINFSYN_BIN]
 """
 import sys
 import tempfile
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "tests" / "python"))
 import test_hinf_slycot as T  # noqa: E402
 

@@ -98,6 +98,72 @@ impl Cm<'_> {
     }
 }
 
+/// Orthogonal reduction to upper Hessenberg form, `A = Q H Qᵀ`.
+///
+/// # Purpose
+/// Returns H (exact zeros below the first subdiagonal) and, if `want_q`, the orthogonal Q.
+///
+/// # Method
+/// From 64 rows faer's Householder reduction (LAPACK DGEHRD: the blocked variant of
+/// Quintana-Ortí and van de Geijn above 256 rows, unblocked below), Q accumulated from the
+/// block reflectors (DORGHR); below 64 rows nalgebra's `Hessenberg`, which is faster there.
+/// faer is 1.6–2.2× faster at n = 200 and 400 (hinf README, "Building blocks").
+///
+/// # References
+/// G. Quintana-Ortí, R. van de Geijn, "Improving the performance of reduction to
+/// Hessenberg form", ACM TOMS 32 (2006); LAPACK DGEHRD, DORGHR; Golub & Van Loan §7.4.3.
+///
+/// # Errors
+/// None; a non-square matrix is returned unchanged with `Q = I`.
+pub fn hessenberg(a: &DMatrix<f64>, want_q: bool) -> (DMatrix<f64>, Option<DMatrix<f64>>) {
+    use faer::linalg::evd::hessenberg as fh;
+    use faer::linalg::householder as hh;
+    use faer::reborrow::ReborrowMut;
+    use faer::{Conj, Parallelism};
+    let n = a.nrows();
+    if n != a.ncols() || n < 3 {
+        return (a.clone(), want_q.then(|| DMatrix::identity(n, a.ncols())));
+    }
+    if n < 64 {
+        let hs = nalgebra::linalg::Hessenberg::new(a.clone());
+        return if want_q {
+            let (q, h) = hs.unpack();
+            (h, Some(q))
+        } else {
+            (hs.unpack_h(), None)
+        };
+    }
+    let mut h = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
+    let bs = faer::linalg::qr::no_pivoting::compute::recommended_blocksize::<f64>(n - 1, n - 1);
+    let mut refl = faer::Mat::<f64>::zeros(n - 1, bs);
+    let req = fh::make_hessenberg_in_place_req::<f64>(n, bs, Parallelism::None).and_then(|r| {
+        hh::apply_block_householder_sequence_on_the_right_in_place_req::<f64>(n - 1, bs, n - 1)
+            .map(|q| r.or(q))
+    });
+    let Ok(req) = req else {
+        // workspace size overflow: impossible for matrices that fit in memory
+        let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
+        return (h, want_q.then_some(q));
+    };
+    let mut buf = dyn_stack::GlobalPodBuffer::new(req);
+    let mut stack = dyn_stack::PodStack::new(&mut buf);
+    fh::make_hessenberg_in_place(h.as_mut(), refl.as_mut(), Parallelism::None, stack.rb_mut());
+    let q = want_q.then(|| {
+        let mut z = faer::Mat::<f64>::identity(n, n);
+        hh::apply_block_householder_sequence_on_the_right_in_place_with_conj(
+            h.as_ref().submatrix(1, 0, n - 1, n - 1),
+            refl.as_ref().transpose(),
+            Conj::No,
+            z.as_mut().submatrix_mut(1, 1, n - 1, n - 1),
+            Parallelism::None,
+            stack.rb_mut(),
+        );
+        DMatrix::from_fn(n, n, |i, j| z.read(i, j))
+    });
+    let hm = DMatrix::from_fn(n, n, |i, j| if i > j + 1 { 0.0 } else { h.read(i, j) });
+    (hm, q)
+}
+
 /// Diagonal balancing of a square matrix by powers of 2 (LAPACK xGEBAL, job = 'S').
 ///
 /// # Purpose
@@ -418,7 +484,8 @@ pub fn complex_schur_iters(
     if n == 0 {
         return Ok((DMatrix::zeros(0, 0), DMatrix::zeros(0, 0), 0));
     }
-    let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
+    let (h, q) = hessenberg(a, true);
+    let q = q.unwrap_or_else(|| DMatrix::identity(n, n));
     let mut t = h.map(|x| C64::new(x, 0.0));
     let mut z = q.map(|x| C64::new(x, 0.0));
     let it = hessenberg_qr(&mut t, &mut z)?;
@@ -555,7 +622,7 @@ pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
         return Ok(vec![C64::new(a[(0, 0)], 0.0)]);
     }
     let (m, _) = balance(a);
-    let h = nalgebra::linalg::Hessenberg::new(m).unpack_h();
+    let (h, _) = hessenberg(&m, false);
     match hqr(h) {
         Ok(v) if v.iter().all(|z| z.re.is_finite() && z.im.is_finite()) => Ok(v),
         _ => eigvals_robust(a),

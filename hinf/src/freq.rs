@@ -45,15 +45,9 @@ impl FreqResponse {
                 dt: sys.dt,
             });
         }
-        let hess = nalgebra::linalg::Hessenberg::new(sys.a.clone());
-        let q = hess.q();
-        let mut h = hess.h();
         // exact zeros below the subdiagonal (the elimination relies on them)
-        for j in 0..n {
-            for i in j + 2..n {
-                h[(i, j)] = 0.0;
-            }
-        }
+        let (h, q) = crate::decomp::hessenberg(&sys.a, true);
+        let q = q.unwrap_or_else(|| DMatrix::identity(n, n));
         Ok(FreqResponse {
             b: q.transpose() * &sys.b,
             c: &sys.c * &q,

@@ -2,7 +2,7 @@
 //!
 //! State-space utilities, Riccati/Lyapunov solvers, the H∞ norm, and a general
 //! Glover–Doyle central H∞ controller (D11 ≠ 0, D22 ≠ 0) with γ-iteration, for
-//! continuous and discrete plants. Built on `nalgebra` only (no LAPACK).
+//! continuous and discrete plants. Built on `nalgebra` and `faer` (pure Rust, no LAPACK).
 //!
 //! See the crate README for method choices, references and measured numbers.
 //!
@@ -31,6 +31,7 @@
 pub mod balance;
 pub mod convert;
 pub mod decomp;
+pub mod doubling;
 pub mod error;
 pub mod freq;
 pub mod io;
@@ -40,6 +41,7 @@ pub mod norm;
 pub mod observer;
 pub mod realization;
 pub mod riccati;
+pub mod schur;
 pub mod ss;
 pub mod synth;
 

@@ -3,6 +3,7 @@
 use crate::decomp::complex_schur;
 use crate::error::HinfError;
 use crate::linalg::{self, inv, norm1_c, normf, C64, EPS};
+use crate::schur::{lyapunov_quasi_triangular, real_schur};
 use crate::ss::StateSpace;
 use nalgebra::DMatrix;
 
@@ -18,9 +19,10 @@ use nalgebra::DMatrix;
 /// `Q_{k+1} = (c Q_k + A_k^{-1} Q_k A_k^{-T} / c)/2`, so that `A_k → −I` and
 /// `X = Q_∞ / 2`; followed by one step of iterative refinement on the residual.
 /// Costs ~10 n x n inversions; n = 100 takes a few milliseconds.
-/// If A is not Hurwitz: Bartels–Stewart (real Schur form by nalgebra's iteration-capped
-/// `Schur::try_new`, block back substitution over 1×1/2×2 blocks); for n ≤ 40 the
-/// Kronecker form `(I ⊗ A + A ⊗ I) vec X = −vec Q` is the fallback if that fails.
+/// If A is not Hurwitz: Bartels–Stewart on the real Schur form ([`real_schur`], block back
+/// substitution over 1×1/2×2 blocks, [`lyapunov_quasi_triangular`]), then on the complex
+/// Schur form ([`lyap_schur`]) if that fails; for n ≤ 40 the Kronecker form
+/// `(I ⊗ A + A ⊗ I) vec X = −vec Q` is the last fallback.
 ///
 /// # References
 /// J. D. Roberts, "Linear model reduction and solution of the algebraic Riccati
@@ -48,7 +50,7 @@ pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfErro
         _ => None,
     };
     let Some(x) = hurwitz_x else {
-        return match lyap_schur(a, q).or_else(|_| lyap_bartels_stewart(a, q)) {
+        return match lyap_bartels_stewart(a, q).or_else(|_| lyap_schur(a, q)) {
             Ok(x) => Ok(x),
             Err(e) if n <= 40 => lyap_kron(a, q).map_err(|_| e),
             Err(e) => Err(e),
@@ -111,71 +113,14 @@ fn lyap_sign_full(
     Err(HinfError::NoConvergence("Lyapunov sign iteration".into()))
 }
 
-/// Bartels–Stewart: real Schur form A = U T U' (nalgebra, iteration-capped), then block
-/// back substitution of T Y + Y T' = −U'QU over the 1×1 / 2×2 diagonal blocks (each
-/// small Sylvester equation solved in Kronecker form), X = U Y U'.
+/// Bartels–Stewart on the real Schur form: `A' = Z T Zᵀ` ([`real_schur`]), then
+/// `Tᵀ Y + Y T = −Zᵀ Q Z` by block back substitution over the 1×1 / 2×2 diagonal blocks
+/// ([`lyapunov_quasi_triangular`]), `X = Z Y Zᵀ` (A X + X A' = Z(TᵀY + YT)Zᵀ).
 fn lyap_bartels_stewart(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
-    let n = a.nrows();
-    let schur = nalgebra::Schur::try_new(a.clone(), EPS, 1000 * n.max(10))
-        .ok_or_else(|| HinfError::NoConvergence("real Schur form in lyap".into()))?;
-    let (u, t) = schur.unpack();
-    let c = u.transpose() * q * &u;
-    // diagonal blocks
-    let mut blocks: Vec<(usize, usize)> = Vec::new();
-    let mut i = 0;
-    let tn = normf(&t).max(f64::MIN_POSITIVE);
-    while i < n {
-        if i + 1 < n && t[(i + 1, i)].abs() > EPS * tn {
-            blocks.push((i, 2));
-            i += 2;
-        } else {
-            blocks.push((i, 1));
-            i += 1;
-        }
-    }
-    let mut y = DMatrix::<f64>::zeros(n, n);
-    for bk in (0..blocks.len()).rev() {
-        let (k0, ks) = blocks[bk];
-        for bl in (0..blocks.len()).rev() {
-            let (l0, ls) = blocks[bl];
-            // rhs = −C_kl − Σ_{i>k} T_ki Y_il − Σ_{j>l} Y_kj T_lj'
-            let mut rhs = -c.view((k0, l0), (ks, ls)).into_owned();
-            let kend = k0 + ks;
-            let lend = l0 + ls;
-            if kend < n {
-                rhs -= t.view((k0, kend), (ks, n - kend)) * y.view((kend, l0), (n - kend, ls));
-            }
-            if lend < n {
-                rhs -= y.view((k0, lend), (ks, n - lend))
-                    * t.view((l0, lend), (ls, n - lend)).transpose();
-            }
-            // T_kk Y + Y T_ll' = rhs  (ks*ls unknowns, column-major vec)
-            let m = ks * ls;
-            let tkk = t.view((k0, k0), (ks, ks));
-            let tll = t.view((l0, l0), (ls, ls));
-            let mut kmat = DMatrix::<f64>::zeros(m, m);
-            for jj in 0..ls {
-                for ii in 0..ks {
-                    let row = ii + jj * ks;
-                    for p in 0..ks {
-                        kmat[(row, p + jj * ks)] += tkk[(ii, p)];
-                    }
-                    for p in 0..ls {
-                        kmat[(row, ii + p * ks)] += tll[(jj, p)];
-                    }
-                }
-            }
-            let rv = DMatrix::from_fn(m, 1, |r, _| rhs[(r % ks, r / ks)]);
-            let sol = linalg::solve(&kmat, &rv, "Lyapunov block (eigenvalues with λi + λj = 0)")?;
-            for jj in 0..ls {
-                for ii in 0..ks {
-                    y[(k0 + ii, l0 + jj)] = sol[(ii + jj * ks, 0)];
-                }
-            }
-        }
-    }
-    let x = &u * y * u.transpose();
-    Ok(x)
+    let s = real_schur(&a.transpose())?;
+    let mut c = -(s.z.transpose() * q * &s.z);
+    lyapunov_quasi_triangular(&s.t, &mut c)?;
+    Ok(&s.z * c * s.z.transpose())
 }
 
 fn lyap_kron(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
@@ -228,17 +173,6 @@ pub fn lyap_schur(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, Hi
     let (u, v) = complex_schur(&a.transpose())?;
     let sym = (q - q.transpose()).norm() <= 1e-14 * q.norm();
     lyap_from_schur_general(&u, &v, q, sym)
-}
-
-/// Solve the continuous Lyapunov equation `S' Δ + Δ S + F = 0` for real S, F (F
-/// symmetric), given the complex Schur form `S = V U Vᴴ` (Bartels–Stewart on the
-/// triangular factor: `Uᴴ Z + Z U = −Vᴴ F V`, `Δ = Re(V Z Vᴴ)`).
-pub(crate) fn lyap_from_schur(
-    u: &DMatrix<C64>,
-    v: &DMatrix<C64>,
-    f: &DMatrix<f64>,
-) -> Result<DMatrix<f64>, HinfError> {
-    lyap_from_schur_general(u, v, f, true)
 }
 
 fn lyap_from_schur_general(

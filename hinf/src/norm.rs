@@ -50,14 +50,23 @@ pub fn hinf_norm(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
     match sys.dt {
         None => hinf_norm_c(sys, tol),
         Some(dt) => {
-            if !sys.is_stable()? {
-                return Err(HinfError::Unstable(format!(
+            let unstable = || -> Result<HinfError, HinfError> {
+                Ok(HinfError::Unstable(format!(
                     "hinf_norm: discrete system has spectral radius {} >= 1",
                     sys.stability_abscissa()?
-                )));
-            }
-            let c = unit_bilinear_d2c(sys)?;
-            let (g, w) = hinf_norm_c(&c, tol)?;
+                )))
+            };
+            // the bilinear map sends the open unit disk onto the open left half-plane, so
+            // the continuous image's pole test is the discrete stability test (an
+            // eigenvalue at −1, where the map is singular, is unstable)
+            let c = match unit_bilinear_d2c(sys) {
+                Ok(c) => c,
+                Err(e) => return Err(if sys.is_stable()? { e } else { unstable()? }),
+            };
+            let (g, w) = match hinf_norm_c(&c, tol) {
+                Err(HinfError::Unstable(_)) => return Err(unstable()?),
+                r => r?,
+            };
             let theta = if w.is_infinite() {
                 std::f64::consts::PI
             } else {

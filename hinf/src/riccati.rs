@@ -5,13 +5,19 @@
 //! Depends on [`crate::decomp`] (balancing, complex Schur form, reordering) and
 //! [`crate::lyap`] (Bartels–Stewart on a given Schur form for the Newton steps).
 
-use crate::decomp::{
-    balance, complex_schur, complex_schur_balanced, complex_schur_iters, reorder_schur,
-};
+use crate::decomp::{balance, complex_schur_balanced, complex_schur_iters, eigvals, reorder_schur};
+use crate::doubling::sda_care;
 use crate::error::HinfError;
 use crate::linalg::{norm1, norm1_c, C64, EPS};
-use crate::lyap::lyap_from_schur;
+use crate::schur::{
+    lyapunov_quasi_triangular, real_schur, reorder_real_schur, schur_eigenvalues, RealSchur,
+};
 use nalgebra::{DMatrix, SymmetricEigen};
+
+/// Default cap on the doubling steps: with the Cayley parameter chosen from the
+/// Hamiltonian's stable eigenvalues, 40 steps reach eps for contraction factors up to
+/// 1 − 2⁻³⁴ (eigenvalues 1e-10·|λ| from the axis).
+const DOUBLING_STEPS: usize = 40;
 
 /// Options of [`care`].
 #[derive(Debug, Clone)]
@@ -39,6 +45,18 @@ pub struct CareOptions {
     /// sets. Measured on valid but ill-conditioned H∞ equations (rcond(U1) ~ 2e-10):
     /// up to 2e-7 / 3e-8 / 8e-7.
     pub consistency_tol: f64,
+    /// Try the structure-preserving doubling algorithm first ([`crate::doubling`]); its
+    /// result is accepted only if its residual is small and A + RX is Hurwitz with the
+    /// stable eigenvalues clear of the axis (`jw_tol`), otherwise the ordered Schur method
+    /// runs. Default true.
+    pub doubling: bool,
+    /// Cayley parameter τ for the doubling algorithm (None: chosen from the eigenvalues
+    /// of A). [`CareDiagnostics::cayley_next`] is the best τ for the spectrum just found,
+    /// the value to pass for a nearby equation (the next γ of an iteration).
+    pub cayley: Option<f64>,
+    /// Maximum number of doubling steps with the Cayley parameter of `cayley` (at least 40
+    /// with the parameter chosen from the Hamiltonian's eigenvalues). Default 40.
+    pub doubling_steps: usize,
 }
 
 impl Default for CareOptions {
@@ -49,6 +67,9 @@ impl Default for CareOptions {
             balance: true,
             rcond_min: 0.0,
             consistency_tol: 1e-3,
+            doubling: true,
+            cayley: None,
+            doubling_steps: DOUBLING_STEPS,
         }
     }
 }
@@ -95,6 +116,15 @@ pub struct CareDiagnostics {
     pub newton_steps: usize,
     /// max Re λ(A + R X) from the complex Schur form of A + RX (NaN if it failed).
     pub closed_loop_abscissa: f64,
+    /// The method whose solution was returned: "doubling" or "schur".
+    pub method: &'static str,
+    /// Doubling steps taken (0 if the doubling algorithm did not run).
+    pub doubling_steps: usize,
+    /// Why the doubling result was not used (empty if it was, or if it did not run).
+    pub doubling_rejected: String,
+    /// The Cayley parameter minimizing max |(λ + τ)/(λ − τ)| over the stable eigenvalues λ
+    /// of the Hamiltonian just computed (NaN if unknown): the τ for a nearby equation.
+    pub cayley_next: f64,
 }
 
 /// Stabilizing solution of `A'X + XA + XRX + Q = 0` by Laub's Schur method.
@@ -199,33 +229,76 @@ pub fn care(
     };
     let nhb = norm1(&hb);
     diag.norm_h_balanced = nhb;
-    let (mut t, mut w, sweeps) = complex_schur_iters(&hb)?;
-    diag.qr_sweeps = sweeps;
-    // imaginary-axis test
-    let mut nstable = 0usize;
-    let mut worst = (f64::INFINITY, 0.0);
-    for i in 0..nn {
-        let z = t[(i, i)];
-        if z.re < 0.0 {
-            nstable += 1;
-        }
-        if z.re.abs() < worst.0 {
-            worst = (z.re.abs(), z.im.abs());
+    // 1. the doubling algorithm with the caller's Cayley parameter (a nearby equation's)
+    let hinted = opts.cayley.filter(|t| t.is_finite() && *t > 0.0);
+    if let (true, Some(tau)) = (opts.doubling, hinted) {
+        match care_doubling(
+            a,
+            r,
+            q,
+            sigma,
+            nhb,
+            tau,
+            opts.doubling_steps,
+            opts,
+            &mut diag,
+        ) {
+            Ok(x) => return Ok((x, diag)),
+            Err(why) => diag.doubling_rejected = why,
         }
     }
-    diag.min_real_rel = worst.0 / nhb.max(f64::MIN_POSITIVE);
-    diag.omega_min_real = worst.1;
-    if nstable != n || worst.0 <= opts.jw_tol * nhb {
-        return Err(HinfError::ImaginaryAxisEigenvalue {
-            omega: worst.1,
-            re: worst.0,
-            norm_h: nhb,
-        });
+    // 2. the eigenvalues of the Hamiltonian (no vectors): the imaginary-axis test, and
+    //    the Cayley parameter of the doubling algorithm from its stable eigenvalues
+    if let Ok(ev) = eigvals(&hb) {
+        axis_test(&ev, n, nhb, opts.jw_tol, &mut diag)?;
+        if opts.doubling {
+            let tau = best_cayley(ev.iter().copied().filter(|z| z.re < 0.0));
+            if hinted.is_none_or(|h| (tau / h - 1.0).abs() > 0.05) {
+                let cap = opts.doubling_steps.max(DOUBLING_STEPS);
+                match care_doubling(a, r, q, sigma, nhb, tau, cap, opts, &mut diag) {
+                    Ok(x) => return Ok((x, diag)),
+                    Err(why) => diag.doubling_rejected = why,
+                }
+            }
+        }
     }
-    let k = reorder_schur(&mut t, &mut w, |z| z.re < 0.0);
-    debug_assert_eq!(k, n);
+    // 3. the ordered Schur method: real Schur form and DTRSEN-style reordering; the
+    //    complex Schur form if the real QR does not converge or a block swap is refused
+    //    (eigenvalue pairs within ~1e-6 of each other)
+    diag.method = "schur";
+    let real = real_schur(&hb).and_then(|mut rs| {
+        let ev = schur_eigenvalues(&rs.t);
+        let worst = axis_test(&ev, n, nhb, opts.jw_tol, &mut diag)?;
+        let k = reorder_real_schur(&mut rs.t, &mut rs.z, |z| z.re < 0.0)?;
+        if k != n {
+            return Err(HinfError::NoConvergence(format!(
+                "care: {k} stable eigenvalues after reordering, expected {n}"
+            )));
+        }
+        Ok((
+            rs.z.columns(0, n).map(|x| C64::new(x, 0.0)),
+            worst,
+            rs.sweeps,
+        ))
+    });
+    let (mut u, worst) = match real {
+        Ok((u, worst, sweeps)) => {
+            diag.qr_sweeps = sweeps;
+            (u, worst)
+        }
+        Err(e @ HinfError::ImaginaryAxisEigenvalue { .. }) => return Err(e),
+        Err(_) => {
+            diag.method = "complex schur";
+            let (mut t, mut w, sweeps) = complex_schur_iters(&hb)?;
+            diag.qr_sweeps = sweeps;
+            let ev: Vec<C64> = (0..nn).map(|i| t[(i, i)]).collect();
+            let worst = axis_test(&ev, n, nhb, opts.jw_tol, &mut diag)?;
+            let k = reorder_schur(&mut t, &mut w, |z| z.re < 0.0);
+            debug_assert_eq!(k, n);
+            (w.columns(0, n).into_owned(), worst)
+        }
+    };
     // basis of the stable subspace of H_σ: D W[:, 0..n], orthonormalised
-    let mut u = w.columns(0, n).into_owned();
     for i in 0..nn {
         let di = d[i];
         for j in 0..n {
@@ -292,16 +365,178 @@ pub fn care(
     let ev = SymmetricEigen::new(x.clone()).eigenvalues;
     diag.min_eig = ev.iter().copied().fold(f64::INFINITY, f64::min);
     diag.max_eig = ev.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let acl_schur = match acl_schur {
-        Some(s) => Some(s),
-        None => complex_schur_balanced(&acl).ok().map(|(t, q, _)| (t, q)),
+    let ev = match acl_schur {
+        Some(s) => Some(schur_eigenvalues(&s.t)),
+        None => complex_schur_balanced(&acl)
+            .ok()
+            .map(|(t, _, _)| (0..n).map(|i| t[(i, i)]).collect()),
     };
-    if let Some((su, _)) = acl_schur {
-        diag.closed_loop_abscissa = (0..n)
-            .map(|i| su[(i, i)].re)
-            .fold(f64::NEG_INFINITY, f64::max);
+    if let Some(ev) = ev {
+        diag.closed_loop_abscissa = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
     }
     Ok((x, diag))
+}
+
+/// The imaginary-axis test of [`care`] on the eigenvalues of the (scaled, balanced)
+/// Hamiltonian: n of them with Re λ < 0 and min |Re λ| > `jw_tol`·‖H_b‖₁. Records
+/// `min_real_rel` and `omega_min_real`; returns (min |Re λ|, its |Im λ|).
+fn axis_test(
+    ev: &[C64],
+    n: usize,
+    nhb: f64,
+    jw_tol: f64,
+    diag: &mut CareDiagnostics,
+) -> Result<(f64, f64), HinfError> {
+    let nstable = ev.iter().filter(|z| z.re < 0.0).count();
+    let worst = ev
+        .iter()
+        .map(|z| (z.re.abs(), z.im.abs()))
+        .fold((f64::INFINITY, 0.0), |m, v| if v.0 < m.0 { v } else { m });
+    diag.min_real_rel = worst.0 / nhb.max(f64::MIN_POSITIVE);
+    diag.omega_min_real = worst.1;
+    if nstable != n || worst.0.is_nan() || worst.0 <= jw_tol * nhb {
+        return Err(HinfError::ImaginaryAxisEigenvalue {
+            omega: worst.1,
+            re: worst.0,
+            norm_h: nhb,
+        });
+    }
+    Ok(worst)
+}
+
+/// The doubling fast path of [`care`]: the X̃ = X/σ equation
+/// `A'X̃ + X̃A − X̃(−σR)X̃ + Q/σ = 0` by [`sda_care`], then the checks that make X the
+/// stabilizing solution: relative residual ≤ 1e-11 (after Newton steps if it is above
+/// 1e-14), A + RX Hurwitz with min |Re λ| > `jw_tol`·‖H_b‖₁ (the eigenvalues of A + RX
+/// are the stable eigenvalues of the Hamiltonian), ‖X̃‖ within the graph condition of
+/// the Schur path. `Err` says why the result was not accepted.
+#[allow(clippy::too_many_arguments)]
+fn care_doubling(
+    a: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    sigma: f64,
+    nhb: f64,
+    tau: f64,
+    max_steps: usize,
+    opts: &CareOptions,
+    diag: &mut CareDiagnostics,
+) -> Result<DMatrix<f64>, String> {
+    let d = sda_care(a, &(r * -sigma), &(q / sigma), tau, max_steps).map_err(|e| e.to_string())?;
+    diag.doubling_steps = d.steps;
+    let x0 = d.x * sigma;
+    let nx0 = x0.norm().max(f64::MIN_POSITIVE);
+    diag.symmetry_err = (&x0 - x0.transpose()).norm() / nx0;
+    let (_, rel0) = care_residual(a, r, q, &x0);
+    diag.residual_rel_schur = rel0;
+    let (x, rel) = if rel0 > 1e-14 {
+        let nr = newton_refine(a, r, q, x0, opts.newton_steps);
+        diag.newton_steps = nr.steps;
+        (nr.x, nr.rel)
+    } else {
+        (x0, rel0)
+    };
+    diag.residual_rel = rel;
+    if rel.is_nan() || rel > 1e-11 {
+        return Err(format!("doubling: residual {rel:.2e} > 1e-11"));
+    }
+    let acl = a + r * &x;
+    let ev = eigvals(&acl).map_err(|e| e.to_string())?;
+    let abscissa = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+    diag.closed_loop_abscissa = abscissa;
+    if abscissa.is_nan() || abscissa >= 0.0 {
+        return Err(format!(
+            "doubling: A + RX not Hurwitz (max Re = {abscissa:.3e})"
+        ));
+    }
+    let worst = ev
+        .iter()
+        .map(|z| (z.re.abs(), z.im.abs()))
+        .fold((f64::INFINITY, 0.0), |m, v| if v.0 < m.0 { v } else { m });
+    diag.min_real_rel = worst.0 / nhb.max(f64::MIN_POSITIVE);
+    diag.omega_min_real = worst.1;
+    if worst.0 <= opts.jw_tol * nhb {
+        return Err(format!(
+            "doubling: stable eigenvalue {:.3e} + {:.3e}i within jw_tol of the axis",
+            -worst.0, worst.1
+        ));
+    }
+    let sev = SymmetricEigen::new(x.clone()).eigenvalues;
+    diag.min_eig = sev.iter().copied().fold(f64::INFINITY, f64::min);
+    diag.max_eig = sev.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // the orthonormal basis [I; X̃](I + X̃²)^(-1/2) has U1 = (I + X̃²)^(-1/2)
+    let (lo, hi) = sev.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+        let v = (v / sigma).abs();
+        (lo.min(v), hi.max(v))
+    });
+    diag.sigma_min_u1 = 1.0 / (1.0 + hi * hi).sqrt();
+    diag.rcond_u1 = ((1.0 + lo * lo) / (1.0 + hi * hi)).sqrt();
+    let rmin = if opts.rcond_min > 0.0 {
+        opts.rcond_min
+    } else {
+        1e3 * EPS
+    };
+    if diag.sigma_min_u1.is_nan() || diag.sigma_min_u1 < rmin {
+        return Err(format!(
+            "doubling: |X/sigma| = {hi:.2e} beyond the graph condition"
+        ));
+    }
+    diag.lagrangian_err = 0.0;
+    diag.imag_rel = 0.0;
+    diag.method = "doubling";
+    diag.cayley_next = best_cayley(ev.iter().copied());
+    Ok(x)
+}
+
+/// The Cayley parameter τ > 0 minimizing `max |(λ + τ)/(λ − τ)|` over the given
+/// eigenvalues (taken as stable, Re λ ≤ 0): the contraction factor of one doubling
+/// step. A grid of 48 points per decade-spanning range of |λ| in log τ, then golden
+/// section around the best grid point; 1 if there are no nonzero eigenvalues.
+pub fn best_cayley(ev: impl Iterator<Item = C64>) -> f64 {
+    let ev: Vec<C64> = ev
+        .filter(|z| z.norm() > 0.0 && z.re.is_finite() && z.im.is_finite())
+        .map(|z| C64::new(-z.re.abs(), z.im))
+        .collect();
+    if ev.is_empty() {
+        return 1.0;
+    }
+    let (lo, hi) = ev.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), z| {
+        (lo.min(z.norm()), hi.max(z.norm()))
+    });
+    // contraction in log form: max over λ of ln|λ+τ|² − ln|λ−τ|² (≤ 0)
+    let f = |lt: f64| {
+        let t = lt.exp();
+        ev.iter()
+            .map(|z| {
+                let p = (z.re + t) * (z.re + t) + z.im * z.im;
+                let m = (z.re - t) * (z.re - t) + z.im * z.im;
+                p / m
+            })
+            .fold(0.0, f64::max)
+    };
+    let (a, b) = (lo.ln(), hi.ln().max(lo.ln() + 1e-12));
+    let k = 48;
+    let mut best = (f64::INFINITY, a);
+    for i in 0..=k {
+        let lt = a + (b - a) * i as f64 / k as f64;
+        let v = f(lt);
+        if v < best.0 {
+            best = (v, lt);
+        }
+    }
+    let h = (b - a) / k as f64;
+    let (mut l, mut u) = (best.1 - h, best.1 + h);
+    let gr = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..30 {
+        let m1 = u - gr * (u - l);
+        let m2 = l + gr * (u - l);
+        if f(m1) < f(m2) {
+            u = m2;
+        } else {
+            l = m1;
+        }
+    }
+    (0.5 * (l + u)).exp()
 }
 
 struct Newton {
@@ -310,7 +545,7 @@ struct Newton {
     rel: f64,
     steps: usize,
     acl: DMatrix<f64>,
-    acl_schur: Option<(DMatrix<C64>, DMatrix<C64>)>,
+    acl_schur: Option<RealSchur>,
 }
 
 /// Relative residual `‖F‖_F / (2‖A‖‖X‖ + ‖X‖²‖R‖ + ‖Q‖)` and F = A'X + XA + XRX + Q.
@@ -329,6 +564,15 @@ fn care_residual(
     (f, rel)
 }
 
+/// The Newton step's Lyapunov equation `S'Δ + ΔS + F = 0` for `S = Z T Zᵀ` (real Schur
+/// form): `Tᵀ Y + Y T = −Zᵀ F Z` ([`lyapunov_quasi_triangular`]), `Δ = Z Y Zᵀ`, symmetrised.
+fn lyap_real_schur(s: &RealSchur, f: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
+    let mut c = -(s.z.transpose() * f * &s.z);
+    lyapunov_quasi_triangular(&s.t, &mut c)?;
+    let d = &s.z * c * s.z.transpose();
+    Ok((&d + d.transpose()) * 0.5)
+}
+
 /// Newton (Kleinman) refinement of an approximate CARE solution: at most `steps` steps
 /// `X ← X + Δ`, `(A+RX)'Δ + Δ(A+RX) + F(X) = 0`, each accepted only if it decreases the
 /// relative residual (skipped once it is below 1e-16).
@@ -342,17 +586,16 @@ fn newton_refine(
     let (mut f, mut rel) = care_residual(a, r, q, &x);
     let rel0 = rel;
     let mut acl = a + r * &x;
-    let mut acl_schur = complex_schur(&acl).ok();
+    let mut acl_schur = real_schur(&acl).ok();
     let mut taken = 0;
     for _ in 0..steps {
         if rel < 1e-16 {
             break;
         }
-        let (su, sv) = match &acl_schur {
-            Some(s) => s,
-            None => break,
+        let Some(sc) = &acl_schur else {
+            break;
         };
-        let delta = match lyap_from_schur(su, sv, &f) {
+        let delta = match lyap_real_schur(sc, &f) {
             Ok(dl) => dl,
             Err(_) => break,
         };
@@ -364,7 +607,7 @@ fn newton_refine(
             rel = relt;
             taken += 1;
             acl = a + r * &x;
-            acl_schur = complex_schur(&acl).ok();
+            acl_schur = real_schur(&acl).ok();
         } else {
             break;
         }
@@ -405,15 +648,19 @@ mod tests {
         }
     }
 
+    /// Random LQ-type data: A n×n, R = −BBᵀ, Q = CᵀC with m inputs and outputs.
+    fn lq_data(n: usize, m: usize, seed: &mut u64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        let a = DMatrix::from_fn(n, n, |_, _| lcg(seed));
+        let b = DMatrix::from_fn(n, m, |_, _| lcg(seed));
+        let c = DMatrix::from_fn(m, n, |_, _| lcg(seed));
+        (a, -(&b * b.transpose()), c.transpose() * &c)
+    }
+
     #[test]
     fn newton_repairs_perturbed_solution() {
         let mut seed = 21u64;
         let n = 12;
-        let a = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed));
-        let b = DMatrix::from_fn(n, 3, |_, _| lcg(&mut seed));
-        let c = DMatrix::from_fn(3, n, |_, _| lcg(&mut seed));
-        let r = -(&b * b.transpose());
-        let q = c.transpose() * &c;
+        let (a, r, q) = lq_data(n, 3, &mut seed);
         let (x, _) = care(&a, &r, &q, &CareOptions::default()).unwrap();
         let e = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed));
         let x0 = &x + (&e + e.transpose()) * (1e-4 * x.norm());
@@ -445,6 +692,105 @@ mod tests {
                 assert!(f.norm() <= 1e-10 * (1.0 + x.norm() * x.norm()));
             }
         }
+    }
+
+    /// The doubling path and the ordered Schur path give the same stabilizing X on
+    /// H∞-type equations (indefinite R), and a Cayley parameter carried over from a nearby
+    /// equation is used (the step count stays at or below the unhinted one).
+    #[test]
+    fn doubling_agrees_with_schur() {
+        let mut seed = 78u64;
+        for n in [3usize, 10, 40] {
+            // spectral radius ~ 1: a well-conditioned equation (‖X‖ moderate)
+            let a = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed) * 1.7 / (n as f64).sqrt());
+            let b1 = DMatrix::from_fn(n, 3, |_, _| lcg(&mut seed));
+            let b2 = DMatrix::from_fn(n, 2, |_, _| lcg(&mut seed));
+            let c = DMatrix::from_fn(3, n, |_, _| lcg(&mut seed));
+            let g = 100.0;
+            let r = &b1 * b1.transpose() / (g * g) - &b2 * b2.transpose();
+            let q = c.transpose() * &c;
+            let auto = CareOptions::default();
+            let schur = CareOptions {
+                doubling: false,
+                ..CareOptions::default()
+            };
+            let (xs, ds) = care(&a, &r, &q, &schur).unwrap();
+            let (xd, dd) = care(&a, &r, &q, &auto).unwrap_or_else(|e| panic!("n={n} {e} {ds:?}"));
+            assert_eq!(dd.method, "doubling", "n={n} {dd:?}");
+            assert_eq!(ds.method, "schur");
+            assert!(dd.residual_rel < 1e-13, "{dd:?}");
+            // both residuals are ~1e-17; the solutions differ by the equation's conditioning
+            // (measured 3.1e-9 at n = 40, where ‖X‖ ~ 3e5 with rcond(U1) ~ 2e-7)
+            let dev = (&xd - &xs).norm() / xs.norm();
+            assert!(dev <= 1e-7, "n={n} dev {dev:.2e} {dd:?} {ds:?}");
+            assert!(dd.closed_loop_abscissa < 0.0);
+            assert!((dd.min_real_rel / ds.min_real_rel - 1.0).abs() < 1e-6);
+            assert!(dd.cayley_next > 0.0);
+            let hinted = CareOptions {
+                cayley: Some(dd.cayley_next),
+                ..CareOptions::default()
+            };
+            let (xh, dh) = care(&a, &r, &q, &hinted).unwrap();
+            assert_eq!(dh.method, "doubling");
+            assert!(dh.doubling_steps <= dd.doubling_steps + 1, "{dh:?} {dd:?}");
+            assert!((&xh - &xs).norm() <= 1e-7 * xs.norm());
+        }
+    }
+
+    /// A hint that cannot converge in its step cap (τ far off, one step allowed) falls
+    /// back to the eigenvalue-based parameter, and imaginary-axis eigenvalues still give
+    /// the Schur path's error.
+    #[test]
+    fn doubling_falls_back() {
+        let mut seed = 9u64;
+        let (a, r, q) = lq_data(8, 2, &mut seed);
+        let bad = CareOptions {
+            cayley: Some(1e6),
+            doubling_steps: 1,
+            ..CareOptions::default()
+        };
+        let (x, d) = care(&a, &r, &q, &bad).unwrap();
+        assert_eq!(d.method, "doubling", "{d:?}");
+        assert!(d.doubling_rejected.contains("no convergence"), "{d:?}");
+        assert!(d.residual_rel < 1e-13);
+        let (xs, _) = care(
+            &a,
+            &r,
+            &q,
+            &CareOptions {
+                doubling: false,
+                ..CareOptions::default()
+            },
+        )
+        .unwrap();
+        assert!((&x - &xs).norm() <= 1e-10 * xs.norm());
+        // ±j: both paths report the axis eigenvalue
+        let one = |v: f64| DMatrix::from_element(1, 1, v);
+        for opts in [
+            CareOptions::default(),
+            CareOptions {
+                cayley: Some(1.0),
+                ..CareOptions::default()
+            },
+        ] {
+            match care(&one(0.0), &one(1.0), &one(1.0), &opts) {
+                Err(HinfError::ImaginaryAxisEigenvalue { omega, .. }) => {
+                    assert!((omega - 1.0).abs() < 1e-8)
+                }
+                other => panic!("expected jw error, got {other:?}"),
+            }
+        }
+    }
+
+    /// The Cayley parameter that minimizes the contraction: √(ab) for real eigenvalues in
+    /// [−b, −a], |λ| for a single complex pair.
+    #[test]
+    fn best_cayley_parameter() {
+        let t = best_cayley([C64::new(-1.0, 0.0), C64::new(-100.0, 0.0)].into_iter());
+        assert!((t / 10.0 - 1.0).abs() < 1e-6, "{t}");
+        let t = best_cayley([C64::new(-0.3, 4.0)].into_iter());
+        assert!((t / C64::new(-0.3, 4.0).norm() - 1.0).abs() < 1e-6, "{t}");
+        assert_eq!(best_cayley(std::iter::empty()), 1.0);
     }
 
     #[test]

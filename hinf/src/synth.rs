@@ -9,6 +9,7 @@ use crate::riccati::{care, CareDiagnostics, CareOptions};
 use crate::ss::StateSpace;
 use nalgebra::DMatrix;
 use serde::Serialize;
+use std::cell::Cell;
 use std::time::{Duration, Instant};
 
 /// Options of [`synthesize`].
@@ -398,7 +399,33 @@ fn accept_riccati(
 }
 
 /// Riccati-based feasibility test at γ (Glover & Doyle 1988, general D11).
-fn feasible_at(nz: &Normalized, gamma: f64, opts: &Options) -> Result<Feasible, String> {
+///
+/// `cayley` carries the doubling algorithm's Cayley parameters of the X and Y equations
+/// from one γ test to the next ([`CareDiagnostics::cayley_next`]): the closed-loop spectra,
+/// and so the best parameters, change little between nearby γ.
+fn feasible_at(
+    nz: &Normalized,
+    gamma: f64,
+    opts: &Options,
+    cayley: &Cell<[Option<(f64, usize)>; 2]>,
+) -> Result<Feasible, String> {
+    // a nearby γ's parameter, and a step cap a few steps above its count (a γ beyond the
+    // feasibility boundary does not converge; the eigenvalue test then decides)
+    let care_opts = |k: usize| match (opts.care.cayley, cayley.get()[k]) {
+        (None, Some((tau, steps))) => CareOptions {
+            cayley: Some(tau),
+            doubling_steps: steps + 6,
+            ..opts.care.clone()
+        },
+        _ => opts.care.clone(),
+    };
+    let keep = |k: usize, d: &CareDiagnostics| {
+        if d.method == "doubling" && d.cayley_next.is_finite() && d.cayley_next > 0.0 {
+            let mut c = cayley.get();
+            c[k] = Some((d.cayley_next, d.doubling_steps));
+            cayley.set(c);
+        }
+    };
     let n = nz.a.nrows();
     let (m1, m2, p1, p2) = (nz.m1, nz.m2, nz.p1, nz.p2);
     let g2 = gamma * gamma;
@@ -425,8 +452,9 @@ fn feasible_at(nz: &Normalized, gamma: f64, opts: &Options) -> Result<Feasible, 
         * (DMatrix::<f64>::identity(p1, p1) - &d1dot * &rxi * d1dot.transpose())
         * &nz.c1;
     let sym = |m: DMatrix<f64>| (&m + m.transpose()) * 0.5;
-    let (x, dx) =
-        care(&ax, &sym(rr), &sym(qx.clone()), &opts.care).map_err(|e| format!("X Riccati: {e}"))?;
+    let (x, dx) = care(&ax, &sym(rr), &sym(qx.clone()), &care_opts(0))
+        .map_err(|e| format!("X Riccati: {e}"))?;
+    keep(0, &dx);
     accept_riccati("X", &dx, &qx, &ax, opts.psd_tol)?;
     // Y equation
     let mut d21n = DMatrix::<f64>::zeros(p2, m1);
@@ -446,8 +474,9 @@ fn feasible_at(nz: &Normalized, gamma: f64, opts: &Options) -> Result<Feasible, 
     let qy = &nz.b1
         * (DMatrix::<f64>::identity(m1, m1) - ddot1.transpose() * &ryi * &ddot1)
         * nz.b1.transpose();
-    let (y, dy) = care(&ay.transpose(), &sym(ry_), &sym(qy.clone()), &opts.care)
+    let (y, dy) = care(&ay.transpose(), &sym(ry_), &sym(qy.clone()), &care_opts(1))
         .map_err(|e| format!("Y Riccati: {e}"))?;
+    keep(1, &dy);
     accept_riccati("Y", &dy, &qy, &ay, opts.psd_tol)?;
     // spectral radius condition
     let rho = if n == 0 {
@@ -473,6 +502,77 @@ fn feasible_at(nz: &Normalized, gamma: f64, opts: &Options) -> Result<Feasible, 
         dx,
         dy,
     })
+}
+
+/// Margins of a feasible γ test that vanish at the boundary of feasibility, each close to
+/// linear in γ there: γ − √ρ(XY) (the coupling condition; ρ changes slowly with γ),
+/// 1/λmax(X)² and 1/λmax(Y)² (X or Y growing without bound as 1/√(γ − γ*) when a pair of
+/// Hamiltonian eigenvalues meets on the imaginary axis), and δ_X², δ_Y², δ the distance
+/// of the Hamiltonians' eigenvalues from the axis (such a pair moves as √(γ − γ*)).
+fn margins(fe: &Feasible, g: f64) -> [f64; 5] {
+    let inv2 = |v: f64| 1.0 / (v * v).max(f64::MIN_POSITIVE);
+    let delta = |d: &CareDiagnostics| {
+        let v = d.min_real_rel * d.norm_h_balanced;
+        v * v
+    };
+    [
+        g - fe.rho.max(0.0).sqrt(),
+        inv2(fe.dx.max_eig),
+        inv2(fe.dy.max_eig),
+        delta(&fe.dx),
+        delta(&fe.dy),
+    ]
+}
+
+/// The boundary of feasibility estimated from the feasible tests closest to it: each
+/// margin of [`margins`] interpolated in γ through the three smallest feasible γ
+/// (quadratic, Newton form; linear through two when only two are known or the quadratic
+/// has no root below them) and extrapolated to its zero; the largest of those zeros (the
+/// first condition to fail as γ decreases) if it lies inside (lo, hi), with the smallest
+/// feasible γ it was extrapolated from.
+fn boundary_estimate(points: &[(f64, [f64; 5])], lo: f64, hi: f64) -> Option<(f64, f64)> {
+    let mut p: Vec<&(f64, [f64; 5])> = points.iter().collect();
+    p.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
+    let (b, a) = (p.first()?, p.get(1)?); // γ_b < γ_a < γ_c
+    let c = p.get(2);
+    let (gb, ga) = (b.0, a.0);
+    if ga.is_nan() || gb.is_nan() || ga <= gb {
+        return None;
+    }
+    let mut best: Option<f64> = None;
+    for i in 0..5 {
+        let (mb, ma) = (b.1[i], a.1[i]);
+        // decreasing towards smaller γ, still positive at γ_b
+        if !(mb.is_finite() && ma.is_finite() && mb > 0.0 && ma > mb) {
+            continue;
+        }
+        let s1 = (ma - mb) / (ga - gb);
+        let linear = gb - mb / s1;
+        // m(γ_b + x) = m_b + s1 x + s2 x (x − h), h = γ_a − γ_b: the root x < 0 nearest 0
+        let quadratic = c.filter(|c| c.0 > ga && c.1[i].is_finite()).and_then(|c| {
+            let h = ga - gb;
+            let s2 = ((c.1[i] - ma) / (c.0 - ga) - s1) / (c.0 - gb);
+            let (qa, qb, qc) = (s2, s1 - s2 * h, mb);
+            let disc = qb * qb - 4.0 * qa * qc;
+            if qa == 0.0 || disc.is_nan() || disc < 0.0 {
+                return None;
+            }
+            let sq = disc.sqrt();
+            // numerically stable roots
+            let q = -0.5 * (qb + qb.signum() * sq);
+            let roots = [q / qa, if q != 0.0 { qc / q } else { f64::NAN }];
+            roots
+                .into_iter()
+                .filter(|x| x.is_finite() && *x < 0.0)
+                .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |v| v.max(x))))
+                .map(|x| gb + x)
+        });
+        let z = quadratic.unwrap_or(linear);
+        if z.is_finite() && z < gb {
+            best = Some(best.map_or(z, |v: f64| v.max(z)));
+        }
+    }
+    best.filter(|&z| z > lo && z < hi).map(|z| (z, gb))
 }
 
 /// Central controller for the normalised plant (Zhou, Doyle & Glover 1996, Thm 17.?/
@@ -575,7 +675,7 @@ pub fn hinf_feasible(
     opts: &Options,
 ) -> Result<Result<(), String>, HinfError> {
     let pr = prepare(plant, nmeas, ncon, opts)?;
-    Ok(feasible_at(&pr.nz, gamma, opts).map(|_| ()))
+    Ok(feasible_at(&pr.nz, gamma, opts, &Cell::new([None; 2])).map(|_| ()))
 }
 
 fn controller_at(
@@ -584,7 +684,8 @@ fn controller_at(
     opts: &Options,
     dt: Option<f64>,
 ) -> Result<StateSpace, HinfError> {
-    let fe = feasible_at(&pr.nz, gamma, opts).map_err(HinfError::Infeasible)?;
+    let fe =
+        feasible_at(&pr.nz, gamma, opts, &Cell::new([None; 2])).map_err(HinfError::Infeasible)?;
     let k0 = central_controller(&pr.nz, gamma, &fe)?;
     let kc = finish_controller(&k0, &pr.nz, &pr.d22)?;
     let kc = balance_states(&kc)?.0;
@@ -603,13 +704,16 @@ fn verify(
     opts: &Options,
 ) -> Result<(f64, f64), HinfError> {
     let cl = plant.lft(k, nmeas, ncon)?;
-    if !cl.is_stable()? {
-        return Err(HinfError::VerificationFailed(format!(
-            "closed loop is unstable (stability abscissa / spectral radius {:.6e}) at gamma = {gamma:.6e}",
-            cl.stability_abscissa()?
-        )));
-    }
-    let (g, w) = hinf_norm(&cl, opts.norm_tol)?;
+    // hinf_norm tests stability first (one eigenvalue computation for both)
+    let (g, w) = match hinf_norm(&cl, opts.norm_tol) {
+        Err(HinfError::Unstable(_)) => {
+            return Err(HinfError::VerificationFailed(format!(
+                "closed loop is unstable (stability abscissa / spectral radius {:.6e}) at gamma = {gamma:.6e}",
+                cl.stability_abscissa()?
+            )))
+        }
+        r => r?,
+    };
     if g.is_nan() || g > gamma * (1.0 + 1e-6) {
         return Err(HinfError::VerificationFailed(format!(
             "closed-loop norm {g:.9e} exceeds gamma = {gamma:.9e}"
@@ -653,9 +757,14 @@ pub fn synthesize_at(
 ///    γ > max(σ̄[D1111 D1112], σ̄[D1111' D1121']); X∞ = Ric(H∞) and Y∞ = Ric(J∞)
 ///    exist (no jω Hamiltonian eigenvalues, relative test) and are stabilising, X ≥ 0,
 ///    Y ≥ 0 (relative PSD test), ρ(XY) < γ². Riccati equations by [`care`].
-/// 5. Bracket: start at max(2γ₀, 1) (γ₀ the D11 bound), double up / halve down to get an
-///    infeasible/feasible pair (or start at `opts.gamma_hint` and widen by 1.01, 1.01²,
-///    1.01⁴, …), then bisection until `(γ_hi − γ_lo) ≤ tol·γ_hi`.
+/// 5. Bracket: start at max(2γ₀, 1) (γ₀ the D11 bound), multiply up / divide down by 10
+///    to get an infeasible/feasible pair (or start at `opts.gamma_hint` and widen by 1.01,
+///    1.01², 1.01⁴, …). Then, until `(γ_hi − γ_lo) ≤ tol·γ_hi`: tests just above the
+///    boundary estimated by extrapolating the margins of the feasible tests closest to it
+///    (γ − √ρ(XY), 1/λmax(X)², 1/λmax(Y)², and the squared distances of the Hamiltonians'
+///    eigenvalues from the axis, each nearly linear in γ at the boundary),
+///    then just below the new γ_hi; after any test that proves the estimate wrong, one
+///    bisection step (geometric while γ_hi > 2γ_lo).
 /// 6. Central controller (D11 ≠ 0 formulas, SB10RD) at `margin·γ_opt`, un-normalised,
 ///    `K = K0 (I + D22 K0)⁻¹`.
 /// 7. Verification: F_l(P, K) must be stable with `‖·‖∞ ≤ γ(1 + 1e-6)` (computed with
@@ -689,16 +798,26 @@ pub fn synthesize(
     let pr = prepare(plant, nmeas, ncon, opts)?;
     let g0 = d11_bound(&pr.nz)?;
     let mut iters = Vec::new();
+    let cayley = Cell::new([None; 2]);
+    // the margins of the feasible tests, for the boundary estimate
+    let feasible_points = std::cell::RefCell::new(Vec::<(f64, [f64; 5])>::new());
     let test = |g: f64, iters: &mut Vec<IterRecord>| -> bool {
-        let r = feasible_at(&pr.nz, g, opts);
+        let r = feasible_at(&pr.nz, g, opts, &cayley);
         let ok = r.is_ok();
+        if let Ok(fe) = &r {
+            feasible_points.borrow_mut().push((g, margins(fe, g)));
+        }
         iters.push(IterRecord {
             gamma: g,
             feasible: ok,
             reason: match r {
                 Ok(fe) => format!(
-                    "ok: rho(XY)/gamma^2 = {:.4}, Riccati residuals X {:.1e} Y {:.1e}, eig X [{:.2e}, {:.2e}], eig Y [{:.2e}, {:.2e}], min|Re lambda(H)|/||H|| X {:.1e} Y {:.1e}",
+                    "ok: rho(XY)/gamma^2 = {:.4}, Riccati X by {} ({} steps) Y by {} ({} steps), residuals X {:.1e} Y {:.1e}, eig X [{:.2e}, {:.2e}], eig Y [{:.2e}, {:.2e}], min|Re lambda(H)|/||H|| X {:.1e} Y {:.1e}",
                     fe.rho / (g * g),
+                    fe.dx.method,
+                    fe.dx.doubling_steps,
+                    fe.dy.method,
+                    fe.dy.doubling_steps,
                     fe.dx.residual_rel,
                     fe.dy.residual_rel,
                     fe.dx.min_eig,
@@ -729,14 +848,18 @@ pub fn synthesize(
     // 1.01⁴, ... (f squared after every step)
     let (start, mut f, square) = match hint {
         Some(h) => (h, 1.01_f64, true),
-        None => ((2.0 * g0).max(1.0), 2.0, false),
+        None => ((2.0 * g0).max(1.0), 10.0, false),
     };
     let (mut lo, mut hi);
     if test(start, &mut iters) {
         hi = start;
         lo = g0;
         for _ in 0..200 {
-            let gn = hi / f;
+            // down by f, or, once two feasible tests estimate the boundary, to just below it
+            let gn = match boundary_estimate(&feasible_points.borrow(), g0, hi) {
+                Some((e, _)) => e * (1.0 - 0.4 * opts.tol),
+                None => hi / f,
+            };
             if gn <= g0 * (1.0 + opts.tol) || gn < 1e-12 {
                 break;
             }
@@ -752,8 +875,8 @@ pub fn synthesize(
     } else {
         lo = start;
         loop {
-            let gn = lo * f;
-            if gn > opts.gamma_max {
+            let gn = (lo * f).min(opts.gamma_max);
+            if gn <= lo {
                 return Err(infeasible_up_to_max(&iters));
             }
             if test(gn, &mut iters) {
@@ -766,15 +889,58 @@ pub fn synthesize(
             }
         }
     }
-    // bisection
+    // narrowing: steps aimed at the boundary estimated from the feasible tests' margins,
+    // a bisection step (geometric while the bracket spans more than a factor 2) after
+    // every step whose estimate proved wrong
     let mut guard = 0;
+    // the number of feasible points behind the last estimate that proved wrong: the same
+    // points give the same estimate, so a new feasible point is needed first
+    let mut wrong_with: Option<usize> = None;
     while hi - lo > opts.tol * hi && guard < 200 {
         guard += 1;
-        let mid = 0.5 * (lo + hi);
-        if test(mid, &mut iters) {
-            hi = mid;
+        let npts = feasible_points.borrow().len();
+        let est = if wrong_with != Some(npts) {
+            boundary_estimate(&feasible_points.borrow(), lo, hi)
         } else {
-            lo = mid;
+            None
+        };
+        match est {
+            Some((e, from)) => {
+                // above the estimate by a tenth of the extrapolation distance (an
+                // extrapolation errs low more often than not: a feasible test there makes
+                // the next estimate nearly exact), at least by 0.4·tol; when hi is there
+                // already, just below hi
+                let above = (e * (1.0 + 0.4 * opts.tol)).max(e + 0.1 * (from - e));
+                let t = if above < hi * (1.0 - 0.5 * opts.tol) {
+                    above
+                } else {
+                    hi * (1.0 - 0.9 * opts.tol)
+                };
+                let t = if t > lo { t } else { 0.5 * (lo + hi) };
+                let ok = test(t, &mut iters);
+                if ok {
+                    hi = t;
+                } else {
+                    lo = t;
+                }
+                // wrong: infeasible above the estimate, or feasible below hi's neighbourhood
+                let right = if t == above { ok } else { !ok };
+                if !right {
+                    wrong_with = Some(npts + usize::from(ok));
+                }
+            }
+            None => {
+                let mid = if lo > 0.0 && hi > 2.0 * lo {
+                    (lo * hi).sqrt()
+                } else {
+                    0.5 * (lo + hi)
+                };
+                if test(mid, &mut iters) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
         }
     }
     let gamma_opt = hi;

@@ -104,6 +104,40 @@ fn scalar_plant_and_static_plant() {
         assert!(!o.status.success());
         assert!(String::from_utf8_lossy(&o.stderr).contains("--gamma-hint"));
     }
+    // --riccati schur: the ordered Schur method for every equation, same gamma_opt;
+    // a bad method is a named error
+    let o = bin()
+        .arg(&p)
+        .args([
+            "--nmeas",
+            "1",
+            "--ncon",
+            "1",
+            "--tol",
+            "1e-6",
+            "--riccati",
+            "schur",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((s["gamma_opt"].as_f64().unwrap() - g).abs() < 1e-5);
+    let reasons: Vec<&str> = s["iterations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|r| r["reason"].as_str())
+        .filter(|r| r.starts_with("ok"))
+        .collect();
+    assert!(!reasons.is_empty() && reasons.iter().all(|r| r.contains("X by schur")));
+    let o = bin()
+        .arg(&p)
+        .args(["--nmeas", "1", "--ncon", "1", "--riccati", "qz"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--riccati must be auto or schur"));
     // static plant (no states, empty matrices): z = 0.5 w + u, y = w + 0.3 u
     let p = tmp(
         "static.json",

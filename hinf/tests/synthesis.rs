@@ -1,7 +1,7 @@
 //! Synthesis tests: DGKF closed-form case, D11/D22 ≠ 0, discrete plants and every
 //! standing-assumption violation.
 
-use hinf::{synthesize, HinfError, Options, StateSpace};
+use hinf::{hinf_feasible, synthesize, HinfError, Options, StateSpace};
 use nalgebra::DMatrix;
 
 fn m(r: usize, c: usize, v: &[f64]) -> DMatrix<f64> {
@@ -93,6 +93,93 @@ fn general_d11_d22_random() {
         );
         assert!(sol.closed_loop_norm <= sol.gamma * (1.0 + 1e-6));
         assert!(sol.closed_loop_norm >= sol.gamma_opt * (1.0 - 2e-4));
+    }
+}
+
+/// The γ search's claim, checked test by test: the reported γ_opt is feasible and
+/// γ_opt·(1 − tol) is not, cold and warm-started (a hint above, a hint below, a hint far
+/// off), on random plants and on the scalar problem with γ_opt = 1 + √3.
+#[test]
+fn gamma_search_brackets_the_optimum() {
+    let mut seed = 7u64;
+    let mut plants: Vec<(StateSpace, usize, usize)> = vec![(scalar_dgkf(1.0), 1, 1)];
+    for (n, nw, nz, nu, ny) in [(4, 2, 2, 1, 1), (9, 3, 4, 2, 2), (20, 4, 4, 2, 2)] {
+        plants.push((random_plant(n, nw, nz, nu, ny, &mut seed), ny, nu));
+    }
+    for (p, ny, nu) in &plants {
+        let cold = synthesize(p, *ny, *nu, &Options::default()).unwrap();
+        for hint in [None, Some(1.1), Some(0.93), Some(40.0)] {
+            let opts = Options {
+                gamma_hint: hint.map(|h| h * cold.gamma_opt),
+                ..Options::default()
+            };
+            let sol = synthesize(p, *ny, *nu, &opts).unwrap();
+            let g = sol.gamma_opt;
+            assert!(
+                hinf_feasible(p, *ny, *nu, g, &opts).unwrap().is_ok(),
+                "hint {hint:?}: gamma_opt {g} infeasible"
+            );
+            let below = g * (1.0 - opts.tol);
+            assert!(
+                hinf_feasible(p, *ny, *nu, below, &opts).unwrap().is_err(),
+                "hint {hint:?}: {below} = gamma_opt (1 - tol) feasible"
+            );
+            assert!(
+                (g / cold.gamma_opt - 1.0).abs() <= opts.tol,
+                "{g} vs {}",
+                cold.gamma_opt
+            );
+            println!(
+                "n={} hint {hint:?}: gamma_opt {g:.8} in {} tests",
+                p.nstates(),
+                sol.iterations.len()
+            );
+        }
+    }
+}
+
+/// Near γ_opt (a Hamiltonian eigenvalue pair about to meet on the imaginary axis, or
+/// ρ(XY) → γ², X large): the doubling path and the ordered real Schur path agree on
+/// feasibility just above and just below γ_opt, on random plants and on the 65-state
+/// Passenger plant (‖H‖ ~ 1e3 after scaling, X-Hamiltonian eigenvalues 1e-6·‖H‖ from the
+/// axis at γ_opt).
+#[test]
+fn doubling_and_schur_agree_near_the_optimum() {
+    let mut seed = 11u64;
+    let mut plants: Vec<(StateSpace, usize, usize)> = Vec::new();
+    for (n, nw, nz, nu, ny) in [(6, 3, 3, 1, 1), (15, 4, 4, 2, 2)] {
+        plants.push((random_plant(n, nw, nz, nu, ny, &mut seed), ny, nu));
+    }
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/passenger_cont_kw1_3000.json"
+    ))
+    .unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    plants.push((hinf::io::plant_from_json(&v).unwrap(), 4, 4));
+    let schur = Options {
+        care: hinf::CareOptions {
+            doubling: false,
+            ..hinf::CareOptions::default()
+        },
+        ..Options::default()
+    };
+    for (p, ny, nu) in &plants {
+        let g = synthesize(p, *ny, *nu, &Options::default())
+            .unwrap()
+            .gamma_opt;
+        for (f, feasible) in [(1.0 + 3e-4, true), (1.0 - 3e-4, false)] {
+            for opts in [&Options::default(), &schur] {
+                let r = hinf_feasible(p, *ny, *nu, g * f, opts).unwrap();
+                assert_eq!(
+                    r.is_ok(),
+                    feasible,
+                    "n={} gamma = {f} gamma_opt, doubling {}: {r:?}",
+                    p.nstates(),
+                    opts.care.doubling
+                );
+            }
+        }
     }
 }
 

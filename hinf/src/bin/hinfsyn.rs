@@ -9,7 +9,7 @@ const HELP: &str = "\
 hinfsyn - H-infinity output-feedback synthesis (central controller, gamma-iteration)
 
 USAGE:
-    hinfsyn PLANT.json --nmeas P2 --ncon M2 [--tol T] [--margin R] [--gamma-hint G] [-o OUT.json]
+    hinfsyn PLANT.json --nmeas P2 --ncon M2 [--tol T] [--margin R] [--gamma-hint G] [--riccati M] [-o OUT.json]
 
 PLANT.json holds {\"A\",\"B\",\"C\",\"D\"} as arrays of rows ([] for empty matrices) and
 optionally \"dt\" (seconds) for a discrete plant. The last P2 outputs are measurements,
@@ -24,6 +24,8 @@ OPTIONS:
                    bracket starts there and widens by 1.01, 1.01^2, ... (fewer gamma tests
                    when close; a wrong hint costs tests, not accuracy)
     --no-balance   do not balance the plant states
+    --riccati M    Riccati solver: auto (default: doubling algorithm, accepted after its
+                   residual and stability checks, else the ordered Schur method) or schur
     -o OUT.json    write the result there instead of stdout
     -h, --help     this help
 
@@ -94,6 +96,14 @@ fn run() -> Result<(), String> {
                 i += 1;
             }
             "--no-balance" => opts.balance = false,
+            "--riccati" => {
+                opts.care.doubling = match val(i, a)?.as_str() {
+                    "auto" => true,
+                    "schur" => false,
+                    m => return Err(format!("--riccati must be auto or schur, got {m}")),
+                };
+                i += 1;
+            }
             "-o" | "--output" => {
                 out = Some(val(i, a)?);
                 i += 1;

@@ -1,0 +1,2352 @@
+//! Real Schur decomposition, reordering of the real Schur form, and the Lyapunov equation
+//! on a quasi-triangular matrix.
+//!
+//! This module depends only on [`crate::error`] (and nalgebra). All arithmetic is real:
+//! complex-conjugate eigenvalue pairs live in standardized 2×2 diagonal blocks.
+//!
+//! * [`real_schur`] — `A = Z T Zᵀ`, Z orthogonal, T quasi-upper-triangular in standard
+//!   form (LAPACK DGEHRD + DLAHQR + DLANV2);
+//! * [`schur_eigenvalues`] — the eigenvalues read from the diagonal blocks of T;
+//! * [`reorder_real_schur`] — move selected eigenvalues to the leading block (LAPACK
+//!   DTRSEN / DTREXC / DLAEXC);
+//! * [`lyapunov_quasi_triangular`] — `Tᵀ Y + Y T = C` by block back-substitution (LAPACK
+//!   DTRSYL / DLASY2).
+//!
+//! # Standard form
+//! T is upper quasi-triangular: `t_ij = 0` (exactly) for `i > j + 1`, no two consecutive
+//! subdiagonal entries are nonzero, and every 2×2 diagonal block `[a b; c d]` (c ≠ 0) has
+//! `a = d` and `b·c < 0`; its eigenvalues are `a ± i·sqrt(|b c|)`. A 2×2 block with real
+//! eigenvalues is always split into two 1×1 blocks.
+//!
+//! # References
+//! G. H. Golub, C. F. Van Loan, *Matrix Computations*, 4th ed., Johns Hopkins 2013,
+//! §7.4–7.6; E. Anderson et al., *LAPACK Users' Guide*, 3rd ed., SIAM 1999 (DGEHRD,
+//! DLAHQR, DLANV2, DTREXC, DLAEXC, DTRSEN, DLASY2, DTRSYL); Z. Bai, J. W. Demmel, On
+//! swapping diagonal blocks in real Schur form, Linear Algebra Appl. 186 (1993) 73–95;
+//! M. Ahues, F. Tisseur, A new deflation criterion for the QR algorithm, LAPACK Working
+//! Note 122 (1997); B. Kågström, P. Poromaa, Computing eigenspaces with specified
+//! eigenvalues of a regular matrix pair (A, B), Numer. Algorithms 12 (1996) 369–407 (the
+//! strong stability test of the swap).
+use crate::error::HinfError;
+use nalgebra::{Complex, DMatrix};
+
+/// Complex scalar.
+type C64 = Complex<f64>;
+/// Relative machine precision (LAPACK DLAMCH('P') = 2⁻⁵²).
+const EPS: f64 = f64::EPSILON;
+/// Safe minimum (LAPACK DLAMCH('S')).
+const SAFMIN: f64 = f64::MIN_POSITIVE;
+/// LAPACK's SMLNUM of DLAEXC / DLASY2 / DTRSYL: DLAMCH('S') / DLAMCH('P').
+const SMLNUM: f64 = SAFMIN / EPS;
+
+/// Real Schur decomposition `A = Z T Zᵀ` returned by [`real_schur`].
+///
+/// Z is orthogonal and T is upper quasi-triangular in standard form (module
+/// documentation); `sweeps` is the number of Francis double-shift QR sweeps performed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RealSchur {
+    /// Quasi-upper-triangular Schur factor in standard form.
+    pub t: DMatrix<f64>,
+    /// Orthogonal Schur vectors (`A = Z T Zᵀ`).
+    pub z: DMatrix<f64>,
+    /// Number of double-shift QR sweeps.
+    pub sweeps: usize,
+}
+
+/// Fortran `SIGN(a, b)`: |a| with the sign of b (+ for b = ±0).
+#[inline]
+fn sign(a: f64, b: f64) -> f64 {
+    if b >= 0.0 {
+        a.abs()
+    } else {
+        -a.abs()
+    }
+}
+
+/// Elementary reflector (LAPACK DLARFG): on return `alpha` holds β and `x` the tail v₂…
+/// of `v = [1; x]`, and `(I − τ v vᵀ)·[alpha; x] = [β; 0]`. Returns τ (0 if x = 0).
+fn dlarfg(alpha: &mut f64, x: &mut [f64]) -> f64 {
+    // sqrt of the sum of squares when no over/underflow is possible, else hypot
+    let nrm2 = |x: &[f64]| {
+        let s: f64 = x.iter().map(|v| v * v).sum();
+        if s > 1e-280 && s < 1e280 {
+            s.sqrt()
+        } else {
+            x.iter().fold(0.0f64, |s, v| s.hypot(*v))
+        }
+    };
+    let pyth = |a: f64, b: f64| {
+        let s = a * a + b * b;
+        if s > 1e-280 && s < 1e280 {
+            s.sqrt()
+        } else {
+            a.hypot(b)
+        }
+    };
+    let mut xnorm = nrm2(x);
+    if xnorm == 0.0 {
+        return 0.0;
+    }
+    let mut beta = -sign(pyth(*alpha, xnorm), *alpha);
+    let safmin = SAFMIN / (0.5 * EPS);
+    let rsafmn = 1.0 / safmin;
+    let mut knt = 0;
+    if beta.abs() < safmin {
+        // xnorm and beta may be inaccurate: scale x and recompute them
+        loop {
+            knt += 1;
+            x.iter_mut().for_each(|v| *v *= rsafmn);
+            beta *= rsafmn;
+            *alpha *= rsafmn;
+            if beta.abs() >= safmin || knt >= 20 {
+                break;
+            }
+        }
+        xnorm = nrm2(x);
+        beta = -sign(pyth(*alpha, xnorm), *alpha);
+    }
+    let tau = (beta - *alpha) / beta;
+    let scal = 1.0 / (*alpha - beta);
+    x.iter_mut().for_each(|v| *v *= scal);
+    for _ in 0..knt {
+        beta *= safmin;
+    }
+    *alpha = beta;
+    tau
+}
+
+/// Plane rotation (LAPACK DLARTG): `(c, s)` with `[c s; −s c]·[f; g] = [r; 0]`.
+#[inline]
+fn dlartg(f: f64, g: f64) -> (f64, f64) {
+    if g == 0.0 {
+        return (1.0, 0.0);
+    }
+    if f == 0.0 {
+        return (0.0, sign(1.0, g));
+    }
+    let d = f.hypot(g);
+    let r = sign(d, f);
+    (f.abs() / d, g / r)
+}
+
+/// Schur factorization of a real 2×2 matrix in standard form (LAPACK DLANV2).
+///
+/// Returns `([a, b, c, d], cs, sn)` with
+/// `[a_in b_in; c_in d_in] = [cs −sn; sn cs]·[a b; c d]·[cs sn; −sn cs]`, where either
+/// c = 0 (real eigenvalues a, d) or a = d and b·c < 0 (eigenvalues a ± i·sqrt(|b c|)).
+fn dlanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> ([f64; 4], f64, f64) {
+    const MULTPL: f64 = 4.0;
+    let safmn2 = 2f64.powi(((SAFMIN / EPS).log2() / 2.0) as i32);
+    let safmx2 = 1.0 / safmn2;
+    let (cs, sn);
+    if c == 0.0 {
+        cs = 1.0;
+        sn = 0.0;
+    } else if b == 0.0 {
+        // swap rows and columns
+        cs = 0.0;
+        sn = 1.0;
+        std::mem::swap(&mut a, &mut d);
+        b = -c;
+        c = 0.0;
+    } else if a - d == 0.0 && sign(1.0, b) != sign(1.0, c) {
+        cs = 1.0;
+        sn = 0.0;
+    } else {
+        let temp = a - d;
+        let mut p = 0.5 * temp;
+        let bcmax = b.abs().max(c.abs());
+        let bcmis = b.abs().min(c.abs()) * sign(1.0, b) * sign(1.0, c);
+        let scale = p.abs().max(bcmax);
+        let mut z = (p / scale) * p + (bcmax / scale) * bcmis;
+        if z >= MULTPL * EPS {
+            // real eigenvalues: compute a and d
+            z = p + sign(scale.sqrt() * z.sqrt(), p);
+            a = d + z;
+            d -= (bcmax / z) * bcmis;
+            let tau = c.hypot(z);
+            cs = z / tau;
+            sn = c / tau;
+            b -= c;
+            c = 0.0;
+        } else {
+            // complex or (almost) equal real eigenvalues: make the diagonal equal
+            let mut count = 0;
+            let mut sigma = b + c;
+            let mut temp = temp;
+            loop {
+                count += 1;
+                let scale = temp.abs().max(sigma.abs());
+                if scale >= safmx2 {
+                    sigma *= safmn2;
+                    temp *= safmn2;
+                    if count <= 20 {
+                        continue;
+                    }
+                }
+                if scale <= safmn2 {
+                    sigma *= safmx2;
+                    temp *= safmx2;
+                    if count <= 20 {
+                        continue;
+                    }
+                }
+                break;
+            }
+            p = 0.5 * temp;
+            let tau = sigma.hypot(temp);
+            let mut cs1 = (0.5 * (1.0 + sigma.abs() / tau)).sqrt();
+            let mut sn1 = -(p / (tau * cs1)) * sign(1.0, sigma);
+            // [aa bb; cc dd] = [a b; c d]·[cs1 −sn1; sn1 cs1]
+            let aa = a * cs1 + b * sn1;
+            let bb = -a * sn1 + b * cs1;
+            let cc = c * cs1 + d * sn1;
+            let dd = -c * sn1 + d * cs1;
+            // [a b; c d] = [cs1 sn1; −sn1 cs1]·[aa bb; cc dd]
+            a = aa * cs1 + cc * sn1;
+            b = bb * cs1 + dd * sn1;
+            c = -aa * sn1 + cc * cs1;
+            d = -bb * sn1 + dd * cs1;
+            let temp = 0.5 * (a + d);
+            a = temp;
+            d = temp;
+            if c != 0.0 {
+                if b != 0.0 {
+                    if sign(1.0, b) == sign(1.0, c) {
+                        // real eigenvalues: reduce to upper triangular form
+                        let sab = b.abs().sqrt();
+                        let sac = c.abs().sqrt();
+                        p = sign(sab * sac, c);
+                        let tau = 1.0 / (b + c).abs().sqrt();
+                        a = temp + p;
+                        d = temp - p;
+                        b -= c;
+                        c = 0.0;
+                        let cs2 = sab * tau;
+                        let sn2 = sac * tau;
+                        let t = cs1 * cs2 - sn1 * sn2;
+                        sn1 = cs1 * sn2 + sn1 * cs2;
+                        cs1 = t;
+                    }
+                } else {
+                    b = -c;
+                    c = 0.0;
+                    let t = cs1;
+                    cs1 = -sn1;
+                    sn1 = t;
+                }
+            }
+            cs = cs1;
+            sn = sn1;
+        }
+    }
+    ([a, b, c, d], cs, sn)
+}
+
+/// Eigenvalues of a 2×2 block `[a b; c d]` (positive imaginary part first).
+fn eig2(a: f64, b: f64, c: f64, d: f64) -> (C64, C64) {
+    let ([a, b, c, d], _, _) = dlanv2(a, b, c, d);
+    if c == 0.0 {
+        (C64::new(a, 0.0), C64::new(d, 0.0))
+    } else {
+        let im = b.abs().sqrt() * c.abs().sqrt();
+        (C64::new(a, im), C64::new(d, -im))
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Column-major kernels (index i + j·ld).
+
+/// Rows r, r+1 ← `[c s; −s c]`·rows, for columns j0..j1 (BLAS DROT on rows).
+#[inline]
+fn rot_rows(a: &mut [f64], ld: usize, r: usize, j0: usize, j1: usize, c: f64, s: f64) {
+    if j1 <= j0 {
+        return;
+    }
+    for col in a[j0 * ld..j1 * ld].chunks_exact_mut(ld) {
+        let x = col[r];
+        let y = col[r + 1];
+        col[r] = c * x + s * y;
+        col[r + 1] = c * y - s * x;
+    }
+}
+
+/// Columns j, j+1 ← columns·`[c −s; s c]`, for rows i0..i1 (BLAS DROT on columns).
+#[inline]
+fn rot_cols(a: &mut [f64], ld: usize, j: usize, i0: usize, i1: usize, c: f64, s: f64) {
+    if i1 <= i0 {
+        return;
+    }
+    let (left, right) = a.split_at_mut((j + 1) * ld);
+    let x = &mut left[j * ld + i0..j * ld + i1];
+    let y = &mut right[i0..i1];
+    for (xi, yi) in x.iter_mut().zip(y.iter_mut()) {
+        let p = *xi;
+        let q = *yi;
+        *xi = c * p + s * q;
+        *yi = c * q - s * p;
+    }
+}
+
+/// Rows r..r+3 ← (I − τ u uᵀ)·rows, for columns j0..j1 (LAPACK DLARFX 'L', order 3).
+#[inline]
+fn refl3_rows(a: &mut [f64], ld: usize, r: usize, j0: usize, j1: usize, u: [f64; 3], tau: f64) {
+    if j1 <= j0 || tau == 0.0 {
+        return;
+    }
+    let [u0, u1, u2] = u;
+    let (t0, t1, t2) = (tau * u0, tau * u1, tau * u2);
+    for col in a[j0 * ld..j1 * ld].chunks_exact_mut(ld) {
+        let c = &mut col[r..r + 3];
+        let sum = u0 * c[0] + u1 * c[1] + u2 * c[2];
+        c[0] -= sum * t0;
+        c[1] -= sum * t1;
+        c[2] -= sum * t2;
+    }
+}
+
+/// Columns j..j+3 ← columns·(I − τ u uᵀ), for rows i0..i1 (LAPACK DLARFX 'R', order 3).
+#[inline]
+fn refl3_cols(a: &mut [f64], ld: usize, j: usize, i0: usize, i1: usize, u: [f64; 3], tau: f64) {
+    if i1 <= i0 || tau == 0.0 {
+        return;
+    }
+    let [u0, u1, u2] = u;
+    let (t0, t1, t2) = (tau * u0, tau * u1, tau * u2);
+    let (c0, rest) = a[j * ld..].split_at_mut(ld);
+    let (c1, c2) = rest.split_at_mut(ld);
+    let c0 = &mut c0[i0..i1];
+    let c1 = &mut c1[i0..i1];
+    let c2 = &mut c2[i0..i1];
+    for ((x, y), w) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()) {
+        let sum = u0 * *x + u1 * *y + u2 * *w;
+        *x -= sum * t0;
+        *y -= sum * t1;
+        *w -= sum * t2;
+    }
+}
+
+/// Rows r..r+3 ← (I − τ u uᵀ)·rows with u = [1, v2, v3], columns j0..j1.
+#[inline]
+fn refl3u_rows(a: &mut [f64], ld: usize, r: usize, j0: usize, j1: usize, rf: Refl) {
+    if j1 <= j0 || rf.tau == 0.0 {
+        return;
+    }
+    let (v2, v3, t1) = (rf.v2, rf.v3, rf.tau);
+    let (t2, t3) = (t1 * v2, t1 * v3);
+    for col in a[j0 * ld..j1 * ld].chunks_exact_mut(ld) {
+        let c = &mut col[r..r + 3];
+        let sum = c[0] + v2 * c[1] + v3 * c[2];
+        c[0] -= sum * t1;
+        c[1] -= sum * t2;
+        c[2] -= sum * t3;
+    }
+}
+
+/// Columns j..j+4 ← columns·(I − τ₁ u₁ u₁ᵀ)·(I − τ₂ u₂ u₂ᵀ), rows 0..m, where reflector
+/// 1 (u = [1, v2, v3]) acts on columns j..j+3 and reflector 2 on columns j+1..j+4: two
+/// consecutive bulge-chasing steps applied to Z in one pass.
+#[inline]
+fn refl3u_pair_cols(a: &mut [f64], ld: usize, m: usize, j: usize, r1: Refl, r2: Refl) {
+    let (a0, rest) = a[j * ld..].split_at_mut(ld);
+    let (a1, rest) = rest.split_at_mut(ld);
+    let (a2, a3) = rest.split_at_mut(ld);
+    let (p2, p3, t1) = (r1.v2, r1.v3, r1.tau);
+    let (s12, s13) = (t1 * p2, t1 * p3);
+    let (q2, q3, t2) = (r2.v2, r2.v3, r2.tau);
+    let (s22, s23) = (t2 * q2, t2 * q3);
+    for (((x0, x1), x2), x3) in a0[..m]
+        .iter_mut()
+        .zip(a1[..m].iter_mut())
+        .zip(a2[..m].iter_mut())
+        .zip(a3[..m].iter_mut())
+    {
+        let (mut y0, mut y1, mut y2, mut y3) = (*x0, *x1, *x2, *x3);
+        let sum = y0 + p2 * y1 + p3 * y2;
+        y0 -= sum * t1;
+        y1 -= sum * s12;
+        y2 -= sum * s13;
+        let sum = y1 + q2 * y2 + q3 * y3;
+        y1 -= sum * t2;
+        y2 -= sum * s22;
+        y3 -= sum * s23;
+        *x0 = y0;
+        *x1 = y1;
+        *x2 = y2;
+        *x3 = y3;
+    }
+}
+
+/// Rows r, r+1 ← (I − τ u uᵀ)·rows with u = [1, v2], columns j0..j1.
+#[inline]
+fn refl2_rows(a: &mut [f64], ld: usize, r: usize, j0: usize, j1: usize, v2: f64, tau: f64) {
+    if j1 <= j0 || tau == 0.0 {
+        return;
+    }
+    let t2 = tau * v2;
+    for col in a[j0 * ld..j1 * ld].chunks_exact_mut(ld) {
+        let c = &mut col[r..r + 2];
+        let sum = c[0] + v2 * c[1];
+        c[0] -= sum * tau;
+        c[1] -= sum * t2;
+    }
+}
+
+/// Columns j, j+1 ← columns·(I − τ u uᵀ) with u = [1, v2], rows i0..i1.
+#[inline]
+fn refl2_cols(a: &mut [f64], ld: usize, j: usize, i0: usize, i1: usize, v2: f64, tau: f64) {
+    if i1 <= i0 || tau == 0.0 {
+        return;
+    }
+    let t2 = tau * v2;
+    let (c0, c1) = a[j * ld..].split_at_mut(ld);
+    let c0 = &mut c0[i0..i1];
+    let c1 = &mut c1[i0..i1];
+    for (x, y) in c0.iter_mut().zip(c1.iter_mut()) {
+        let sum = *x + v2 * *y;
+        *x -= sum * tau;
+        *y -= sum * t2;
+    }
+}
+
+/// Number of bulge-chasing steps whose far updates are applied together.
+const GROUP: usize = 32;
+/// Column tile of the deferred left updates.
+const COL_TILE: usize = 16;
+
+/// A reflector `I − τ u uᵀ` of the bulge chase, u = [1, v2, v3] (or [1, v2]).
+#[derive(Clone, Copy, Default)]
+struct Refl {
+    v2: f64,
+    v3: f64,
+    tau: f64,
+    three: bool,
+}
+
+/// Applies the group reflectors from the left to the columns j0..j1 of `a`; reflector s
+/// acts on rows r0+s.. (in order s = 0, 1, …), in tiles of [`COL_TILE`] columns (each
+/// reflector is applied to all columns of a tile before the next one, so the updates of
+/// different columns are independent and the tile stays in the L1 cache).
+fn defer_left(a: &mut [f64], ld: usize, r0: usize, j0: usize, j1: usize, group: &[Refl]) {
+    if j1 <= j0 || group.is_empty() {
+        return;
+    }
+    for tile in a[j0 * ld..j1 * ld].chunks_mut(COL_TILE * ld) {
+        let mut s = 0;
+        while s < group.len() {
+            let rf = group[s];
+            let r = r0 + s;
+            let t2 = rf.tau * rf.v2;
+            if rf.three && s + 1 < group.len() && group[s + 1].three {
+                // two consecutive reflectors on rows r..r+4, in registers
+                let rg = group[s + 1];
+                let t3 = rf.tau * rf.v3;
+                let (g2, g3) = (rg.tau * rg.v2, rg.tau * rg.v3);
+                for col in tile.chunks_exact_mut(ld) {
+                    let w = &mut col[r..r + 4];
+                    let (mut x0, mut x1, mut x2, mut x3) = (w[0], w[1], w[2], w[3]);
+                    let sum = x0 + rf.v2 * x1 + rf.v3 * x2;
+                    x0 -= sum * rf.tau;
+                    x1 -= sum * t2;
+                    x2 -= sum * t3;
+                    let sum = x1 + rg.v2 * x2 + rg.v3 * x3;
+                    x1 -= sum * rg.tau;
+                    x2 -= sum * g2;
+                    x3 -= sum * g3;
+                    w[0] = x0;
+                    w[1] = x1;
+                    w[2] = x2;
+                    w[3] = x3;
+                }
+                s += 2;
+                continue;
+            }
+            s += 1;
+            if rf.three {
+                let t3 = rf.tau * rf.v3;
+                for col in tile.chunks_exact_mut(ld) {
+                    let w = &mut col[r..r + 3];
+                    let sum = w[0] + rf.v2 * w[1] + rf.v3 * w[2];
+                    w[0] -= sum * rf.tau;
+                    w[1] -= sum * t2;
+                    w[2] -= sum * t3;
+                }
+            } else {
+                for col in tile.chunks_exact_mut(ld) {
+                    let w = &mut col[r..r + 2];
+                    let sum = w[0] + rf.v2 * w[1];
+                    w[0] -= sum * rf.tau;
+                    w[1] -= sum * t2;
+                }
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Francis double-shift QR (DLAHQR with WANTT = WANTZ = true).
+
+/// Double-shift QR iteration on the upper Hessenberg `h` (n×n, column-major) with the
+/// transformations accumulated into the columns of `z` (nz×n). Returns the sweeps.
+fn hessenberg_qr_real(
+    h: &mut [f64],
+    n: usize,
+    z: &mut [f64],
+    nz: usize,
+) -> Result<usize, HinfError> {
+    if n == 0 {
+        return Ok(0);
+    }
+    // clear out the trash below the first subdiagonal
+    for j in 0..n {
+        for i in (j + 2)..n {
+            h[i + j * n] = 0.0;
+        }
+    }
+    if n == 1 {
+        return Ok(0);
+    }
+    const DAT1: f64 = 0.75;
+    const DAT2: f64 = -0.4375;
+    const KEXSH: usize = 10;
+    let ulp = EPS;
+    let smlnum = SAFMIN * (n as f64 / ulp);
+    let itmax = 30 * n.max(10);
+    let ix = |i: usize, j: usize| i + j * n;
+    let mut total = 0usize;
+    let mut kdefl = 0usize;
+    // active block is rows/columns l..=i; i decreases by 1 or 2 at each deflation
+    let mut i_top: isize = n as isize - 1;
+    while i_top >= 0 {
+        let i = i_top as usize;
+        let mut l = 0usize;
+        loop {
+            // look for a single small subdiagonal element (Ahues–Tisseur criterion)
+            let mut k = i;
+            while k > l {
+                let hkk1 = h[ix(k, k - 1)].abs();
+                if hkk1 <= smlnum {
+                    break;
+                }
+                let mut tst = h[ix(k - 1, k - 1)].abs() + h[ix(k, k)].abs();
+                if tst == 0.0 {
+                    if k >= 2 {
+                        tst += h[ix(k - 1, k - 2)].abs();
+                    }
+                    if k + 1 < n {
+                        tst += h[ix(k + 1, k)].abs();
+                    }
+                }
+                if hkk1 <= ulp * tst {
+                    let hk1k = h[ix(k - 1, k)].abs();
+                    let ab = hkk1.max(hk1k);
+                    let ba = hkk1.min(hk1k);
+                    let hkk = h[ix(k, k)].abs();
+                    let dd = (h[ix(k - 1, k - 1)] - h[ix(k, k)]).abs();
+                    let aa = hkk.max(dd);
+                    let bb = hkk.min(dd);
+                    let s = aa + ab;
+                    if ba * (ab / s) <= smlnum.max(ulp * (bb * (aa / s))) {
+                        break;
+                    }
+                }
+                k -= 1;
+            }
+            l = k;
+            if l > 0 {
+                h[ix(l, l - 1)] = 0.0;
+            }
+            // a block of order 1 or 2 has split off at the bottom
+            if l + 1 >= i {
+                break;
+            }
+            total += 1;
+            if total > itmax {
+                return Err(HinfError::NoConvergence(format!(
+                    "real_schur: double-shift QR did not converge in {itmax} sweeps (n = {n}, {} eigenvalues not found)",
+                    i + 1
+                )));
+            }
+            kdefl += 1;
+            // shifts: Francis double shift, or an exceptional shift every KEXSH iterations
+            let (mut h11, mut h12, mut h21, mut h22);
+            if kdefl.is_multiple_of(2 * KEXSH) {
+                let s = h[ix(i, i - 1)].abs() + h[ix(i - 1, i - 2)].abs();
+                h11 = DAT1 * s + h[ix(i, i)];
+                h12 = DAT2 * s;
+                h21 = s;
+                h22 = h11;
+            } else if kdefl.is_multiple_of(KEXSH) {
+                let s = h[ix(l + 1, l)].abs() + h[ix(l + 2, l + 1)].abs();
+                h11 = DAT1 * s + h[ix(l, l)];
+                h12 = DAT2 * s;
+                h21 = s;
+                h22 = h11;
+            } else {
+                h11 = h[ix(i - 1, i - 1)];
+                h21 = h[ix(i, i - 1)];
+                h12 = h[ix(i - 1, i)];
+                h22 = h[ix(i, i)];
+            }
+            let s = h11.abs() + h12.abs() + h21.abs() + h22.abs();
+            let (rt1r, rt1i, rt2r, rt2i);
+            if s == 0.0 {
+                rt1r = 0.0;
+                rt1i = 0.0;
+                rt2r = 0.0;
+                rt2i = 0.0;
+            } else {
+                h11 /= s;
+                h21 /= s;
+                h12 /= s;
+                h22 /= s;
+                let tr = (h11 + h22) / 2.0;
+                let det = (h11 - tr) * (h22 - tr) - h12 * h21;
+                let rtdisc = det.abs().sqrt();
+                if det >= 0.0 {
+                    // complex-conjugate shifts
+                    rt1r = tr * s;
+                    rt2r = rt1r;
+                    rt1i = rtdisc * s;
+                    rt2i = -rt1i;
+                } else {
+                    // real shifts: use the one closer to h22 twice
+                    let a1 = tr + rtdisc;
+                    let a2 = tr - rtdisc;
+                    let r = if (a1 - h22).abs() <= (a2 - h22).abs() {
+                        a1 * s
+                    } else {
+                        a2 * s
+                    };
+                    rt1r = r;
+                    rt2r = r;
+                    rt1i = 0.0;
+                    rt2i = 0.0;
+                }
+            }
+            // look for two consecutive small subdiagonal elements
+            let mut v = [0.0f64; 3];
+            let mut m = i - 2;
+            loop {
+                let hmm = h[ix(m, m)];
+                let h21s0 = h[ix(m + 1, m)];
+                let s = (hmm - rt2r).abs() + rt2i.abs() + h21s0.abs();
+                let h21s = h21s0 / s;
+                v[0] =
+                    h21s * h[ix(m, m + 1)] + (hmm - rt1r) * ((hmm - rt2r) / s) - rt1i * (rt2i / s);
+                v[1] = h21s * (hmm + h[ix(m + 1, m + 1)] - rt1r - rt2r);
+                v[2] = h21s * h[ix(m + 2, m + 1)];
+                let s = v[0].abs() + v[1].abs() + v[2].abs();
+                v[0] /= s;
+                v[1] /= s;
+                v[2] /= s;
+                if m == l {
+                    break;
+                }
+                let h00 = h[ix(m, m - 1)].abs() * (v[1].abs() + v[2].abs());
+                let h01 = ulp
+                    * v[0].abs()
+                    * (h[ix(m - 1, m - 1)].abs() + hmm.abs() + h[ix(m + 1, m + 1)].abs());
+                if h00 <= h01 {
+                    break;
+                }
+                m -= 1;
+            }
+            // double-shift QR sweep: introduce the bulge at m and chase it down to i, in
+            // groups of up to GROUP steps. Inside a group the reflectors are applied at
+            // once only to the window rows/columns k0..k1+2 they are computed from; the
+            // updates of the columns right of the window (from the left), of the rows
+            // above it and of Z (from the right) are deferred to the end of the group and
+            // applied column by column / in row tiles, all reflectors of the group at a
+            // time. Every entry receives the same operations in the same order as in
+            // DLAHQR, so the result is identical; only the memory traffic is smaller.
+            let mut k0 = m;
+            let mut pending_z: Option<(usize, Refl)> = None;
+            while k0 < i {
+                let k1 = (k0 + GROUP).min(i);
+                let jwin = (k1 + 2).min(n);
+                let mut refls = [Refl::default(); GROUP];
+                for k in k0..k1 {
+                    let nr = 3.min(i - k + 1);
+                    if k > m {
+                        v[..nr].copy_from_slice(&h[ix(k, k - 1)..ix(k, k - 1) + nr]);
+                    }
+                    let t1 = {
+                        let (alpha, x) = v.split_at_mut(1);
+                        dlarfg(&mut alpha[0], &mut x[..nr - 1])
+                    };
+                    if k > m {
+                        h[ix(k, k - 1)] = v[0];
+                        h[ix(k + 1, k - 1)] = 0.0;
+                        if k + 1 < i {
+                            h[ix(k + 2, k - 1)] = 0.0;
+                        }
+                    } else if m > l {
+                        // instead of h(k,k-1) = -h(k,k-1): avoids a bug when v2, v3 underflow
+                        h[ix(k, k - 1)] *= 1.0 - t1;
+                    }
+                    let rf = Refl {
+                        v2: v[1],
+                        v3: if nr == 3 { v[2] } else { 0.0 },
+                        tau: t1,
+                        three: nr == 3,
+                    };
+                    refls[k - k0] = rf;
+                    let imax = (k + 3).min(i) + 1;
+                    if rf.three {
+                        refl3u_rows(h, n, k, k, jwin, rf);
+                        refl3_cols(h, n, k, 0, imax, [1.0, rf.v2, rf.v3], t1);
+                        // Z (never read by the iteration) is updated two steps at a time
+                        match pending_z.take() {
+                            Some((kp, rp)) if kp + 1 == k => {
+                                refl3u_pair_cols(z, nz, nz, kp, rp, rf)
+                            }
+                            Some((kp, rp)) => {
+                                refl3_cols(z, nz, kp, 0, nz, [1.0, rp.v2, rp.v3], rp.tau);
+                                pending_z = Some((k, rf));
+                            }
+                            None => pending_z = Some((k, rf)),
+                        }
+                    } else {
+                        refl2_rows(h, n, k, k, jwin, rf.v2, t1);
+                        refl2_cols(h, n, k, 0, imax, rf.v2, t1);
+                        if let Some((kp, rp)) = pending_z.take() {
+                            refl3_cols(z, nz, kp, 0, nz, [1.0, rp.v2, rp.v3], rp.tau);
+                        }
+                        refl2_cols(z, nz, k, 0, nz, rf.v2, t1);
+                    }
+                }
+                defer_left(h, n, k0, jwin, n, &refls[..k1 - k0]);
+                k0 = k1;
+            }
+            if let Some((kp, rp)) = pending_z.take() {
+                refl3_cols(z, nz, kp, 0, nz, [1.0, rp.v2, rp.v3], rp.tau);
+            }
+        }
+        if l + 1 == i {
+            // a 2×2 block has converged: standardize it (DLANV2) and apply the rotation
+            let p = i - 1;
+            let ([a, b, c, d], cs, sn) = dlanv2(h[ix(p, p)], h[ix(p, i)], h[ix(i, p)], h[ix(i, i)]);
+            h[ix(p, p)] = a;
+            h[ix(p, i)] = b;
+            h[ix(i, p)] = c;
+            h[ix(i, i)] = d;
+            rot_rows(h, n, p, i + 1, n, cs, sn);
+            rot_cols(h, n, p, 0, p, cs, sn);
+            rot_cols(z, nz, p, 0, nz, cs, sn);
+        }
+        kdefl = 0;
+        i_top = l as isize - 1;
+    }
+    Ok(total)
+}
+
+// ---------------------------------------------------------------------------------------
+// Householder reduction to Hessenberg form (DGEHRD / DLAHR2 / DGEHD2) and the orthogonal
+// factor (DORGHR).
+
+/// Panel width of the blocked Hessenberg reduction.
+const HESS_NB: usize = 32;
+/// Below this order of the trailing matrix the reduction is unblocked (LAPACK's NX).
+const HESS_NX: usize = 64;
+
+/// Unblocked reduction of the columns k0..n−2 of `a` (n×n, column-major) to Hessenberg
+/// form (LAPACK DGEHD2): reflector k annihilates a[k+2.., k]; its vector (unit first
+/// entry implied) is stored in a[k+2.., k] and τ in `tau[k]`.
+fn gehd2(a: &mut [f64], n: usize, k0: usize, tau: &mut [f64]) {
+    let mut y = vec![0.0f64; n];
+    for k in k0..n.saturating_sub(2) {
+        let t = {
+            let col = &mut a[k * n..(k + 1) * n];
+            let (head, tail) = col.split_at_mut(k + 2);
+            dlarfg(&mut head[k + 1], tail)
+        };
+        tau[k] = t;
+        if t == 0.0 {
+            continue;
+        }
+        let beta = a[(k + 1) + k * n];
+        a[(k + 1) + k * n] = 1.0;
+        let (left, right) = a.split_at_mut((k + 1) * n);
+        let v = &left[k * n + k + 1..(k + 1) * n];
+        // right: A[:, k+1..] ← A (I − τ v vᵀ): y = A[:, k+1..] v, A[:, j] −= τ v_j y
+        y.iter_mut().for_each(|x| *x = 0.0);
+        for (col, &vj) in right.chunks_exact(n).zip(v) {
+            for (yi, &c) in y.iter_mut().zip(col) {
+                *yi += vj * c;
+            }
+        }
+        for (col, &vj) in right.chunks_exact_mut(n).zip(v) {
+            let f = t * vj;
+            for (c, &yi) in col.iter_mut().zip(&y) {
+                *c -= f * yi;
+            }
+        }
+        // left: A[k+1.., k+1..] ← (I − τ v vᵀ) A
+        for col in right.chunks_exact_mut(n) {
+            let c = &mut col[k + 1..];
+            let w: f64 = c.iter().zip(v).map(|(x, y)| x * y).sum();
+            let f = t * w;
+            for (ci, &vi) in c.iter_mut().zip(v) {
+                *ci -= f * vi;
+            }
+        }
+        a[(k + 1) + k * n] = beta;
+    }
+}
+
+/// The panel reflectors i..i+ib as a dense (n−i−1)×ib matrix V (unit diagonal, zeros
+/// above), rows i+1..n of the reduced `a`.
+fn panel_v(a: &DMatrix<f64>, i: usize, ib: usize) -> DMatrix<f64> {
+    let n = a.nrows();
+    let m = n - i - 1;
+    DMatrix::from_fn(m, ib, |r, q| match r.cmp(&q) {
+        std::cmp::Ordering::Less => 0.0,
+        std::cmp::Ordering::Equal => 1.0,
+        std::cmp::Ordering::Greater => a[(i + 1 + r, i + q)],
+    })
+}
+
+/// Reduces the panel columns i..i+ib of `a` (LAPACK DLAHR2, 0-based): returns Y (n×ib)
+/// and T (ib×ib) with `A ← (I − V T Vᵀ)ᵀ A (I − V T Vᵀ)` restricted as in DLAHR2 (the
+/// right update `A − Y Vᵀ` of the columns beyond the panel and the left update of the
+/// trailing columns are left to the caller). τ are stored in `tau[i..i+ib]`.
+fn lahr2(
+    a: &mut DMatrix<f64>,
+    i: usize,
+    ib: usize,
+    tau: &mut [f64],
+) -> (DMatrix<f64>, DMatrix<f64>) {
+    let n = a.nrows();
+    let mut y = DMatrix::<f64>::zeros(n, ib);
+    let mut t = DMatrix::<f64>::zeros(ib, ib);
+    let mut w = vec![0.0f64; ib];
+    let mut ei = 0.0;
+    for jj in 0..ib {
+        let p = i + jj;
+        if jj > 0 {
+            // A[i+1.., p] −= Y[i+1.., 0..jj] · A[p, i..p]ᵀ
+            for q in 0..jj {
+                let f = a[(p, i + q)];
+                if f != 0.0 {
+                    for r in (i + 1)..n {
+                        a[(r, p)] -= y[(r, q)] * f;
+                    }
+                }
+            }
+            // b = A[i+1.., p] ← (I − V Tᵀ Vᵀ) b, V = reflectors 0..jj (rows i+1..)
+            for q in 0..jj {
+                // w_q = V[:, q]ᵀ b, V[:, q] has its unit at row i+1+q
+                let mut sum = a[(i + 1 + q, p)];
+                for r in (i + 2 + q)..n {
+                    sum += a[(r, i + q)] * a[(r, p)];
+                }
+                w[q] = sum;
+            }
+            // w ← Tᵀ w (T upper triangular)
+            for q in (0..jj).rev() {
+                let mut sum = 0.0;
+                for r in 0..=q {
+                    sum += t[(r, q)] * w[r];
+                }
+                w[q] = sum;
+            }
+            // b −= V w
+            for q in 0..jj {
+                let f = w[q];
+                a[(i + 1 + q, p)] -= f;
+                for r in (i + 2 + q)..n {
+                    let vr = a[(r, i + q)];
+                    a[(r, p)] -= vr * f;
+                }
+            }
+            a[(p, p - 1)] = ei;
+        }
+        // reflector annihilating A[p+2.., p]
+        let tp = {
+            let col = &mut a.as_mut_slice()[p * n..(p + 1) * n];
+            let (head, tail) = col.split_at_mut(p + 2);
+            dlarfg(&mut head[p + 1], tail)
+        };
+        tau[p] = tp;
+        ei = a[(p + 1, p)];
+        a[(p + 1, p)] = 1.0;
+        let v: Vec<f64> = a.as_slice()[p * n + p + 1..(p + 1) * n].to_vec();
+        // Y[i+1.., jj] = A[i+1.., p+1..] v
+        {
+            let asl = a.as_slice();
+            let ycol = &mut y.as_mut_slice()[jj * n..(jj + 1) * n];
+            for (c, &vj) in v.iter().enumerate() {
+                if vj != 0.0 {
+                    let col = &asl[(p + 1 + c) * n..(p + 2 + c) * n];
+                    for r in (i + 1)..n {
+                        ycol[r] += vj * col[r];
+                    }
+                }
+            }
+        }
+        // tcol = V[p+1.., 0..jj]ᵀ v = A[p+1.., i..p]ᵀ v
+        let mut tcol = vec![0.0f64; jj];
+        for (q, tq) in tcol.iter_mut().enumerate() {
+            let col = &a.as_slice()[(i + q) * n + p + 1..(i + q + 1) * n];
+            *tq = col.iter().zip(&v).map(|(x, y)| x * y).sum();
+        }
+        // Y[i+1.., jj] −= Y[i+1.., 0..jj] tcol; Y[i+1.., jj] *= τ
+        for (q, &tq) in tcol.iter().enumerate() {
+            if tq != 0.0 {
+                for r in (i + 1)..n {
+                    let yq = y[(r, q)];
+                    y[(r, jj)] -= yq * tq;
+                }
+            }
+        }
+        for r in (i + 1)..n {
+            y[(r, jj)] *= tp;
+        }
+        // T[0..jj, jj] = −τ T[0..jj, 0..jj] tcol; T[jj, jj] = τ
+        for r in 0..jj {
+            let mut sum = 0.0;
+            for q in r..jj {
+                sum += t[(r, q)] * tcol[q];
+            }
+            t[(r, jj)] = -tp * sum;
+        }
+        t[(jj, jj)] = tp;
+    }
+    a[(i + ib, i + ib - 1)] = ei;
+    // Y[0..=i, :] = A[0..=i, i+1..] · V · T
+    let vd = panel_v(a, i, ib);
+    let mut ytop = DMatrix::<f64>::zeros(i + 1, ib);
+    ytop.gemm(1.0, &a.view((0, i + 1), (i + 1, n - i - 1)), &vd, 0.0);
+    let ytop = ytop * &t;
+    y.view_mut((0, 0), (i + 1, ib)).copy_from(&ytop);
+    (y, t)
+}
+
+/// Householder reduction `A = Q H Qᵀ` to upper Hessenberg form with Q formed explicitly
+/// (LAPACK DGEHRD with DLAHR2 panels of [`HESS_NB`] columns and DGEHD2 for the last
+/// [`HESS_NX`] columns, then DORGHR by blocked backward accumulation). Returns (Q, H).
+fn hessenberg_q(a: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+    let n = a.nrows();
+    let mut h = a.clone();
+    let mut tau = vec![0.0f64; n];
+    let mut panels: Vec<(usize, usize, DMatrix<f64>)> = Vec::new();
+    let mut i = 0usize;
+    while n >= HESS_NX && i + HESS_NX < n {
+        let ib = HESS_NB.min(n - 2 - i);
+        let (y, t) = lahr2(&mut h, i, ib, &mut tau);
+        let vd = panel_v(&h, i, ib);
+        // right update: A[0..=i, i+1..] −= Y[0..=i]·V[i+1..]ᵀ, A[i+1.., i+ib..] −= Y[i+1..]·V[i+ib..]ᵀ
+        let vdt = vd.transpose();
+        {
+            let mut top = h.view_mut((0, i + 1), (i + 1, n - i - 1));
+            top.gemm(-1.0, &y.rows(0, i + 1), &vdt, 1.0);
+        }
+        {
+            let m2 = n - i - ib;
+            let mut rest = h.view_mut((i + 1, i + ib), (n - i - 1, m2));
+            rest.gemm(
+                -1.0,
+                &y.rows(i + 1, n - i - 1),
+                &vdt.columns(ib - 1, m2),
+                1.0,
+            );
+        }
+        // left update of the trailing columns: C ← (I − V Tᵀ Vᵀ) C, C = A[i+1.., i+ib..]
+        {
+            let m2 = n - i - ib;
+            let mut wm = DMatrix::<f64>::zeros(ib, m2);
+            wm.gemm(1.0, &vdt, &h.view((i + 1, i + ib), (n - i - 1, m2)), 0.0);
+            let wm = t.transpose() * wm;
+            let mut c = h.view_mut((i + 1, i + ib), (n - i - 1, m2));
+            c.gemm(-1.0, &vd, &wm, 1.0);
+        }
+        panels.push((i, ib, t));
+        i += ib;
+    }
+    gehd2(h.as_mut_slice(), n, i, &mut tau);
+    // Q = H_0 H_1 … H_{n−3}, accumulated backwards
+    let mut q = DMatrix::<f64>::identity(n, n);
+    {
+        let qs = q.as_mut_slice();
+        let hs = h.as_slice();
+        for k in (i..n.saturating_sub(2)).rev() {
+            let tk = tau[k];
+            if tk == 0.0 {
+                continue;
+            }
+            let v = &hs[k * n + k + 2..(k + 1) * n];
+            for col in qs[(k + 1) * n..].chunks_exact_mut(n) {
+                let c = &mut col[k + 1..];
+                let w = c[0] + c[1..].iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
+                let f = tk * w;
+                c[0] -= f;
+                for (ci, &vi) in c[1..].iter_mut().zip(v) {
+                    *ci -= f * vi;
+                }
+            }
+        }
+    }
+    for (i, ib, t) in panels.iter().rev() {
+        let (i, ib) = (*i, *ib);
+        let vd = panel_v(&h, i, ib);
+        let m = n - i - 1;
+        let mut wm = DMatrix::<f64>::zeros(ib, m);
+        wm.gemm(1.0, &vd.transpose(), &q.view((i + 1, i + 1), (m, m)), 0.0);
+        let wm = t * wm;
+        let mut c = q.view_mut((i + 1, i + 1), (m, m));
+        c.gemm(-1.0, &vd, &wm, 1.0);
+    }
+    // H: zero below the first subdiagonal
+    for j in 0..n {
+        for r in (j + 2)..n {
+            h[(r, j)] = 0.0;
+        }
+    }
+    (q, h)
+}
+
+/// Real Schur decomposition of a real square matrix (no balancing).
+///
+/// # Purpose
+/// Computes `A = Z T Zᵀ` with Z orthogonal and T upper quasi-triangular in standard form:
+/// 1×1 diagonal blocks hold the real eigenvalues, standardized 2×2 blocks `[a b; c a]`
+/// (b·c < 0) the complex-conjugate pairs `a ± i·sqrt(|b c|)`; entries below the first
+/// subdiagonal are exactly zero. No balancing is done: the caller balances (e.g.
+/// [`crate::decomp::balance`]) if needed.
+///
+/// # Method
+/// 1. Householder reduction to upper Hessenberg form with the orthogonal factor formed
+///    explicitly (Golub & Van Loan Alg. 7.4.2): for n < 64 nalgebra's `Hessenberg`
+///    (unblocked, as LAPACK DGEHD2 / DORG2R); for n ≥ 64 the blocked LAPACK DGEHRD
+///    (DLAHR2 panels of 32 columns, the trailing updates `A − Y Vᵀ` and
+///    `(I − V T Vᵀ)ᵀ A` as matrix products, DGEHD2 for the last 64 columns) and DORGHR
+///    by backward accumulation of the compact WY blocks `I − V T Vᵀ`.
+/// 2. Francis implicit double-shift QR iteration as in LAPACK DLAHQR (Golub & Van Loan
+///    §7.5): 3×3 Householder reflectors chase a small bulge; a sweep starts at the row
+///    where two consecutive subdiagonal entries are small; subdiagonal entries are set to
+///    zero by the conservative Ahues–Tisseur deflation test; exceptional shifts are used
+///    at the 10th and 20th iteration of an active block (and every 10 iterations after);
+///    every transformation is also applied to the whole of T (WANTT) and accumulated into
+///    Z (WANTZ). Each converged 2×2 block is put into standard form by LAPACK DLANV2 and
+///    the rotation is applied to the rest of T and to Z; a 2×2 block with real
+///    eigenvalues is split into two 1×1 blocks. All inner loops run over column-major
+///    slices; the left updates of the columns right of the bulge are applied 32 steps at a
+///    time in column tiles and the accumulation into Z two steps at a time, which gives
+///    the same arithmetic in the same order with less memory traffic.
+///
+/// Backward error: the computed T and Z satisfy `‖A − Z T Zᵀ‖_F ≈ O(n)·eps·‖A‖_F` and
+/// `‖ZᵀZ − I‖ ≈ O(n)·eps`.
+///
+/// # References
+/// LAPACK DGEHRD, DLAHR2, DGEHD2, DORGHR, DLAHQR, DLANV2; Golub & Van Loan, *Matrix Computations*, 4th
+/// ed., §7.4–7.5; M. Ahues, F. Tisseur, LAWN 122 (1997).
+///
+/// # Errors
+/// [`HinfError::Dimension`] for non-square input, [`HinfError::InvalidArgument`] for
+/// non-finite entries, [`HinfError::NoConvergence`] if more than `30·max(n, 10)` QR
+/// sweeps are needed in total (the iteration never loops endlessly).
+pub fn real_schur(a: &DMatrix<f64>) -> Result<RealSchur, HinfError> {
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(HinfError::Dimension(format!(
+            "real_schur: matrix is {} x {}, must be square",
+            n,
+            a.ncols()
+        )));
+    }
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(HinfError::InvalidArgument(
+            "real_schur: matrix has non-finite entries".into(),
+        ));
+    }
+    if n <= 1 {
+        return Ok(RealSchur {
+            t: a.clone(),
+            z: DMatrix::identity(n, n),
+            sweeps: 0,
+        });
+    }
+    let (mut z, mut t) = if n < HESS_NX {
+        nalgebra::linalg::Hessenberg::new(a.clone()).unpack()
+    } else {
+        hessenberg_q(a)
+    };
+    let sweeps = hessenberg_qr_real(t.as_mut_slice(), n, z.as_mut_slice(), n)?;
+    Ok(RealSchur { t, z, sweeps })
+}
+
+/// Eigenvalues read from a quasi-triangular T in standard form, in diagonal order.
+///
+/// # Purpose
+/// A 1×1 block `t_kk` gives the real eigenvalue `t_kk`; a 2×2 block `[a b; c a]` (c ≠ 0)
+/// gives the pair `a ± i·sqrt(|b c|)`, the one with positive imaginary part first. A
+/// 2×2 block that is not standardized is handled through DLANV2 (its eigenvalues may then
+/// be real). A non-square T is read on its leading `min(rows, cols)` square part.
+///
+/// # Method
+/// A block starts at k and is 2×2 when `t_{k+1,k} ≠ 0`; its eigenvalues are those of the
+/// DLANV2 standard form (for a standardized block this is exactly `a ± i·sqrt(|b|)·sqrt(|c|)`).
+///
+/// # Errors
+/// None.
+pub fn schur_eigenvalues(t: &DMatrix<f64>) -> Vec<C64> {
+    let n = t.nrows().min(t.ncols());
+    let mut out = Vec::with_capacity(n);
+    let mut k = 0;
+    while k < n {
+        if k + 1 < n && t[(k + 1, k)] != 0.0 {
+            let (e1, e2) = eig2(t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)]);
+            out.push(e1);
+            out.push(e2);
+            k += 2;
+        } else {
+            out.push(C64::new(t[(k, k)], 0.0));
+            k += 1;
+        }
+    }
+    out
+}
+
+// ---------------------------------------------------------------------------------------
+// Small Sylvester equations (DLASY2) and block swapping (DLAEXC).
+
+/// Solves the m×m system (m ≤ 4, column-major with leading dimension 4) `M x = scale·b`
+/// by Gaussian elimination with complete pivoting (as in LAPACK DLASY2). Pivots smaller
+/// than `smin` are replaced by `smin` and reported by the returned flag; `scale ≤ 1` is
+/// chosen to avoid overflow.
+fn solve_small(mut mm: [f64; 16], m: usize, mut b: [f64; 4], smin: f64) -> ([f64; 4], f64, bool) {
+    let mut perturbed = false;
+    let mut jpiv = [0usize, 1, 2, 3];
+    for i in 0..m {
+        let mut xmax = 0.0;
+        let (mut ipsv, mut jpsv) = (i, i);
+        for jp in i..m {
+            for ip in i..m {
+                if mm[ip + 4 * jp].abs() >= xmax {
+                    xmax = mm[ip + 4 * jp].abs();
+                    ipsv = ip;
+                    jpsv = jp;
+                }
+            }
+        }
+        if ipsv != i {
+            for j in 0..4 {
+                mm.swap(ipsv + 4 * j, i + 4 * j);
+            }
+            b.swap(ipsv, i);
+        }
+        if jpsv != i {
+            for r in 0..4 {
+                mm.swap(r + 4 * jpsv, r + 4 * i);
+            }
+        }
+        jpiv[i] = jpsv;
+        if mm[i + 4 * i].abs() < smin {
+            perturbed = true;
+            mm[i + 4 * i] = smin;
+        }
+        for j in (i + 1)..m {
+            mm[j + 4 * i] /= mm[i + 4 * i];
+            b[j] -= mm[j + 4 * i] * b[i];
+            for k in (i + 1)..m {
+                mm[j + 4 * k] -= mm[j + 4 * i] * mm[i + 4 * k];
+            }
+        }
+    }
+    let f = match m {
+        1 => 1.0,
+        2 => 2.0,
+        _ => 8.0,
+    };
+    let mut scale = 1.0;
+    if (0..m).any(|i| (f * SMLNUM) * b[i].abs() > mm[i + 4 * i].abs()) {
+        let bmax = b[..m].iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        scale = (1.0 / f) / bmax;
+        b.iter_mut().for_each(|v| *v *= scale);
+    }
+    let mut x = [0.0f64; 4];
+    for k in (0..m).rev() {
+        let temp = 1.0 / mm[k + 4 * k];
+        x[k] = b[k] * temp;
+        for j in (k + 1)..m {
+            x[k] -= (temp * mm[k + 4 * j]) * x[j];
+        }
+    }
+    for k in (0..m.saturating_sub(1)).rev() {
+        if jpiv[k] != k {
+            x.swap(k, jpiv[k]);
+        }
+    }
+    (x, scale, perturbed)
+}
+
+/// Solves `op(TL)·X + sgn·X·TR = scale·B` for X (n1×n2, n1, n2 ∈ {1, 2}) as in LAPACK
+/// DLASY2 (op(TL) = TLᵀ if `trans_l`). TL and TR are read from column-major slices with
+/// leading dimensions `ldl`, `ldr`; B and the returned X use leading dimension 2.
+/// Returns `(X, scale, perturbed)`.
+#[allow(clippy::too_many_arguments)]
+fn sylv_small(
+    tl: &[f64],
+    ldl: usize,
+    n1: usize,
+    trans_l: bool,
+    tr: &[f64],
+    ldr: usize,
+    n2: usize,
+    sgn: f64,
+    b: [f64; 4],
+    smin: f64,
+) -> ([f64; 4], f64, bool) {
+    let m = n1 * n2;
+    let opl = |i: usize, k: usize| {
+        if trans_l {
+            tl[k + i * ldl]
+        } else {
+            tl[i + k * ldl]
+        }
+    };
+    let mut mm = [0.0f64; 16];
+    let mut rhs = [0.0f64; 4];
+    for j in 0..n2 {
+        for i in 0..n1 {
+            let p = i + j * n1;
+            for k in 0..n1 {
+                mm[p + 4 * (k + j * n1)] += opl(i, k);
+            }
+            for k in 0..n2 {
+                mm[p + 4 * (i + k * n1)] += sgn * tr[k + j * ldr];
+            }
+            rhs[p] = b[i + 2 * j];
+        }
+    }
+    let (xv, scale, perturbed) = solve_small(mm, m, rhs, smin);
+    let mut x = [0.0f64; 4];
+    for j in 0..n2 {
+        for i in 0..n1 {
+            x[i + 2 * j] = xv[i + j * n1];
+        }
+    }
+    (x, scale, perturbed)
+}
+
+/// The smallest allowed pivot of LAPACK DLASY2 for the blocks TL (n1×n1), TR (n2×n2).
+fn dlasy2_smin(tl: &[f64], ldl: usize, n1: usize, tr: &[f64], ldr: usize, n2: usize) -> f64 {
+    if n1 == 1 && n2 == 1 {
+        return SMLNUM;
+    }
+    let mut mx = 0.0f64;
+    for j in 0..n1 {
+        for i in 0..n1 {
+            mx = mx.max(tl[i + j * ldl].abs());
+        }
+    }
+    for j in 0..n2 {
+        for i in 0..n2 {
+            mx = mx.max(tr[i + j * ldr].abs());
+        }
+    }
+    (EPS * mx).max(SMLNUM)
+}
+
+/// Standardizes the 2×2 block at rows/columns (p, p+1) of T (n×n) by DLANV2 and applies
+/// the rotation to the rest of T and to the columns of Q (nq×n).
+fn standardize_block(t: &mut [f64], n: usize, q: &mut [f64], nq: usize, p: usize) {
+    let ix = |i: usize, j: usize| i + j * n;
+    let ([a, b, c, d], cs, sn) = dlanv2(
+        t[ix(p, p)],
+        t[ix(p, p + 1)],
+        t[ix(p + 1, p)],
+        t[ix(p + 1, p + 1)],
+    );
+    t[ix(p, p)] = a;
+    t[ix(p, p + 1)] = b;
+    t[ix(p + 1, p)] = c;
+    t[ix(p + 1, p + 1)] = d;
+    rot_rows(t, n, p, p + 2, n, cs, sn);
+    rot_cols(t, n, p, 0, p, cs, sn);
+    rot_cols(q, nq, p, 0, nq, cs, sn);
+}
+
+/// Swaps the adjacent diagonal blocks T11 (n1×n1, at row j1) and T22 (n2×n2) of the
+/// quasi-triangular T (n×n) by an orthogonal similarity, accumulated into the columns of
+/// Q (nq×n) (LAPACK DLAEXC). Returns `Err(())` (T and Q untouched) if the swap is
+/// rejected by the stability test.
+fn laexc(
+    t: &mut [f64],
+    n: usize,
+    q: &mut [f64],
+    nq: usize,
+    j1: usize,
+    n1: usize,
+    n2: usize,
+) -> Result<(), ()> {
+    let ix = |i: usize, j: usize| i + j * n;
+    if n == 0 || n1 == 0 || n2 == 0 || j1 + n1 >= n {
+        return Ok(());
+    }
+    let j2 = j1 + 1;
+    let j3 = j1 + 2;
+    if n1 == 1 && n2 == 1 {
+        // two 1×1 blocks: one rotation
+        let t11 = t[ix(j1, j1)];
+        let t22 = t[ix(j2, j2)];
+        let (cs, sn) = dlartg(t[ix(j1, j2)], t22 - t11);
+        rot_rows(t, n, j1, j3, n, cs, sn);
+        rot_cols(t, n, j1, 0, j1, cs, sn);
+        t[ix(j1, j1)] = t22;
+        t[ix(j2, j2)] = t11;
+        rot_cols(q, nq, j1, 0, nq, cs, sn);
+        return Ok(());
+    }
+    // at least one 2×2 block: copy the diagonal block of order nd into d (ld 4)
+    let nd = n1 + n2;
+    let mut d = [0.0f64; 16];
+    for j in 0..nd {
+        for i in 0..nd {
+            d[i + 4 * j] = t[ix(j1 + i, j1 + j)];
+        }
+    }
+    let d_orig = d;
+    let dnorm = d.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+    let dnormf = d.iter().fold(0.0f64, |s, v| s.hypot(*v));
+    let thresh = (10.0 * EPS * dnorm).max(SMLNUM);
+    let thresh_strong = (20.0 * EPS * dnormf).max(SMLNUM);
+    // solve T11·X − X·T22 = scale·T12
+    let mut b = [0.0f64; 4];
+    for j in 0..n2 {
+        for i in 0..n1 {
+            b[i + 2 * j] = d[i + 4 * (n1 + j)];
+        }
+    }
+    let smin = dlasy2_smin(&d, 4, n1, &d[n1 + 4 * n1..], 4, n2);
+    let (x, scale, _) = sylv_small(&d, 4, n1, false, &d[n1 + 4 * n1..], 4, n2, -1.0, b, smin);
+    // the reflectors (u, τ) and the rows they act on inside the nd×nd block
+    let mut refls: Vec<([f64; 3], f64, usize)> = Vec::with_capacity(2);
+    match (n1, n2) {
+        (1, 2) => {
+            // (scale, X11, X12)·H = (0, 0, *)
+            let mut u = [scale, x[0], x[2]];
+            let tau = {
+                let (xs, a) = u.split_at_mut(2);
+                dlarfg(&mut a[0], xs)
+            };
+            u[2] = 1.0;
+            refls.push((u, tau, 0));
+        }
+        (2, 1) => {
+            // H·(−X11, −X21, scale)ᵀ = (*, 0, 0)ᵀ
+            let mut u = [-x[0], -x[1], scale];
+            let tau = {
+                let (a, xs) = u.split_at_mut(1);
+                dlarfg(&mut a[0], xs)
+            };
+            u[0] = 1.0;
+            refls.push((u, tau, 0));
+        }
+        _ => {
+            // H2·H1·[−X; scale·I] = [R; 0]
+            let mut u1 = [-x[0], -x[1], scale];
+            let tau1 = {
+                let (a, xs) = u1.split_at_mut(1);
+                dlarfg(&mut a[0], xs)
+            };
+            u1[0] = 1.0;
+            let temp = -tau1 * (x[2] + u1[1] * x[3]);
+            let mut u2 = [-temp * u1[1] - x[3], -temp * u1[2], scale];
+            let tau2 = {
+                let (a, xs) = u2.split_at_mut(1);
+                dlarfg(&mut a[0], xs)
+            };
+            u2[0] = 1.0;
+            refls.push((u1, tau1, 0));
+            refls.push((u2, tau2, 1));
+        }
+    }
+    // perform the swap provisionally on d
+    for &(u, tau, r) in &refls {
+        refl3_rows(&mut d, 4, r, 0, nd, u, tau);
+        refl3_cols(&mut d, 4, r, 0, nd, u, tau);
+    }
+    // weak stability test (DLAEXC): the new (2,1) block must be negligible
+    let weak = match (n1, n2) {
+        (1, 2) => d[2]
+            .abs()
+            .max(d[2 + 4].abs())
+            .max((d[2 + 8] - d_orig[0]).abs()),
+        (2, 1) => d[1].abs().max(d[2].abs()).max((d[0] - d_orig[2 + 8]).abs()),
+        _ => d[2]
+            .abs()
+            .max(d[3].abs())
+            .max(d[2 + 4].abs())
+            .max(d[3 + 4].abs()),
+    };
+    if weak.is_nan() || weak > thresh {
+        return Err(());
+    }
+    // strong stability test (Kågström–Poromaa, as in DTGEX2): transforming the swapped
+    // block with its (2,1) block set to zero back must reproduce the original block
+    let mut e = d;
+    for j in 0..n2 {
+        for i in n2..nd {
+            e[i + 4 * j] = 0.0;
+        }
+    }
+    match (n1, n2) {
+        (1, 2) => e[2 + 8] = d_orig[0],
+        (2, 1) => e[0] = d_orig[2 + 8],
+        _ => {}
+    }
+    for &(u, tau, r) in refls.iter().rev() {
+        refl3_rows(&mut e, 4, r, 0, nd, u, tau);
+        refl3_cols(&mut e, 4, r, 0, nd, u, tau);
+    }
+    let mut res = 0.0f64;
+    for j in 0..nd {
+        for i in 0..nd {
+            res = res.hypot(e[i + 4 * j] - d_orig[i + 4 * j]);
+        }
+    }
+    if res.is_nan() || res > thresh_strong {
+        return Err(());
+    }
+    // accept the swap: apply the transformation to the entire T and to Q
+    for &(u, tau, r) in &refls {
+        refl3_rows(t, n, j1 + r, j1, n, u, tau);
+        refl3_cols(t, n, j1 + r, 0, (j1 + nd).min(n), u, tau);
+        refl3_cols(q, nq, j1 + r, 0, nq, u, tau);
+    }
+    match (n1, n2) {
+        (1, 2) => {
+            t[ix(j3, j1)] = 0.0;
+            t[ix(j3, j2)] = 0.0;
+            t[ix(j3, j3)] = d_orig[0];
+        }
+        (2, 1) => {
+            t[ix(j1, j1)] = d_orig[2 + 8];
+            t[ix(j2, j1)] = 0.0;
+            t[ix(j3, j1)] = 0.0;
+        }
+        _ => {
+            t[ix(j3, j1)] = 0.0;
+            t[ix(j3, j2)] = 0.0;
+            t[ix(j3 + 1, j1)] = 0.0;
+            t[ix(j3 + 1, j2)] = 0.0;
+        }
+    }
+    // re-standardize the new 2×2 blocks
+    if n2 == 2 {
+        standardize_block(t, n, q, nq, j1);
+    }
+    if n1 == 2 {
+        standardize_block(t, n, q, nq, j1 + n2);
+    }
+    Ok(())
+}
+
+/// Which swap of [`trexc_up`] was rejected: (row of the upper block, its order, order of
+/// the lower block).
+type RejectedSwap = (usize, usize, usize);
+
+/// Moves the diagonal block starting at row `ifst` up to row `ilst` (≤ ifst) by adjacent
+/// swaps (LAPACK DTREXC, upward direction). Returns the final row, or the rejected swap.
+fn trexc_up(
+    t: &mut [f64],
+    n: usize,
+    q: &mut [f64],
+    nq: usize,
+    ifst: usize,
+    ilst: usize,
+) -> Result<usize, RejectedSwap> {
+    let sub = |t: &[f64], i: usize| t[(i + 1) + i * n]; // t(i+1, i)
+    let mut ifst = ifst;
+    let mut ilst = ilst;
+    if ifst > 0 && sub(t, ifst - 1) != 0.0 {
+        ifst -= 1;
+    }
+    if ilst > 0 && sub(t, ilst - 1) != 0.0 {
+        ilst -= 1;
+    }
+    let mut nbf = if ifst + 1 < n && sub(t, ifst) != 0.0 {
+        2
+    } else {
+        1
+    };
+    let mut here = ifst;
+    while here > ilst {
+        let mut nbnext = if here >= 2 && sub(t, here - 2) != 0.0 {
+            2
+        } else {
+            1
+        };
+        if nbf == 1 || nbf == 2 {
+            laexc(t, n, q, nq, here - nbnext, nbnext, nbf)
+                .map_err(|_| (here - nbnext, nbnext, nbf))?;
+            here -= nbnext;
+            // did the 2×2 block split into two 1×1 blocks?
+            if nbf == 2 && sub(t, here) == 0.0 {
+                nbf = 3;
+            }
+        } else {
+            // two 1×1 blocks, swapped individually
+            laexc(t, n, q, nq, here - nbnext, nbnext, 1).map_err(|_| (here - nbnext, nbnext, 1))?;
+            if nbnext == 1 {
+                laexc(t, n, q, nq, here, 1, 1).map_err(|_| (here, 1, 1))?;
+                here -= 1;
+            } else {
+                if sub(t, here - 1) == 0.0 {
+                    nbnext = 1;
+                }
+                if nbnext == 2 {
+                    laexc(t, n, q, nq, here - 1, 2, 1).map_err(|_| (here - 1, 2, 1))?;
+                } else {
+                    laexc(t, n, q, nq, here, 1, 1).map_err(|_| (here, 1, 1))?;
+                    laexc(t, n, q, nq, here - 1, 1, 1).map_err(|_| (here - 1, 1, 1))?;
+                }
+                here -= 2;
+            }
+        }
+    }
+    Ok(here)
+}
+
+/// Checks that T is square, finite and quasi-triangular (zero below the first
+/// subdiagonal, no two consecutive nonzero subdiagonal entries).
+fn check_quasi_triangular(t: &DMatrix<f64>, who: &str) -> Result<(), HinfError> {
+    let n = t.nrows();
+    if t.ncols() != n {
+        return Err(HinfError::Dimension(format!(
+            "{who}: T is {} x {}, must be square",
+            n,
+            t.ncols()
+        )));
+    }
+    if t.iter().any(|x| !x.is_finite()) {
+        return Err(HinfError::InvalidArgument(format!(
+            "{who}: T has non-finite entries"
+        )));
+    }
+    for j in 0..n {
+        for i in (j + 2)..n {
+            if t[(i, j)] != 0.0 {
+                return Err(HinfError::InvalidArgument(format!(
+                    "{who}: T is not quasi-triangular (t[{i},{j}] = {:e} below the first subdiagonal)",
+                    t[(i, j)]
+                )));
+            }
+        }
+        if j + 2 < n && t[(j + 1, j)] != 0.0 && t[(j + 2, j + 1)] != 0.0 {
+            return Err(HinfError::InvalidArgument(format!(
+                "{who}: T is not quasi-triangular (consecutive nonzero subdiagonal entries at columns {j}, {})",
+                j + 1
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Reorder a real Schur form so that the selected eigenvalues lead.
+///
+/// # Purpose
+/// Given `A = Z T Zᵀ` with T quasi-upper-triangular in standard form, computes an
+/// orthogonal Q such that `T ← Qᵀ T Q` is again in standard form with the selected
+/// eigenvalues in the leading k×k block, and `Z ← Z Q`. Returns k. `select` is evaluated
+/// once per 1×1 block (on its real eigenvalue) and once per 2×2 block (on its eigenvalue
+/// with positive imaginary part); a 2×2 block is selected or not as a whole and moves as
+/// a whole. The relative order of the selected blocks (and of the others) is preserved.
+/// Z may have any number of rows (≥ 0); only its columns are transformed. The leading k
+/// columns of Z then span the invariant subspace of A belonging to the selected
+/// eigenvalues.
+///
+/// # Method
+/// LAPACK DTRSEN's ordering loop over DTREXC, which moves a block upwards by swaps of
+/// adjacent 1×1/1×1, 1×2, 2×1 and 2×2 blocks (LAPACK DLAEXC; Bai & Demmel 1993): the
+/// Sylvester equation `T11 X − X T22 = scale·T12` is solved by Gaussian elimination with
+/// complete pivoting (DLASY2), the QR factorization of `[−X; scale·I]` by one or two 3×3
+/// Householder reflectors gives the swapping transformation, which is first applied to
+/// the small diagonal block only; the swap is accepted only if the new (2,1) block is
+/// below `10·eps·max|D|` (DLAEXC's test) and if transforming back the swapped block with
+/// that block set to zero reproduces the original block to `20·eps·‖D‖_F` (the strong
+/// test of Kågström & Poromaa used in LAPACK DTGEX2). The swapped 2×2 blocks are
+/// re-standardized with DLANV2 (a 2×2 block may split into two 1×1 blocks with real
+/// eigenvalues; they keep moving together and count 2 in k, as in DTRSEN).
+///
+/// # References
+/// LAPACK DTRSEN, DTREXC, DLAEXC, DLASY2, DLANV2; Z. Bai, J. W. Demmel, Linear Algebra
+/// Appl. 186 (1993) 73–95; Golub & Van Loan, *Matrix Computations*, 4th ed., §7.6.2.
+///
+/// # Errors
+/// [`HinfError::Dimension`] if T is not square or Z does not have n columns,
+/// [`HinfError::InvalidArgument`] if T has non-finite entries or is not quasi-triangular,
+/// [`HinfError::NoConvergence`] if a swap is rejected by the stability test (eigenvalues
+/// too close, the swap would be unstable); the message names the blocks. T and Z then hold
+/// a valid, partially reordered Schur decomposition.
+pub fn reorder_real_schur(
+    t: &mut DMatrix<f64>,
+    z: &mut DMatrix<f64>,
+    select: impl Fn(C64) -> bool,
+) -> Result<usize, HinfError> {
+    let n = t.nrows();
+    check_quasi_triangular(t, "reorder_real_schur")?;
+    if z.ncols() != n {
+        return Err(HinfError::Dimension(format!(
+            "reorder_real_schur: Z has {} columns, T is {n} x {n}",
+            z.ncols()
+        )));
+    }
+    // evaluate select once per block of the original T
+    let mut sel = vec![false; n];
+    let mut k = 0;
+    while k < n {
+        if k + 1 < n && t[(k + 1, k)] != 0.0 {
+            let (e1, _) = eig2(t[(k, k)], t[(k, k + 1)], t[(k + 1, k)], t[(k + 1, k + 1)]);
+            sel[k] = select(e1);
+            k += 2;
+        } else {
+            sel[k] = select(C64::new(t[(k, k)], 0.0));
+            k += 1;
+        }
+    }
+    let nz = z.nrows();
+    let ts = t.as_mut_slice();
+    let zs = z.as_mut_slice();
+    let mut ks = 0usize;
+    let mut pair = false;
+    for k in 0..n {
+        if pair {
+            pair = false;
+            continue;
+        }
+        if k + 1 < n && ts[(k + 1) + k * n] != 0.0 {
+            pair = true;
+        }
+        if sel[k] {
+            if k != ks {
+                if let Err((r, n1, n2)) = trexc_up(ts, n, zs, nz, k, ks) {
+                    return Err(HinfError::NoConvergence(format!(
+                        "reorder_real_schur: moving the {sz}x{sz} block at row {k} to row {ks}: swap of the {n1}x{n1} block at row {r} with the {n2}x{n2} block at row {} rejected by the stability test (eigenvalues too close; T, Z hold a partially reordered Schur form)",
+                        r + n1,
+                        sz = if pair { 2 } else { 1 }
+                    )));
+                }
+            }
+            ks += if pair { 2 } else { 1 };
+        }
+    }
+    Ok(ks)
+}
+
+/// Solve `Tᵀ Y + Y T = C` in place (C ← Y) for T quasi-upper-triangular in standard form.
+///
+/// # Purpose
+/// The Lyapunov equation in Schur coordinates, the core of the Bartels–Stewart method: if
+/// `A = Z T Zᵀ`, then `Aᵀ X + X A = W` is solved by `C = Zᵀ W Z`, this routine, and
+/// `X = Z Y Zᵀ`. The solution is unique iff `λ_i + λ_j ≠ 0` for all eigenvalues of T.
+///
+/// # Method
+/// Block back-substitution as in LAPACK DTRSYL (TRANA = 'T', TRANB = 'N', ISGN = 1): with
+/// the diagonal blocks of T (1×1 or 2×2) the block `Y_KL` is found column block by column
+/// block, top to bottom, from `T_KKᵀ Y_KL + Y_KL T_LL = C_KL − Σ_{I<K} T_IKᵀ Y_IL −
+/// Σ_{J<L} Y_KJ T_JL`; each small system (order 1, 2 or 4) is solved by Gaussian
+/// elimination with complete pivoting as in LAPACK DLASY2. The sums run over contiguous
+/// columns (the second is applied to the whole column block before its rows are solved).
+/// Cost about n³ flops.
+///
+/// # References
+/// LAPACK DTRSYL, DLASY2; R. H. Bartels, G. W. Stewart, Comm. ACM 15 (1972) 820–826;
+/// Golub & Van Loan, *Matrix Computations*, 4th ed., §7.6.3.
+///
+/// # Errors
+/// [`HinfError::Dimension`] if T is not square or C is not n×n;
+/// [`HinfError::InvalidArgument`] if T or C have non-finite entries or T is not
+/// quasi-triangular; [`HinfError::Singular`] if a pivot of a small system is below
+/// `max(eps·‖T‖₁, SMLNUM)`, i.e. `λ_i + λ_j ≈ 0` for some eigenvalues (the message names
+/// them), or if the solution would overflow. C is then partially overwritten.
+pub fn lyapunov_quasi_triangular(t: &DMatrix<f64>, c: &mut DMatrix<f64>) -> Result<(), HinfError> {
+    const WHO: &str = "lyapunov_quasi_triangular";
+    check_quasi_triangular(t, WHO)?;
+    let n = t.nrows();
+    if c.nrows() != n || c.ncols() != n {
+        return Err(HinfError::Dimension(format!(
+            "{WHO}: C is {} x {}, T is {n} x {n}",
+            c.nrows(),
+            c.ncols()
+        )));
+    }
+    if c.iter().any(|x| !x.is_finite()) {
+        return Err(HinfError::InvalidArgument(format!(
+            "{WHO}: C has non-finite entries"
+        )));
+    }
+    if n == 0 {
+        return Ok(());
+    }
+    let tnorm1 = (0..n)
+        .map(|j| t.column(j).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0f64, f64::max);
+    let smin = (EPS * tnorm1).max(SMLNUM);
+    // diagonal blocks (start, size)
+    let mut blocks = Vec::with_capacity(n);
+    let mut k = 0;
+    while k < n {
+        let sz = if k + 1 < n && t[(k + 1, k)] != 0.0 {
+            2
+        } else {
+            1
+        };
+        blocks.push((k, sz));
+        k += sz;
+    }
+    let ts = t.as_slice();
+    let cs = c.as_mut_slice();
+    for &(l0, nl) in &blocks {
+        // C(:, L) −= Y(:, 0..l0)·T(0..l0, L)   (columns 0..l0 of C already hold Y)
+        {
+            let (done, rest) = cs.split_at_mut(l0 * n);
+            for q in 0..nl {
+                let cq = &mut rest[q * n..(q + 1) * n];
+                let tcol = &ts[(l0 + q) * n..(l0 + q) * n + l0];
+                for (j, &tjq) in tcol.iter().enumerate() {
+                    if tjq != 0.0 {
+                        let yj = &done[j * n..(j + 1) * n];
+                        for (ci, &yi) in cq.iter_mut().zip(yj) {
+                            *ci -= yi * tjq;
+                        }
+                    }
+                }
+            }
+        }
+        for &(k0, nk) in &blocks {
+            // rhs = C(K, L) − T(0..k0, K)ᵀ·Y(0..k0, L)
+            let mut b = [0.0f64; 4];
+            for q in 0..nl {
+                let ycol = &cs[(l0 + q) * n..(l0 + q) * n + k0];
+                for p in 0..nk {
+                    let tcol = &ts[(k0 + p) * n..(k0 + p) * n + k0];
+                    let s: f64 = tcol.iter().zip(ycol).map(|(a, b)| a * b).sum();
+                    b[p + 2 * q] = cs[(k0 + p) + (l0 + q) * n] - s;
+                }
+            }
+            let (x, scale, perturbed) = sylv_small(
+                &ts[k0 + k0 * n..],
+                n,
+                nk,
+                true,
+                &ts[l0 + l0 * n..],
+                n,
+                nl,
+                1.0,
+                b,
+                smin,
+            );
+            if perturbed {
+                let ev = schur_eigenvalues(t);
+                return Err(HinfError::Singular(format!(
+                    "{WHO}: Tᵀ Y + Y T = C is (numerically) singular: λ_i + λ_j ≈ 0 for the eigenvalue {} of the block at row {k0} and {} of the block at row {l0} (pivot below eps·‖T‖₁ = {smin:.3e})",
+                    ev[k0], ev[l0]
+                )));
+            }
+            if scale != 1.0 {
+                return Err(HinfError::Singular(format!(
+                    "{WHO}: the solution overflows (scale factor {scale:.3e} needed at blocks {k0}, {l0})"
+                )));
+            }
+            for q in 0..nl {
+                for p in 0..nk {
+                    cs[(k0 + p) + (l0 + q) * n] = x[p + 2 * q];
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::tests_support::lcg;
+    use std::cell::Cell;
+
+    fn rand_mat(r: usize, c: usize, seed: &mut u64, scale: f64) -> DMatrix<f64> {
+        DMatrix::from_fn(r, c, |_, _| lcg(seed) * scale)
+    }
+
+    /// H = [A −B Bᵀ; −Cᵀ C −Aᵀ], A n×n with entries ~ 1/sqrt(n), B n×3, C 3×n.
+    fn hamiltonian(n: usize, seed: &mut u64) -> DMatrix<f64> {
+        let a = rand_mat(n, n, seed, 1.0 / (n as f64).sqrt());
+        let b = rand_mat(n, 3, seed, 1.0);
+        let c = rand_mat(3, n, seed, 1.0);
+        let r = -(&b * b.transpose());
+        let q = c.transpose() * &c;
+        let mut h = DMatrix::zeros(2 * n, 2 * n);
+        h.view_mut((0, 0), (n, n)).copy_from(&a);
+        h.view_mut((0, n), (n, n)).copy_from(&r);
+        h.view_mut((n, 0), (n, n)).copy_from(&(-q));
+        h.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
+        h
+    }
+
+    /// Asserts the structure of a real Schur form: zeros below the first subdiagonal,
+    /// no two consecutive nonzero subdiagonal entries, standardized 2×2 blocks.
+    fn assert_standard_form(t: &DMatrix<f64>) {
+        let n = t.nrows();
+        for j in 0..n {
+            for i in (j + 2)..n {
+                assert_eq!(t[(i, j)], 0.0, "t[{i},{j}] below the subdiagonal");
+            }
+        }
+        for k in 0..n.saturating_sub(1) {
+            if t[(k + 1, k)] != 0.0 {
+                if k + 2 < n {
+                    assert_eq!(t[(k + 2, k + 1)], 0.0, "consecutive subdiagonals at {k}");
+                }
+                assert_eq!(
+                    t[(k, k)],
+                    t[(k + 1, k + 1)],
+                    "2x2 block at {k}: unequal diagonal"
+                );
+                assert!(
+                    t[(k + 1, k)] * t[(k, k + 1)] < 0.0,
+                    "2x2 block at {k}: b c >= 0"
+                );
+            }
+        }
+    }
+
+    /// Returns (‖A − Z T Zᵀ‖_F / ‖A‖_F, ‖ZᵀZ − I‖_F).
+    fn errors(a: &DMatrix<f64>, t: &DMatrix<f64>, z: &DMatrix<f64>) -> (f64, f64) {
+        let n = a.nrows();
+        let rec = (a - z * t * z.transpose()).norm() / a.norm().max(f64::MIN_POSITIVE);
+        let orth = (z.transpose() * z - DMatrix::<f64>::identity(n, n)).norm();
+        (rec, orth)
+    }
+
+    fn check_schur(a: &DMatrix<f64>, rel_tol_per_n: f64) -> RealSchur {
+        let rs = real_schur(a).unwrap();
+        let n = a.nrows() as f64;
+        let (rec, orth) = errors(a, &rs.t, &rs.z);
+        assert!(rec <= rel_tol_per_n * n, "n = {n}: reconstruction {rec:e}");
+        assert!(orth <= rel_tol_per_n * n, "n = {n}: orthogonality {orth:e}");
+        assert_standard_form(&rs.t);
+        rs
+    }
+
+    /// Greedy matching distance: max over a of min over unused b of |a − b| / scale.
+    fn spectra_match(a: &[C64], b: &[C64], scale: f64) -> f64 {
+        assert_eq!(a.len(), b.len());
+        let mut used = vec![false; b.len()];
+        let mut worst = 0.0f64;
+        for x in a {
+            let mut best = (f64::INFINITY, 0);
+            for (j, y) in b.iter().enumerate() {
+                if !used[j] && (x - y).norm() < best.0 {
+                    best = ((x - y).norm(), j);
+                }
+            }
+            used[best.1] = true;
+            worst = worst.max(best.0 / scale);
+        }
+        worst
+    }
+
+    #[test]
+    fn random_matrices_reconstruct() {
+        let mut seed = 11u64;
+        let mut worst = (0.0f64, 0.0f64);
+        let sizes = (1..=60).chain([63, 64, 65, 66, 95, 96, 97, 128, 161, 200]);
+        for n in sizes {
+            let a = rand_mat(n, n, &mut seed, 1.0);
+            let rs = check_schur(&a, 1e-14);
+            let (rec, orth) = errors(&a, &rs.t, &rs.z);
+            worst = (worst.0.max(rec / n as f64), worst.1.max(orth / n as f64));
+            assert!(rs.sweeps <= 30 * n.max(10));
+        }
+        eprintln!(
+            "random: max rec/n = {:e}, max orth/n = {:e}",
+            worst.0, worst.1
+        );
+    }
+
+    #[test]
+    fn hamiltonians_reconstruct() {
+        let mut seed = 5u64;
+        for n in [1usize, 2, 3, 5, 8, 13, 20, 30, 45, 60] {
+            let h = hamiltonian(n, &mut seed);
+            check_schur(&h, 1e-14);
+        }
+    }
+
+    #[test]
+    fn known_spectrum() {
+        // J = blockdiag(−1, 2 ± 0 (1×1 each), −0.5 ± 2i, 1 ± 0.3i, 3, 0.25 ± 5i, −4)
+        let mut seed = 3u64;
+        let mut expected: Vec<C64> = Vec::new();
+        let mut blocks: Vec<DMatrix<f64>> = Vec::new();
+        for &x in &[-1.0, 2.0, 3.0, -4.0, 0.5] {
+            blocks.push(DMatrix::from_element(1, 1, x));
+            expected.push(C64::new(x, 0.0));
+        }
+        for &(re, im) in &[(-0.5, 2.0), (1.0, 0.3), (0.25, 5.0), (-2.0, 0.01)] {
+            // a non-normal real block with eigenvalues re ± i·im: [re, 2 im; −im/2, re]
+            blocks.push(DMatrix::from_row_slice(
+                2,
+                2,
+                &[re, 2.0 * im, -im / 2.0, re],
+            ));
+            expected.push(C64::new(re, im));
+            expected.push(C64::new(re, -im));
+        }
+        let n: usize = blocks.iter().map(|b| b.nrows()).sum();
+        let mut j = DMatrix::zeros(n, n);
+        let mut p = 0;
+        for b in &blocks {
+            j.view_mut((p, p), b.shape()).copy_from(b);
+            p += b.nrows();
+        }
+        let s = DMatrix::<f64>::identity(n, n) + rand_mat(n, n, &mut seed, 0.3 / (n as f64).sqrt());
+        let sinv = s.clone().try_inverse().unwrap();
+        let a = &s * &j * &sinv;
+        let rs = check_schur(&a, 1e-14);
+        let ev = schur_eigenvalues(&rs.t);
+        let scale = 5.0;
+        let d = spectra_match(&ev, &expected, scale);
+        assert!(d <= 1e-10, "eigenvalue mismatch {d:e}");
+        // pairs are exactly conjugate, positive imaginary part first
+        let mut k = 0;
+        while k < n {
+            if ev[k].im != 0.0 {
+                assert!(ev[k].im > 0.0);
+                assert_eq!(ev[k + 1], ev[k].conj());
+                k += 2;
+            } else {
+                k += 1;
+            }
+        }
+    }
+
+    #[test]
+    fn eigenvalues_agree_with_decomp_eigvals() {
+        let mut seed = 17u64;
+        for n in [2usize, 3, 7, 15, 31, 50] {
+            let a = rand_mat(n, n, &mut seed, 1.0);
+            let ev = schur_eigenvalues(&real_schur(&a).unwrap().t);
+            let reference = crate::decomp::eigvals(&a).unwrap();
+            let d = spectra_match(&ev, &reference, a.norm());
+            assert!(d <= 1e-12, "n = {n}: {d:e}");
+        }
+    }
+
+    #[test]
+    fn reorder_hamiltonian_stable_subspace() {
+        let mut seed = 23u64;
+        for n in [1usize, 2, 4, 7, 12, 25, 40, 60] {
+            let h = hamiltonian(n, &mut seed);
+            let RealSchur { mut t, mut z, .. } = real_schur(&h).unwrap();
+            let calls = Cell::new(0usize);
+            let k = reorder_real_schur(&mut t, &mut z, |l| {
+                calls.set(calls.get() + 1);
+                l.re < 0.0
+            })
+            .unwrap();
+            assert_eq!(k, n, "n = {n}");
+            let blocks = (0..2 * n)
+                .filter(|&i| i == 0 || t[(i, i - 1)] == 0.0)
+                .count();
+            assert_eq!(calls.get(), blocks, "select evaluated once per block");
+            assert_standard_form(&t);
+            let (rec, orth) = errors(&h, &t, &z);
+            assert!(rec <= 1e-14 * (2 * n) as f64, "n = {n}: rec {rec:e}");
+            assert!(orth <= 1e-14 * (2 * n) as f64, "n = {n}: orth {orth:e}");
+            let ev = schur_eigenvalues(&t);
+            assert!(ev[..n].iter().all(|l| l.re < 0.0));
+            assert!(ev[n..].iter().all(|l| l.re > 0.0));
+            if n < 2 * n {
+                assert_eq!(
+                    t[(n, n - 1)],
+                    0.0,
+                    "leading block must not split a 2x2 block"
+                );
+            }
+            let z1 = z.columns(0, n).into_owned();
+            let t11 = t.view((0, 0), (n, n)).into_owned();
+            let res = (&h * &z1 - &z1 * &t11).norm() / h.norm();
+            assert!(res <= 1e-13 * n as f64, "n = {n}: invariance {res:e}");
+        }
+    }
+
+    /// Quasi-triangular T from standardized diagonal blocks and a random upper part.
+    fn quasi_tri(blocks: &[(f64, f64)], seed: &mut u64) -> DMatrix<f64> {
+        let n: usize = blocks.iter().map(|b| if b.1 == 0.0 { 1 } else { 2 }).sum();
+        let mut t = DMatrix::zeros(n, n);
+        for j in 0..n {
+            for i in 0..j {
+                t[(i, j)] = lcg(seed);
+            }
+        }
+        let mut p = 0;
+        for &(re, im) in blocks {
+            if im == 0.0 {
+                t[(p, p)] = re;
+                p += 1;
+            } else {
+                // [re, 2 im; −im/2, re]: eigenvalues re ± i·im
+                t[(p, p)] = re;
+                t[(p + 1, p + 1)] = re;
+                t[(p, p + 1)] = 2.0 * im;
+                t[(p + 1, p)] = -im / 2.0;
+                p += 2;
+            }
+        }
+        t
+    }
+
+    fn reorder_case(blocks: &[(f64, f64)], seed: &mut u64, zrows: usize) {
+        let t0 = quasi_tri(blocks, seed);
+        let n = t0.nrows();
+        let mut t = t0.clone();
+        // Z with zrows rows: rows of an orthogonal matrix times a random matrix
+        let w = rand_mat(zrows, n, seed, 1.0);
+        let mut z = w.clone();
+        let k = reorder_real_schur(&mut t, &mut z, |l| l.re < 0.0).unwrap();
+        let nsel: usize = blocks
+            .iter()
+            .filter(|b| b.0 < 0.0)
+            .map(|b| if b.1 == 0.0 { 1 } else { 2 })
+            .sum();
+        assert_eq!(k, nsel);
+        assert_standard_form(&t);
+        let ev = schur_eigenvalues(&t);
+        assert!(ev[..k].iter().all(|l| l.re < 0.0), "{ev:?}");
+        assert!(ev[k..].iter().all(|l| l.re >= 0.0), "{ev:?}");
+        let expected: Vec<C64> = schur_eigenvalues(&t0);
+        assert!(spectra_match(&ev, &expected, 1.0) <= 1e-13);
+        // Z = W Q with Q orthogonal and T = Qᵀ T0 Q: recover Q by running on the identity
+        let mut t2 = t0.clone();
+        let mut q = DMatrix::<f64>::identity(n, n);
+        reorder_real_schur(&mut t2, &mut q, |l| l.re < 0.0).unwrap();
+        assert_eq!(t2, t);
+        assert!((&w * &q - &z).norm() <= 1e-14 * (1.0 + w.norm()));
+        let (rec, orth) = errors(&t0, &t, &q);
+        assert!(rec <= 1e-14 * n as f64, "{rec:e}");
+        assert!(orth <= 1e-14 * n as f64, "{orth:e}");
+    }
+
+    #[test]
+    fn reorder_block_swaps() {
+        let mut seed = 31u64;
+        // 2×2 ↔ 2×2
+        reorder_case(&[(1.0, 2.0), (-1.0, 0.5)], &mut seed, 4);
+        // 1×1 ↔ 2×2 (the 2×2 moves up past a 1×1) and 2×2 ↔ 1×1
+        reorder_case(&[(1.0, 0.0), (-1.0, 0.5)], &mut seed, 3);
+        reorder_case(&[(1.0, 2.0), (-1.0, 0.0)], &mut seed, 3);
+        // 1×1 ↔ 1×1
+        reorder_case(&[(1.0, 0.0), (-1.0, 0.0)], &mut seed, 2);
+        // mixtures, Z with 0, fewer and more rows than n
+        let mix = [
+            (2.0, 1.0),
+            (0.5, 0.0),
+            (-0.3, 0.0),
+            (1.5, 0.0),
+            (-2.0, 3.0),
+            (3.0, 0.7),
+            (-0.1, 0.2),
+            (-5.0, 0.0),
+            (0.2, 4.0),
+            (-1.0, 1.0),
+        ];
+        reorder_case(&mix, &mut seed, 0);
+        reorder_case(&mix, &mut seed, 5);
+        reorder_case(&mix, &mut seed, 25);
+        // close eigenvalues
+        reorder_case(
+            &[(1e-9, 1.0), (-1e-9, 1.0), (1e-9, 0.0), (-1e-9, 0.0)],
+            &mut seed,
+            6,
+        );
+        reorder_case(&[(1e-7, 1.0), (-1e-7, 1.0 + 1e-7)], &mut seed, 4);
+    }
+
+    #[test]
+    fn reorder_nearly_equal_pairs_is_ok_or_reported() {
+        // two complex pairs 1e-14 apart: the swap is ill-conditioned; it must either
+        // succeed with a valid decomposition or be rejected with a NoConvergence error,
+        // leaving a valid (partially reordered) Schur decomposition
+        let mut seed = 41u64;
+        let t0 = quasi_tri(&[(1.0 + 1e-14, 1.0), (1.0, 1.0)], &mut seed);
+        let mut t = t0.clone();
+        let mut q = DMatrix::<f64>::identity(4, 4);
+        match reorder_real_schur(&mut t, &mut q, |l| l.re < 1.0 + 5e-15) {
+            Ok(k) => assert_eq!(k, 2),
+            Err(HinfError::NoConvergence(msg)) => assert!(msg.contains("rejected"), "{msg}"),
+            Err(e) => panic!("unexpected error {e}"),
+        }
+        assert_standard_form(&t);
+        let (rec, orth) = errors(&t0, &t, &q);
+        assert!(rec <= 1e-13 && orth <= 1e-13);
+    }
+
+    #[test]
+    fn reorder_rejected_swap_reports() {
+        // two 2×2 blocks with eigenvalues 1 ± 1e-7 i and 1 + 1e-7 ± 1e-7 i: the swap is too
+        // ill-conditioned, DLAEXC's test rejects it and T, Z stay unchanged
+        let e = 1e-7;
+        let t0 = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                1.0,
+                1.0,
+                0.3,
+                -0.7, //
+                -e * e,
+                1.0,
+                0.5,
+                0.9, //
+                0.0,
+                0.0,
+                1.0 + e,
+                1.0, //
+                0.0,
+                0.0,
+                -e * e,
+                1.0 + e,
+            ],
+        );
+        let mut t = t0.clone();
+        let mut z = DMatrix::<f64>::identity(4, 4);
+        match reorder_real_schur(&mut t, &mut z, |l| l.re > 1.0 + 0.5 * e) {
+            Err(HinfError::NoConvergence(msg)) => {
+                assert!(msg.contains("rejected") && msg.contains("row 2"), "{msg}")
+            }
+            other => panic!("expected a rejected swap, got {other:?}"),
+        }
+        assert_eq!(t, t0, "a rejected swap leaves T unchanged");
+        assert_eq!(z, DMatrix::<f64>::identity(4, 4));
+    }
+
+    #[test]
+    fn reorder_edge_cases() {
+        let mut t = DMatrix::<f64>::zeros(0, 0);
+        let mut z = DMatrix::<f64>::zeros(0, 0);
+        assert_eq!(reorder_real_schur(&mut t, &mut z, |_| true).unwrap(), 0);
+        let mut seed = 2u64;
+        let t0 = quasi_tri(&[(1.0, 0.0), (-1.0, 2.0), (3.0, 0.0)], &mut seed);
+        let mut t = t0.clone();
+        let mut z = DMatrix::<f64>::identity(4, 4);
+        assert_eq!(reorder_real_schur(&mut t, &mut z, |_| false).unwrap(), 0);
+        assert_eq!(t, t0);
+        assert_eq!(reorder_real_schur(&mut t, &mut z, |_| true).unwrap(), 4);
+        assert_eq!(t, t0);
+        let mut z3 = DMatrix::<f64>::zeros(4, 3);
+        assert!(matches!(
+            reorder_real_schur(&mut t, &mut z3, |_| true),
+            Err(HinfError::Dimension(_))
+        ));
+        let mut bad = t0.clone();
+        bad[(3, 0)] = 1.0;
+        assert!(matches!(
+            reorder_real_schur(&mut bad, &mut z, |_| true),
+            Err(HinfError::InvalidArgument(_))
+        ));
+        let mut rect = DMatrix::<f64>::zeros(3, 4);
+        let mut z4 = DMatrix::<f64>::zeros(3, 3);
+        assert!(matches!(
+            reorder_real_schur(&mut rect, &mut z4, |_| true),
+            Err(HinfError::Dimension(_))
+        ));
+    }
+
+    #[test]
+    fn lyapunov_residual() {
+        let mut seed = 7u64;
+        for n in [1usize, 2, 3, 4, 6, 9, 16, 25, 40] {
+            let a = rand_mat(n, n, &mut seed, 2.0 / (n as f64).sqrt())
+                + DMatrix::<f64>::identity(n, n) * 3.0;
+            let t = real_schur(&a).unwrap().t;
+            assert!(schur_eigenvalues(&t).iter().all(|l| l.re > 0.0));
+            let c0 = rand_mat(n, n, &mut seed, 1.0);
+            let mut y = c0.clone();
+            lyapunov_quasi_triangular(&t, &mut y).unwrap();
+            let res = (t.transpose() * &y + &y * &t - &c0).norm();
+            let bound = 1e-12 * (t.norm() * y.norm() + c0.norm());
+            assert!(res <= bound, "n = {n}: {res:e} > {bound:e}");
+        }
+        // a T with many 2×2 blocks (a rotation-like spectrum, shifted to the right)
+        let mut seed = 9u64;
+        let blocks: Vec<(f64, f64)> = (0..8)
+            .map(|i| (0.5 + 0.1 * i as f64, 1.0 + i as f64))
+            .collect();
+        let t = quasi_tri(&blocks, &mut seed);
+        let c0 = rand_mat(16, 16, &mut seed, 1.0);
+        let mut y = c0.clone();
+        lyapunov_quasi_triangular(&t, &mut y).unwrap();
+        let res = (t.transpose() * &y + &y * &t - &c0).norm();
+        assert!(res <= 1e-12 * (t.norm() * y.norm() + c0.norm()), "{res:e}");
+    }
+
+    #[test]
+    fn lyapunov_singular() {
+        // λ = 1 and −1 (1×1 blocks)
+        let t = DMatrix::from_row_slice(2, 2, &[1.0, 0.3, 0.0, -1.0]);
+        let mut c = DMatrix::from_element(2, 2, 1.0);
+        match lyapunov_quasi_triangular(&t, &mut c) {
+            Err(HinfError::Singular(msg)) => assert!(msg.contains("λ_i + λ_j"), "{msg}"),
+            other => panic!("expected Singular, got {other:?}"),
+        }
+        // a pair ±2i (2×2 block with itself)
+        let t = DMatrix::from_row_slice(3, 3, &[0.0, 4.0, 1.0, -1.0, 0.0, 1.0, 0.0, 0.0, 3.0]);
+        let mut c = DMatrix::from_element(3, 3, 1.0);
+        assert!(matches!(
+            lyapunov_quasi_triangular(&t, &mut c),
+            Err(HinfError::Singular(_))
+        ));
+        // 1 ± i and −1 ± 2i: λ_i + λ_j = 0 ± 3i, 0 ± i — singular only via real parts? no:
+        // (1 + i) + (−1 − i) would need equal |imag|; here −1 ± i is required
+        let t = quasi_tri(&[(1.0, 1.0), (-1.0, 1.0)], &mut 3u64);
+        let mut c = DMatrix::from_element(4, 4, 1.0);
+        assert!(matches!(
+            lyapunov_quasi_triangular(&t, &mut c),
+            Err(HinfError::Singular(_))
+        ));
+        // dimension errors
+        let mut c = DMatrix::zeros(2, 3);
+        assert!(matches!(
+            lyapunov_quasi_triangular(&DMatrix::identity(2, 2), &mut c),
+            Err(HinfError::Dimension(_))
+        ));
+        let mut c = DMatrix::zeros(0, 0);
+        assert!(lyapunov_quasi_triangular(&DMatrix::zeros(0, 0), &mut c).is_ok());
+    }
+
+    #[test]
+    fn edge_cases() {
+        // n = 0
+        let rs = real_schur(&DMatrix::zeros(0, 0)).unwrap();
+        assert_eq!(rs.t.shape(), (0, 0));
+        assert!(schur_eigenvalues(&rs.t).is_empty());
+        // n = 1
+        let rs = real_schur(&DMatrix::from_element(1, 1, -3.5)).unwrap();
+        assert_eq!(rs.t[(0, 0)], -3.5);
+        assert_eq!(rs.z[(0, 0)], 1.0);
+        // n = 2: complex pair, real pair, Jordan block, exactly equal diagonal
+        for m in [
+            [1.0, 2.0, -3.0, 4.0],
+            [1.0, 2.0, 3.0, 4.0],
+            [1.0, 1.0, 0.0, 1.0],
+            [2.0, 0.0, 1.0, 2.0],
+            [0.0, 1.0, -1.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0],
+        ] {
+            let a = DMatrix::from_row_slice(2, 2, &m);
+            let rs = check_schur(&a, 1e-15);
+            let ev = schur_eigenvalues(&rs.t);
+            let tr = m[0] + m[3];
+            let det = m[0] * m[3] - m[1] * m[2];
+            let s: C64 = ev[0] + ev[1];
+            let p: C64 = ev[0] * ev[1];
+            assert!((s.re - tr).abs() <= 1e-14 * (1.0 + tr.abs()) && s.im.abs() <= 1e-14);
+            assert!((p.re - det).abs() <= 1e-14 * (1.0 + det.abs()) && p.im.abs() <= 1e-14);
+        }
+        // non-square, non-finite
+        assert!(matches!(
+            real_schur(&DMatrix::zeros(2, 3)),
+            Err(HinfError::Dimension(_))
+        ));
+        let mut a = DMatrix::<f64>::identity(3, 3);
+        a[(1, 2)] = f64::NAN;
+        assert!(matches!(real_schur(&a), Err(HinfError::InvalidArgument(_))));
+        a[(1, 2)] = f64::INFINITY;
+        assert!(matches!(real_schur(&a), Err(HinfError::InvalidArgument(_))));
+        // zero matrix
+        let rs = check_schur(&DMatrix::zeros(7, 7), 1e-15);
+        assert!(rs.t.iter().all(|&x| x == 0.0));
+        // already upper triangular: T = A, eigenvalues = diagonal
+        let mut seed = 13u64;
+        let mut u = rand_mat(9, 9, &mut seed, 1.0);
+        for j in 0..9 {
+            for i in (j + 1)..9 {
+                u[(i, j)] = 0.0;
+            }
+        }
+        let rs = check_schur(&u, 1e-15);
+        let mut d: Vec<f64> = (0..9).map(|i| u[(i, i)]).collect();
+        let mut e: Vec<f64> = schur_eigenvalues(&rs.t).iter().map(|l| l.re).collect();
+        d.sort_by(f64::total_cmp);
+        e.sort_by(f64::total_cmp);
+        assert_eq!(d, e);
+        assert_eq!(rs.sweeps, 0);
+        // exactly zero subdiagonal entries (block diagonal Hessenberg pieces)
+        let mut b = rand_mat(10, 10, &mut seed, 1.0);
+        for j in 0..10 {
+            for i in (j + 2)..10 {
+                b[(i, j)] = 0.0;
+            }
+        }
+        b[(3, 2)] = 0.0;
+        b[(7, 6)] = 0.0;
+        b[(8, 7)] = 0.0;
+        let rs = check_schur(&b, 1e-14);
+        let d = spectra_match(
+            &schur_eigenvalues(&rs.t),
+            &crate::decomp::eigvals(&b).unwrap(),
+            b.norm(),
+        );
+        assert!(d <= 1e-12);
+        // Jordan-like defective block: J_5(2) ⊕ J_3(−1 ± i), similarity by a well-conditioned S
+        let mut j = DMatrix::<f64>::zeros(11, 11);
+        for i in 0..5 {
+            j[(i, i)] = 2.0;
+            if i + 1 < 5 {
+                j[(i, i + 1)] = 1.0;
+            }
+        }
+        for bk in 0..3 {
+            let p = 5 + 2 * bk;
+            j[(p, p)] = -1.0;
+            j[(p + 1, p + 1)] = -1.0;
+            j[(p, p + 1)] = 1.0;
+            j[(p + 1, p)] = -1.0;
+            if bk < 2 {
+                j[(p, p + 2)] = 1.0;
+                j[(p + 1, p + 3)] = 1.0;
+            }
+        }
+        let s = DMatrix::<f64>::identity(11, 11) + rand_mat(11, 11, &mut seed, 0.1);
+        let a = &s * &j * s.clone().try_inverse().unwrap();
+        let rs = check_schur(&a, 1e-14);
+        let ev = schur_eigenvalues(&rs.t);
+        let mut expected = vec![C64::new(2.0, 0.0); 5];
+        for _ in 0..3 {
+            expected.push(C64::new(-1.0, 1.0));
+            expected.push(C64::new(-1.0, -1.0));
+        }
+        // defective eigenvalues are only determined to about eps^(1/m)
+        assert!(spectra_match(&ev, &expected, 1.0) <= 1e-2);
+        // the sums over each cluster are accurate
+        let s2: C64 = ev.iter().filter(|l| l.re > 0.5).sum();
+        assert!((s2 - C64::new(10.0, 0.0)).norm() <= 1e-10);
+    }
+
+    #[test]
+    fn dlanv2_standardizes() {
+        for m in [
+            [1.0, 2.0, -3.0, 4.0],
+            [4.0, -3.0, 2.0, 1.0],
+            [1.0, 1e-20, -1e-20, 1.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [1.0, 2.0, 2.0, 1.0],
+            [1e300, 1e300, -1e300, 1e300],
+        ] {
+            let ([a, b, c, d], cs, sn) = dlanv2(m[0], m[1], m[2], m[3]);
+            assert!((cs * cs + sn * sn - 1.0).abs() <= 4.0 * EPS);
+            assert!(c == 0.0 || (a == d && b * c < 0.0));
+            // [m] = Q [a b; c d] Qᵀ with Q = [cs −sn; sn cs]
+            let q = DMatrix::from_row_slice(2, 2, &[cs, -sn, sn, cs]);
+            let s = DMatrix::from_row_slice(2, 2, &[a, b, c, d]);
+            let r = &q * s * q.transpose() - DMatrix::from_row_slice(2, 2, &m);
+            let nm = m.iter().fold(0.0f64, |x, v| x.hypot(*v));
+            assert!(r.norm() <= 8.0 * EPS * nm, "{m:?}");
+        }
+    }
+}
