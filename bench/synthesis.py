@@ -6,7 +6,7 @@ usage (repository root, after scripts/build.sh):
     .venv/bin/python bench/synthesis.py [--target DIR] [--sizes 10,25,50,100,200] [--timeout S]
 
 For every plant:
-  ours        `DIR/release/hinfsyn PLANT.json --nmeas --ncon -o OUT.json` (γ bisection to 1e-4
+  ours        `DIR/release/hinfsyn PLANT.json --nmeas --ncon -o OUT.json` (γ search to 1e-4
               relative + central controller at 1.01 γ_opt + closed-loop verification); wall
               time of the process and the in-process `elapsed_s`
   hinfsyn     `control.hinfsyn` (SLICOT SB10AD: its own γ iteration, continuous only), in a
@@ -284,8 +284,8 @@ def one(name, p, binary, tmp, timeout, extra=None):
     if row["discrete"]:
         row["hinfsyn"] = {"error": "SB10AD is continuous-time only"}
     else:
-        if name in REUSE:
-            row["hinfsyn"] = dict(REUSE[name], reused_from_earlier_run=True)
+        if name in REUSE and REUSE[name][0] == row["n"]:
+            row["hinfsyn"] = dict(REUSE[name][1], reused_from_earlier_run=True)
         else:
             print("[synthesis]   control.hinfsyn (SB10AD) ...", file=sys.stderr, flush=True)
             h = run_hinfsyn(f, timeout)
@@ -406,7 +406,8 @@ def render(doc):
       f"wall times are indicative; ratios are from the same run). BLAS single-threaded. "
       f"Raw numbers: [synthesis.json](synthesis.json).")
     w("")
-    w("*ours* = `hinfsyn` (γ bisection to 1e-4 relative, central controller at 1.01·γ_opt, "
+    w("*ours* = `hinfsyn` (γ search to 1e-4 relative: boundary estimates with a bisection fallback, "
+      "Riccati equations by the doubling algorithm or the real Schur method, central controller at 1.01·γ_opt, "
       "closed-loop verification), in-process time; *SB10AD* = `control.hinfsyn` (continuous only); "
       "*sb10 bisection* = bisection of γ to 1e-4 with `slycot.sb10fd` (continuous) / "
       "`sb10dd` (discrete) on the plant with D22 = 0 (same γ_opt by loop shifting), a γ counting "
@@ -419,9 +420,9 @@ def render(doc):
       "(\\* = closed loop unstable).")
     if any(r.get("hinfsyn", {}).get("reused_from_earlier_run") for r in doc["rows"]):
         w("")
-        w("The SB10AD columns are taken from an earlier run (same "
-          "binaries and plants; `--reuse-hinfsyn`), because they take ~7 minutes; everything else "
-          "is from this run.")
+        w("The SB10AD columns of the random plants are taken from an earlier run on the same plants "
+          "(`--reuse-hinfsyn`, reused only where the state count agrees), because they take ~7 minutes; "
+          "everything else is from this run.")
     w("")
     w("| plant | n | ours [s] | γ tests | ours γ_opt | ours γ (K) | ‖F_l‖ ab13dd (ours) | SB10AD [s] | SB10AD γ | ‖F_l‖ ab13dd (SB10AD) | ours / SB10AD time | sb10 bisection [s] (calls, false ok) | sb10 γ_opt | ‖F_l‖ ab13dd (sb10) | γ_opt ours vs sb10 | ours, same warm start [s] (γ tests) | ours warm / sb10 bisection time |")
     w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -461,24 +462,25 @@ def render(doc):
         w("")
     else:
         ac, one = pl["all_cores"], pl["one_thread"]
-        w(f"Design pipeline (`suspension-designs --resources /tmp/x --designs /tmp/y`: the three "
-          f"designs, each tuned in continuous time and then for the 1 ms sampled loop, 1000 N ± 0.5 %), "
+        w(f"Design pipeline (`suspension-designs --resources /tmp/x --designs /tmp/y`: the four "
+          f"designs, each tuned in continuous time and then for the 1 ms sampled loop, 1000 N ± 0.5 %, "
+          f"then evaluated, with the robustness analysis over loop delays and car parameters), "
           f"time printed by the binary, median of {pl['reps']} interleaved runs on this "
-          f"{pl['cores']}-core machine; target < 10 s:")
+          f"{pl['cores']}-core machine:")
         w("")
-        w("| build | threads | median [s] | runs [s] | syntheses | γ tests | target < 10 s |")
-        w("|---|---|---|---|---|---|---|")
+        w("| build | threads | median [s] | runs [s] | syntheses | γ tests |")
+        w("|---|---|---|---|---|---|")
         rows = [("this commit", f"all ({pl['cores']})", ac), ("this commit", "1 (`--threads 1`)", one)]
         if pl.get("weights_all_cores"):
             wl = f"this commit, `--weights` `{pl.get('weights')}`"
             rows += [(wl, f"all ({pl['cores']})", pl["weights_all_cores"]), (wl, "1", pl["weights_one_thread"])]
         if pl.get("baseline"):
-            rows.append((f"baseline: {pl['baseline'].get('label', pl['baseline'].get('exe'))}", "1", pl["baseline"]))
+            rows.append((f"baseline: {pl['baseline'].get('label', pl['baseline'].get('exe'))}",
+                         f"all ({pl['cores']})", pl["baseline"]))
         for name, th, r in rows:
             med = r["median_s"]
             w(f"| {name} | {th} | **{med}** | {', '.join(f'{t:.1f}' for t in r['runs_s'])} | "
-              f"{sum(r['tuning_iterations'].values())} | {sum(r['gamma_tests'].values()) or '–'} | "
-              f"{'yes' if med is not None and med < 10 else 'no'} |")
+              f"{sum(r['tuning_iterations'].values())} | {sum(r['gamma_tests'].values()) or '–'} |")
         w("")
     if doc.get("pipeline_breakdown") and "all_cores" not in pl:
         w("| design | tuning syntheses | one synthesis (this run, ours) [s] | syntheses × time [s] |")
@@ -515,7 +517,7 @@ def main():
     if a.reuse_hinfsyn:
         for r in json.loads(Path(a.reuse_hinfsyn).read_text())["rows"]:
             if "hinfsyn" in r:
-                REUSE[r["plant"]] = r["hinfsyn"]
+                REUSE[r["plant"]] = (r["n"], r["hinfsyn"])  # the same plant only if n agrees
     if a.pipeline_only:
         doc = json.loads((BENCH / "synthesis.json").read_text())
         doc["pipeline"] = pipeline(target, a.pipeline_reps, a.pipeline_baseline,

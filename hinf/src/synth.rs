@@ -683,9 +683,9 @@ fn controller_at(
     gamma: f64,
     opts: &Options,
     dt: Option<f64>,
+    cayley: &Cell<[Option<(f64, usize)>; 2]>,
 ) -> Result<StateSpace, HinfError> {
-    let fe =
-        feasible_at(&pr.nz, gamma, opts, &Cell::new([None; 2])).map_err(HinfError::Infeasible)?;
+    let fe = feasible_at(&pr.nz, gamma, opts, cayley).map_err(HinfError::Infeasible)?;
     let k0 = central_controller(&pr.nz, gamma, &fe)?;
     let kc = finish_controller(&k0, &pr.nz, &pr.d22)?;
     let kc = balance_states(&kc)?.0;
@@ -732,7 +732,7 @@ pub fn synthesize_at(
     opts: &Options,
 ) -> Result<(StateSpace, f64, f64), HinfError> {
     let pr = prepare(plant, nmeas, ncon, opts)?;
-    let k = controller_at(&pr, gamma, opts, plant.dt)?;
+    let k = controller_at(&pr, gamma, opts, plant.dt, &Cell::new([None; 2]))?;
     let (g, w) = verify(plant, &k, nmeas, ncon, gamma, opts)?;
     Ok((k, g, w))
 }
@@ -947,7 +947,7 @@ pub fn synthesize(
     let mut gamma = opts.margin * gamma_opt;
     let mut last_err = None;
     for attempt in 0..4 {
-        let res = controller_at(&pr, gamma, opts, plant.dt)
+        let res = controller_at(&pr, gamma, opts, plant.dt, &cayley)
             .and_then(|k| verify(plant, &k, nmeas, ncon, gamma, opts).map(|v| (k, v)));
         match res {
             Ok((k, (gn, w))) => {
