@@ -1,7 +1,7 @@
 //! The structure-preserving doubling algorithm (SDA) for continuous-time algebraic
 //! Riccati equations: the fast path of [`crate::riccati::care`].
 //!
-//! Depends only on [`crate::error`]; its dense kernels (LU with partial pivoting, matrix
+//! Depends on [`crate::error`] and [`crate::linalg`] (conversions); its dense kernels (LU with partial pivoting, matrix
 //! products) are faer's, which are blocked and several times faster than nalgebra's at
 //! the sizes of the H∞ equations (measured in the crate README).
 //!
@@ -11,8 +11,9 @@
 //! T.-M. Huang, R.-C. Li, W.-W. Lin, *Structure-Preserving Doubling Algorithms for
 //! Nonlinear Matrix Equations*, SIAM 2018, ch. 3 and 5.
 use crate::error::HinfError;
+use crate::linalg::{from_faer, to_faer};
 use faer::solvers::SpSolver;
-use faer::{Mat, MatRef};
+use faer::Mat;
 use nalgebra::DMatrix;
 
 /// Result of [`sda_care`].
@@ -26,14 +27,6 @@ pub struct Doubling {
     pub tau: f64,
     /// ‖E_k‖_F at the end (→ 0 quadratically when X is the stabilizing solution).
     pub e_norm: f64,
-}
-
-fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
-    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
-}
-
-fn to_na(m: MatRef<'_, f64>) -> DMatrix<f64> {
-    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m.read(i, j))
 }
 
 fn sym(m: &Mat<f64>) -> Mat<f64> {
@@ -150,7 +143,7 @@ pub fn sda_care(
         hk = h_new;
         if dh <= 4.0 * f64::EPSILON * nh {
             return Ok(Doubling {
-                x: to_na(hk.as_ref()),
+                x: from_faer(hk.as_ref()),
                 steps: step,
                 tau,
                 e_norm: e.norm_l2(),

@@ -9,6 +9,17 @@ pub type C64 = Complex<f64>;
 /// Machine epsilon.
 pub const EPS: f64 = f64::EPSILON;
 
+/// A copy of `m` as a faer matrix (faer's products and LU are the faster ones from
+/// n ≈ 50: README, "Building blocks").
+pub fn to_faer(m: &DMatrix<f64>) -> faer::Mat<f64> {
+    faer::Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}
+
+/// A copy of a faer matrix as a nalgebra matrix.
+pub fn from_faer(m: faer::MatRef<'_, f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m.read(i, j))
+}
+
 /// Horizontal concatenation `[a b]` (row counts must agree).
 pub fn hstack(blocks: &[&DMatrix<f64>]) -> Result<DMatrix<f64>, HinfError> {
     let rows = blocks.first().map(|b| b.nrows()).unwrap_or(0);

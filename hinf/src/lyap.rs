@@ -2,7 +2,7 @@
 
 use crate::decomp::complex_schur;
 use crate::error::HinfError;
-use crate::linalg::{self, inv, norm1_c, normf, C64, EPS};
+use crate::linalg::{self, from_faer, inv, norm1_c, normf, to_faer, C64, EPS};
 use crate::schur::{lyapunov_quasi_triangular, real_schur};
 use crate::ss::StateSpace;
 use nalgebra::DMatrix;
@@ -266,17 +266,23 @@ pub fn dlyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfErr
     Ok(x)
 }
 
+/// Squared Smith iteration `X ← X + A_k X A_kᵀ`, `A_k ← A_k²` in faer's products (twice as
+/// fast as nalgebra's at the 100–200 states of the sampled loops; README, "Building blocks").
 fn dlyap_smith(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
-    let mut ak = a.clone();
-    let mut x = q.clone();
+    let mut ak = to_faer(a);
+    let mut x = to_faer(q);
+    let finite = |m: &faer::Mat<f64>| {
+        (0..m.ncols()).all(|j| (0..m.nrows()).all(|i| m.read(i, j).is_finite()))
+    };
     for _ in 0..200 {
         let inc = &ak * &x * ak.transpose();
-        x += &inc;
+        x = &x + &inc;
         ak = &ak * &ak;
-        if normf(&inc) <= EPS * normf(&x) && normf(&ak) < 1.0 {
-            return Ok(x);
+        let nak = ak.norm_l2();
+        if inc.norm_l2() <= EPS * x.norm_l2() && nak < 1.0 {
+            return Ok(from_faer(x.as_ref()));
         }
-        if !x.iter().all(|v| v.is_finite()) || normf(&ak) > 1e150 {
+        if !finite(&x) || nak.is_nan() || nak > 1e150 {
             break;
         }
     }
