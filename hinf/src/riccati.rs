@@ -377,6 +377,18 @@ pub fn care(
     Ok((x, diag))
 }
 
+/// The eigenvalue closest to the imaginary axis as (|Re λ|, |Im λ|), recorded in `diag`
+/// (`min_real_rel` relative to ‖H_b‖₁, `omega_min_real`).
+fn closest_to_axis(ev: &[C64], nhb: f64, diag: &mut CareDiagnostics) -> (f64, f64) {
+    let worst = ev
+        .iter()
+        .map(|z| (z.re.abs(), z.im.abs()))
+        .fold((f64::INFINITY, 0.0), |m, v| if v.0 < m.0 { v } else { m });
+    diag.min_real_rel = worst.0 / nhb.max(f64::MIN_POSITIVE);
+    diag.omega_min_real = worst.1;
+    worst
+}
+
 /// The imaginary-axis test of [`care`] on the eigenvalues of the (scaled, balanced)
 /// Hamiltonian: n of them with Re λ < 0 and min |Re λ| > `jw_tol`·‖H_b‖₁. Records
 /// `min_real_rel` and `omega_min_real`; returns (min |Re λ|, its |Im λ|).
@@ -388,12 +400,7 @@ fn axis_test(
     diag: &mut CareDiagnostics,
 ) -> Result<(f64, f64), HinfError> {
     let nstable = ev.iter().filter(|z| z.re < 0.0).count();
-    let worst = ev
-        .iter()
-        .map(|z| (z.re.abs(), z.im.abs()))
-        .fold((f64::INFINITY, 0.0), |m, v| if v.0 < m.0 { v } else { m });
-    diag.min_real_rel = worst.0 / nhb.max(f64::MIN_POSITIVE);
-    diag.omega_min_real = worst.1;
+    let worst = closest_to_axis(ev, nhb, diag);
     if nstable != n || worst.0.is_nan() || worst.0 <= jw_tol * nhb {
         return Err(HinfError::ImaginaryAxisEigenvalue {
             omega: worst.1,
@@ -449,12 +456,7 @@ fn care_doubling(
             "doubling: A + RX not Hurwitz (max Re = {abscissa:.3e})"
         ));
     }
-    let worst = ev
-        .iter()
-        .map(|z| (z.re.abs(), z.im.abs()))
-        .fold((f64::INFINITY, 0.0), |m, v| if v.0 < m.0 { v } else { m });
-    diag.min_real_rel = worst.0 / nhb.max(f64::MIN_POSITIVE);
-    diag.omega_min_real = worst.1;
+    let worst = closest_to_axis(&ev, nhb, diag);
     if worst.0 <= opts.jw_tol * nhb {
         return Err(format!(
             "doubling: stable eigenvalue {:.3e} + {:.3e}i within jw_tol of the axis",
