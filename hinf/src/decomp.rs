@@ -448,9 +448,9 @@ fn hessenberg_qr(h: &mut DMatrix<C64>, z: &mut DMatrix<C64>) -> Result<usize, Hi
 /// the eigenvalues of A.
 ///
 /// # Method
-/// Householder reduction to upper Hessenberg form (nalgebra `Hessenberg`, real
-/// arithmetic), then the single-shift implicit complex QR algorithm with Givens
-/// rotations (Golub & Van Loan §7.4–7.5, LAPACK ZLAHQR): Wilkinson shift, deflation when
+/// Householder reduction to upper Hessenberg form ([`hessenberg`]: faer's blocked reduction from
+/// 64 rows, nalgebra's below; real arithmetic), then the single-shift implicit complex QR
+/// algorithm with Givens rotations (Golub & Van Loan §7.4–7.5, LAPACK ZLAHQR): Wilkinson shift, deflation when
 /// `|h_{k,k−1}| ≤ eps(|h_{k−1,k−1}| + |h_kk|)` or by the Ahues–Tisseur test of ZLAHQR,
 /// exceptional shifts after 10 and 20 iterations without deflation. The complex
 /// single-shift iteration needs no 2×2 standardisation and handles complex-conjugate

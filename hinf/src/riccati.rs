@@ -3,7 +3,7 @@
 //! Newton refinement.
 //!
 //! Depends on [`crate::decomp`] (balancing, complex Schur form, reordering) and
-//! [`crate::lyap`] (Bartels–Stewart on a given Schur form for the Newton steps).
+//! [`crate::lyap`](mod@crate::lyap) (Bartels–Stewart on a given Schur form for the Newton steps).
 
 use crate::decomp::{balance, complex_schur_balanced, complex_schur_iters, eigvals, reorder_schur};
 use crate::doubling::sda_care;
@@ -143,7 +143,7 @@ pub struct CareDiagnostics {
 /// 1. Scaling `H_σ = [A σR; −Q/σ −A']`, σ = sqrt(‖Q‖_F/‖R‖_F) (similar to H, X = σX̃),
 ///    then diagonal balancing `H_b = D⁻¹ H_σ D` ([`balance`]; not symplectic, which is
 ///    irrelevant since only the invariant subspace is used).
-/// 2. Complex Schur form `H_b = W T Wᴴ` ([`complex_schur`]), reordered so that the n
+/// 2. Complex Schur form `H_b = W T Wᴴ` ([`crate::decomp::complex_schur`]), reordered so that the n
 ///    eigenvalues with Re λ < 0 lead ([`reorder_schur`]).
 /// 3. The stable invariant subspace of H_σ is spanned by `D W[:, 0..n]`; an orthonormal
 ///    basis `[U1; U2]` is taken by QR, and `X̃ = U2 U1⁻¹` by an LU solve with U1ᵀ

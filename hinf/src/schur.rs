@@ -1,11 +1,12 @@
 //! Real Schur decomposition, reordering of the real Schur form, and the Lyapunov equation
 //! on a quasi-triangular matrix.
 //!
-//! This module depends only on [`crate::error`] (and nalgebra). All arithmetic is real:
-//! complex-conjugate eigenvalue pairs live in standardized 2×2 diagonal blocks.
+//! This module depends only on [`crate::error`] and [`crate::decomp`] (for the Hessenberg
+//! reduction), and nalgebra. All arithmetic is real: complex-conjugate eigenvalue pairs
+//! live in standardized 2×2 diagonal blocks.
 //!
 //! * [`real_schur`] — `A = Z T Zᵀ`, Z orthogonal, T quasi-upper-triangular in standard
-//!   form (LAPACK DGEHRD + DLAHQR + DLANV2);
+//!   form (Hessenberg form by [`crate::decomp::hessenberg`], then LAPACK DLAHQR + DLANV2);
 //! * [`schur_eigenvalues`] — the eigenvalues read from the diagonal blocks of T;
 //! * [`reorder_real_schur`] — move selected eigenvalues to the leading block (LAPACK
 //!   DTRSEN / DTREXC / DLAEXC);
@@ -741,271 +742,6 @@ fn hessenberg_qr_real(
     Ok(total)
 }
 
-// ---------------------------------------------------------------------------------------
-// Householder reduction to Hessenberg form (DGEHRD / DLAHR2 / DGEHD2) and the orthogonal
-// factor (DORGHR).
-
-/// Panel width of the blocked Hessenberg reduction.
-const HESS_NB: usize = 32;
-/// Below this order of the trailing matrix the reduction is unblocked (LAPACK's NX).
-const HESS_NX: usize = 64;
-
-/// Unblocked reduction of the columns k0..n−2 of `a` (n×n, column-major) to Hessenberg
-/// form (LAPACK DGEHD2): reflector k annihilates a[k+2.., k]; its vector (unit first
-/// entry implied) is stored in a[k+2.., k] and τ in `tau[k]`.
-fn gehd2(a: &mut [f64], n: usize, k0: usize, tau: &mut [f64]) {
-    let mut y = vec![0.0f64; n];
-    for k in k0..n.saturating_sub(2) {
-        let t = {
-            let col = &mut a[k * n..(k + 1) * n];
-            let (head, tail) = col.split_at_mut(k + 2);
-            dlarfg(&mut head[k + 1], tail)
-        };
-        tau[k] = t;
-        if t == 0.0 {
-            continue;
-        }
-        let beta = a[(k + 1) + k * n];
-        a[(k + 1) + k * n] = 1.0;
-        let (left, right) = a.split_at_mut((k + 1) * n);
-        let v = &left[k * n + k + 1..(k + 1) * n];
-        // right: A[:, k+1..] ← A (I − τ v vᵀ): y = A[:, k+1..] v, A[:, j] −= τ v_j y
-        y.iter_mut().for_each(|x| *x = 0.0);
-        for (col, &vj) in right.chunks_exact(n).zip(v) {
-            for (yi, &c) in y.iter_mut().zip(col) {
-                *yi += vj * c;
-            }
-        }
-        for (col, &vj) in right.chunks_exact_mut(n).zip(v) {
-            let f = t * vj;
-            for (c, &yi) in col.iter_mut().zip(&y) {
-                *c -= f * yi;
-            }
-        }
-        // left: A[k+1.., k+1..] ← (I − τ v vᵀ) A
-        for col in right.chunks_exact_mut(n) {
-            let c = &mut col[k + 1..];
-            let w: f64 = c.iter().zip(v).map(|(x, y)| x * y).sum();
-            let f = t * w;
-            for (ci, &vi) in c.iter_mut().zip(v) {
-                *ci -= f * vi;
-            }
-        }
-        a[(k + 1) + k * n] = beta;
-    }
-}
-
-/// The panel reflectors i..i+ib as a dense (n−i−1)×ib matrix V (unit diagonal, zeros
-/// above), rows i+1..n of the reduced `a`.
-fn panel_v(a: &DMatrix<f64>, i: usize, ib: usize) -> DMatrix<f64> {
-    let n = a.nrows();
-    let m = n - i - 1;
-    DMatrix::from_fn(m, ib, |r, q| match r.cmp(&q) {
-        std::cmp::Ordering::Less => 0.0,
-        std::cmp::Ordering::Equal => 1.0,
-        std::cmp::Ordering::Greater => a[(i + 1 + r, i + q)],
-    })
-}
-
-/// Reduces the panel columns i..i+ib of `a` (LAPACK DLAHR2, 0-based): returns Y (n×ib)
-/// and T (ib×ib) with `A ← (I − V T Vᵀ)ᵀ A (I − V T Vᵀ)` restricted as in DLAHR2 (the
-/// right update `A − Y Vᵀ` of the columns beyond the panel and the left update of the
-/// trailing columns are left to the caller). τ are stored in `tau[i..i+ib]`.
-fn lahr2(
-    a: &mut DMatrix<f64>,
-    i: usize,
-    ib: usize,
-    tau: &mut [f64],
-) -> (DMatrix<f64>, DMatrix<f64>) {
-    let n = a.nrows();
-    let mut y = DMatrix::<f64>::zeros(n, ib);
-    let mut t = DMatrix::<f64>::zeros(ib, ib);
-    let mut w = vec![0.0f64; ib];
-    let mut ei = 0.0;
-    for jj in 0..ib {
-        let p = i + jj;
-        if jj > 0 {
-            // A[i+1.., p] −= Y[i+1.., 0..jj] · A[p, i..p]ᵀ
-            for q in 0..jj {
-                let f = a[(p, i + q)];
-                if f != 0.0 {
-                    for r in (i + 1)..n {
-                        a[(r, p)] -= y[(r, q)] * f;
-                    }
-                }
-            }
-            // b = A[i+1.., p] ← (I − V Tᵀ Vᵀ) b, V = reflectors 0..jj (rows i+1..)
-            for q in 0..jj {
-                // w_q = V[:, q]ᵀ b, V[:, q] has its unit at row i+1+q
-                let mut sum = a[(i + 1 + q, p)];
-                for r in (i + 2 + q)..n {
-                    sum += a[(r, i + q)] * a[(r, p)];
-                }
-                w[q] = sum;
-            }
-            // w ← Tᵀ w (T upper triangular)
-            for q in (0..jj).rev() {
-                let mut sum = 0.0;
-                for r in 0..=q {
-                    sum += t[(r, q)] * w[r];
-                }
-                w[q] = sum;
-            }
-            // b −= V w
-            for q in 0..jj {
-                let f = w[q];
-                a[(i + 1 + q, p)] -= f;
-                for r in (i + 2 + q)..n {
-                    let vr = a[(r, i + q)];
-                    a[(r, p)] -= vr * f;
-                }
-            }
-            a[(p, p - 1)] = ei;
-        }
-        // reflector annihilating A[p+2.., p]
-        let tp = {
-            let col = &mut a.as_mut_slice()[p * n..(p + 1) * n];
-            let (head, tail) = col.split_at_mut(p + 2);
-            dlarfg(&mut head[p + 1], tail)
-        };
-        tau[p] = tp;
-        ei = a[(p + 1, p)];
-        a[(p + 1, p)] = 1.0;
-        let v: Vec<f64> = a.as_slice()[p * n + p + 1..(p + 1) * n].to_vec();
-        // Y[i+1.., jj] = A[i+1.., p+1..] v
-        {
-            let asl = a.as_slice();
-            let ycol = &mut y.as_mut_slice()[jj * n..(jj + 1) * n];
-            for (c, &vj) in v.iter().enumerate() {
-                if vj != 0.0 {
-                    let col = &asl[(p + 1 + c) * n..(p + 2 + c) * n];
-                    for r in (i + 1)..n {
-                        ycol[r] += vj * col[r];
-                    }
-                }
-            }
-        }
-        // tcol = V[p+1.., 0..jj]ᵀ v = A[p+1.., i..p]ᵀ v
-        let mut tcol = vec![0.0f64; jj];
-        for (q, tq) in tcol.iter_mut().enumerate() {
-            let col = &a.as_slice()[(i + q) * n + p + 1..(i + q + 1) * n];
-            *tq = col.iter().zip(&v).map(|(x, y)| x * y).sum();
-        }
-        // Y[i+1.., jj] −= Y[i+1.., 0..jj] tcol; Y[i+1.., jj] *= τ
-        for (q, &tq) in tcol.iter().enumerate() {
-            if tq != 0.0 {
-                for r in (i + 1)..n {
-                    let yq = y[(r, q)];
-                    y[(r, jj)] -= yq * tq;
-                }
-            }
-        }
-        for r in (i + 1)..n {
-            y[(r, jj)] *= tp;
-        }
-        // T[0..jj, jj] = −τ T[0..jj, 0..jj] tcol; T[jj, jj] = τ
-        for r in 0..jj {
-            let mut sum = 0.0;
-            for q in r..jj {
-                sum += t[(r, q)] * tcol[q];
-            }
-            t[(r, jj)] = -tp * sum;
-        }
-        t[(jj, jj)] = tp;
-    }
-    a[(i + ib, i + ib - 1)] = ei;
-    // Y[0..=i, :] = A[0..=i, i+1..] · V · T
-    let vd = panel_v(a, i, ib);
-    let mut ytop = DMatrix::<f64>::zeros(i + 1, ib);
-    ytop.gemm(1.0, &a.view((0, i + 1), (i + 1, n - i - 1)), &vd, 0.0);
-    let ytop = ytop * &t;
-    y.view_mut((0, 0), (i + 1, ib)).copy_from(&ytop);
-    (y, t)
-}
-
-/// Householder reduction `A = Q H Qᵀ` to upper Hessenberg form with Q formed explicitly
-/// (LAPACK DGEHRD with DLAHR2 panels of [`HESS_NB`] columns and DGEHD2 for the last
-/// [`HESS_NX`] columns, then DORGHR by blocked backward accumulation). Returns (Q, H).
-fn hessenberg_q(a: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
-    let n = a.nrows();
-    let mut h = a.clone();
-    let mut tau = vec![0.0f64; n];
-    let mut panels: Vec<(usize, usize, DMatrix<f64>)> = Vec::new();
-    let mut i = 0usize;
-    while n >= HESS_NX && i + HESS_NX < n {
-        let ib = HESS_NB.min(n - 2 - i);
-        let (y, t) = lahr2(&mut h, i, ib, &mut tau);
-        let vd = panel_v(&h, i, ib);
-        // right update: A[0..=i, i+1..] −= Y[0..=i]·V[i+1..]ᵀ, A[i+1.., i+ib..] −= Y[i+1..]·V[i+ib..]ᵀ
-        let vdt = vd.transpose();
-        {
-            let mut top = h.view_mut((0, i + 1), (i + 1, n - i - 1));
-            top.gemm(-1.0, &y.rows(0, i + 1), &vdt, 1.0);
-        }
-        {
-            let m2 = n - i - ib;
-            let mut rest = h.view_mut((i + 1, i + ib), (n - i - 1, m2));
-            rest.gemm(
-                -1.0,
-                &y.rows(i + 1, n - i - 1),
-                &vdt.columns(ib - 1, m2),
-                1.0,
-            );
-        }
-        // left update of the trailing columns: C ← (I − V Tᵀ Vᵀ) C, C = A[i+1.., i+ib..]
-        {
-            let m2 = n - i - ib;
-            let mut wm = DMatrix::<f64>::zeros(ib, m2);
-            wm.gemm(1.0, &vdt, &h.view((i + 1, i + ib), (n - i - 1, m2)), 0.0);
-            let wm = t.transpose() * wm;
-            let mut c = h.view_mut((i + 1, i + ib), (n - i - 1, m2));
-            c.gemm(-1.0, &vd, &wm, 1.0);
-        }
-        panels.push((i, ib, t));
-        i += ib;
-    }
-    gehd2(h.as_mut_slice(), n, i, &mut tau);
-    // Q = H_0 H_1 … H_{n−3}, accumulated backwards
-    let mut q = DMatrix::<f64>::identity(n, n);
-    {
-        let qs = q.as_mut_slice();
-        let hs = h.as_slice();
-        for k in (i..n.saturating_sub(2)).rev() {
-            let tk = tau[k];
-            if tk == 0.0 {
-                continue;
-            }
-            let v = &hs[k * n + k + 2..(k + 1) * n];
-            for col in qs[(k + 1) * n..].chunks_exact_mut(n) {
-                let c = &mut col[k + 1..];
-                let w = c[0] + c[1..].iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
-                let f = tk * w;
-                c[0] -= f;
-                for (ci, &vi) in c[1..].iter_mut().zip(v) {
-                    *ci -= f * vi;
-                }
-            }
-        }
-    }
-    for (i, ib, t) in panels.iter().rev() {
-        let (i, ib) = (*i, *ib);
-        let vd = panel_v(&h, i, ib);
-        let m = n - i - 1;
-        let mut wm = DMatrix::<f64>::zeros(ib, m);
-        wm.gemm(1.0, &vd.transpose(), &q.view((i + 1, i + 1), (m, m)), 0.0);
-        let wm = t * wm;
-        let mut c = q.view_mut((i + 1, i + 1), (m, m));
-        c.gemm(-1.0, &vd, &wm, 1.0);
-    }
-    // H: zero below the first subdiagonal
-    for j in 0..n {
-        for r in (j + 2)..n {
-            h[(r, j)] = 0.0;
-        }
-    }
-    (q, h)
-}
-
 /// Real Schur decomposition of a real square matrix (no balancing).
 ///
 /// # Purpose
@@ -1016,12 +752,9 @@ fn hessenberg_q(a: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
 /// [`crate::decomp::balance`]) if needed.
 ///
 /// # Method
-/// 1. Householder reduction to upper Hessenberg form with the orthogonal factor formed
-///    explicitly (Golub & Van Loan Alg. 7.4.2): for n < 64 nalgebra's `Hessenberg`
-///    (unblocked, as LAPACK DGEHD2 / DORG2R); for n ≥ 64 the blocked LAPACK DGEHRD
-///    (DLAHR2 panels of 32 columns, the trailing updates `A − Y Vᵀ` and
-///    `(I − V T Vᵀ)ᵀ A` as matrix products, DGEHD2 for the last 64 columns) and DORGHR
-///    by backward accumulation of the compact WY blocks `I − V T Vᵀ`.
+/// 1. Householder reduction to upper Hessenberg form `A = Q H Qᵀ` with Q formed
+///    explicitly, by [`crate::decomp::hessenberg`] (LAPACK DGEHRD / DORGHR: faer's
+///    blocked reduction from 64 rows, nalgebra's `Hessenberg` below); Z starts as Q.
 /// 2. Francis implicit double-shift QR iteration as in LAPACK DLAHQR (Golub & Van Loan
 ///    §7.5): 3×3 Householder reflectors chase a small bulge; a sweep starts at the row
 ///    where two consecutive subdiagonal entries are small; subdiagonal entries are set to
@@ -1039,7 +772,7 @@ fn hessenberg_q(a: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
 /// `‖ZᵀZ − I‖ ≈ O(n)·eps`.
 ///
 /// # References
-/// LAPACK DGEHRD, DLAHR2, DGEHD2, DORGHR, DLAHQR, DLANV2; Golub & Van Loan, *Matrix Computations*, 4th
+/// LAPACK DGEHRD, DORGHR, DLAHQR, DLANV2; Golub & Van Loan, *Matrix Computations*, 4th
 /// ed., §7.4–7.5; M. Ahues, F. Tisseur, LAWN 122 (1997).
 ///
 /// # Errors
@@ -1067,11 +800,8 @@ pub fn real_schur(a: &DMatrix<f64>) -> Result<RealSchur, HinfError> {
             sweeps: 0,
         });
     }
-    let (mut z, mut t) = if n < HESS_NX {
-        nalgebra::linalg::Hessenberg::new(a.clone()).unpack()
-    } else {
-        hessenberg_q(a)
-    };
+    let (mut t, z) = crate::decomp::hessenberg(a, true);
+    let mut z = z.unwrap_or_else(|| DMatrix::identity(n, n));
     let sweeps = hessenberg_qr_real(t.as_mut_slice(), n, z.as_mut_slice(), n)?;
     Ok(RealSchur { t, z, sweeps })
 }
