@@ -14,7 +14,7 @@
 #![allow(clippy::missing_safety_doc)] // one contract for all: see the module docs
 
 use crate::ffi::*;
-use crate::instance::{Failure, Instance};
+use crate::instance::{Failure, Instance, Interface};
 use crate::log::Log;
 use crate::model::{FmuModel, InstanceContext};
 use std::ffi::{c_char, c_int, CStr};
@@ -80,7 +80,7 @@ unsafe fn with_instance<M: FmuModel + Clone>(
 }
 
 /// Checks an array argument: NULL is allowed only with length 0.
-unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Failure> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Failure> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
@@ -92,7 +92,11 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Fai
     }
 }
 
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Failure> {
+pub(crate) unsafe fn slice_mut<'a, T>(
+    p: *mut T,
+    n: usize,
+    what: &str,
+) -> Result<&'a mut [T], Failure> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
@@ -104,7 +108,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T
     }
 }
 
-unsafe fn opt_str<'a>(p: fmi2String) -> Option<&'a str> {
+pub(crate) unsafe fn opt_str<'a>(p: fmi2String) -> Option<&'a str> {
     if p.is_null() {
         None
     } else {
@@ -113,7 +117,7 @@ unsafe fn opt_str<'a>(p: fmi2String) -> Option<&'a str> {
 }
 
 /// Runs a checked operation and converts its result to a status.
-unsafe fn run<M: FmuModel + Clone>(
+pub(crate) unsafe fn run<M: FmuModel + Clone>(
     c: fmi2Component,
     fname: &'static str,
     f: impl FnOnce(&mut Instance<M>) -> Result<fmi2Status, Failure>,
@@ -158,12 +162,21 @@ pub unsafe fn instantiate<M: FmuModel + Clone>(
         if instance_name.is_null() || name.is_empty() {
             return fail("instanceName must be a non-empty string".into());
         }
-        if fmu_type != FMI2_CO_SIMULATION {
-            return fail(format!(
-                "fmuType {fmu_type} is not supported: '{}' is a co-simulation FMU only (fmi2CoSimulation = 1)",
-                spec.model_identifier
-            ));
-        }
+        let interface = match fmu_type {
+            FMI2_CO_SIMULATION => Interface::CoSimulation,
+            FMI2_MODEL_EXCHANGE if spec.capabilities.model_exchange => Interface::ModelExchange,
+            FMI2_MODEL_EXCHANGE => {
+                return fail(format!(
+                    "fmuType 0 (fmi2ModelExchange) is not supported: '{}' is a co-simulation FMU only (fmi2CoSimulation = 1)",
+                    spec.model_identifier
+                ))
+            }
+            _ => {
+                return fail(format!(
+                    "fmuType {fmu_type} is not an fmi2Type (fmi2ModelExchange = 0, fmi2CoSimulation = 1)"
+                ))
+            }
+        };
         let expected = match spec.xml_and_guid() {
             Ok((_, g)) => g,
             Err(e) => return fail(format!("cannot generate the model description: {e}")),
@@ -181,31 +194,44 @@ pub unsafe fn instantiate<M: FmuModel + Clone>(
             None => Err("no fmuResourceLocation was given".to_string()),
             Some(uri) => crate::uri::resource_dir_from_uri(uri),
         };
-        if let Err(e) = &resource_dir {
-            log.info(&format!("fmi2Instantiate: {e}"));
-        }
         let ctx = InstanceContext {
             instance_name: name.to_string(),
             resource_dir,
             visible: visible != 0,
         };
-        match Instance::<M>::new(ctx, log) {
-            Ok(inst) => {
-                let b = Box::new(Component {
-                    magic: magic::<M>(),
-                    inner: Mutex::new(inst),
-                });
-                Box::into_raw(b) as fmi2Component
-            }
-            Err(e) => {
-                // `log` was moved into the failed constructor; build a new one to report.
-                let log = Log::new(fns.logger, fns.componentEnvironment, name, true);
-                log.error(&format!("fmi2Instantiate: {e}"));
-                std::ptr::null_mut()
-            }
-        }
+        let report = || Log::new(fns.logger, fns.componentEnvironment, name, true);
+        create::<M>("fmi2Instantiate", ctx, log, interface, report)
     }));
     r.unwrap_or(std::ptr::null_mut())
+}
+
+/// The instance of a checked instantiation (both standards): the model is instantiated,
+/// boxed behind its magic number, and returned as the C handle; on a model error, the error
+/// is logged through a new `report` logger (the first one was moved into the failed
+/// constructor) and NULL returned.
+pub(crate) fn create<M: FmuModel + Clone>(
+    fname: &str,
+    ctx: InstanceContext,
+    log: Log,
+    interface: Interface,
+    report: impl FnOnce() -> Log,
+) -> fmi2Component {
+    if let Err(e) = &ctx.resource_dir {
+        log.info(&format!("{fname}: {e}"));
+    }
+    match Instance::<M>::new(ctx, log, interface) {
+        Ok(inst) => {
+            let b = Box::new(Component {
+                magic: magic::<M>(),
+                inner: Mutex::new(inst),
+            });
+            Box::into_raw(b) as fmi2Component
+        }
+        Err(e) => {
+            report().error(&format!("{fname}: {e}"));
+            std::ptr::null_mut()
+        }
+    }
 }
 
 /// `fmi2FreeInstance`.
@@ -223,11 +249,12 @@ pub unsafe fn free_instance<M: FmuModel + Clone>(c: fmi2Component) {
 
 pub unsafe fn set_debug_logging<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     on: fmi2Boolean,
     n: usize,
     cats: *const fmi2String,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2SetDebugLogging", |inst| {
+    run::<M>(c, fname, |inst| {
         let cats = slice(cats, n, "categories")?;
         let mut names = Vec::with_capacity(n);
         for p in cats {
@@ -242,13 +269,14 @@ pub unsafe fn set_debug_logging<M: FmuModel + Clone>(
 
 pub unsafe fn setup_experiment<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     tol_defined: fmi2Boolean,
     tol: f64,
     start: f64,
     stop_defined: fmi2Boolean,
     stop: f64,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2SetupExperiment", |inst| {
+    run::<M>(c, fname, |inst| {
         inst.setup_experiment(
             (tol_defined != 0).then_some(tol),
             start,
@@ -257,77 +285,84 @@ pub unsafe fn setup_experiment<M: FmuModel + Clone>(
     })
 }
 
-pub unsafe fn enter_initialization_mode<M: FmuModel + Clone>(c: fmi2Component) -> fmi2Status {
-    run::<M>(c, "fmi2EnterInitializationMode", |i| {
-        i.enter_initialization_mode()
-    })
+pub unsafe fn enter_initialization_mode<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| i.enter_initialization_mode())
 }
 
-pub unsafe fn exit_initialization_mode<M: FmuModel + Clone>(c: fmi2Component) -> fmi2Status {
-    run::<M>(c, "fmi2ExitInitializationMode", |i| {
-        i.exit_initialization_mode()
-    })
+pub unsafe fn exit_initialization_mode<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| i.exit_initialization_mode())
 }
 
-pub unsafe fn terminate<M: FmuModel + Clone>(c: fmi2Component) -> fmi2Status {
-    run::<M>(c, "fmi2Terminate", |i| i.terminate())
+pub unsafe fn terminate<M: FmuModel + Clone>(c: fmi2Component, fname: &'static str) -> fmi2Status {
+    run::<M>(c, fname, |i| i.terminate())
 }
 
-pub unsafe fn reset<M: FmuModel + Clone>(c: fmi2Component) -> fmi2Status {
-    run::<M>(c, "fmi2Reset", |i| i.reset())
+pub unsafe fn reset<M: FmuModel + Clone>(c: fmi2Component, fname: &'static str) -> fmi2Status {
+    run::<M>(c, fname, |i| i.reset())
 }
 
 pub unsafe fn get_real<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     vr: *const u32,
     n: usize,
     v: *mut f64,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetReal", |i| {
+    run::<M>(c, fname, |i| {
         i.get_real(slice(vr, n, "vr")?, slice_mut(v, n, "value")?)
     })
 }
 
 pub unsafe fn set_real<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     vr: *const u32,
     n: usize,
     v: *const f64,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2SetReal", |i| {
+    run::<M>(c, fname, |i| {
         i.set_real(slice(vr, n, "vr")?, slice(v, n, "value")?)
     })
 }
 
 pub unsafe fn get_integer<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     vr: *const u32,
     n: usize,
     v: *mut c_int,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetInteger", |i| {
+    run::<M>(c, fname, |i| {
         i.get_integer(slice(vr, n, "vr")?, slice_mut(v, n, "value")?)
     })
 }
 
 pub unsafe fn set_integer<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     vr: *const u32,
     n: usize,
     v: *const c_int,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2SetInteger", |i| {
+    run::<M>(c, fname, |i| {
         i.set_integer(slice(vr, n, "vr")?, slice(v, n, "value")?)
     })
 }
 
 pub unsafe fn get_boolean<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     vr: *const u32,
     n: usize,
     v: *mut fmi2Boolean,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetBoolean", |i| {
+    run::<M>(c, fname, |i| {
         let vrs = slice(vr, n, "vr")?;
         let out = slice_mut(v, n, "value")?;
         let mut tmp = vec![false; n];
@@ -341,11 +376,12 @@ pub unsafe fn get_boolean<M: FmuModel + Clone>(
 
 pub unsafe fn set_boolean<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     vr: *const u32,
     n: usize,
     v: *const fmi2Boolean,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2SetBoolean", |i| {
+    run::<M>(c, fname, |i| {
         let vals: Vec<bool> = slice(v, n, "value")?.iter().map(|b| *b != 0).collect();
         i.set_boolean(slice(vr, n, "vr")?, &vals)
     })
@@ -353,11 +389,12 @@ pub unsafe fn set_boolean<M: FmuModel + Clone>(
 
 pub unsafe fn get_string<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     vr: *const u32,
     n: usize,
     v: *mut fmi2String,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetString", |i| {
+    run::<M>(c, fname, |i| {
         let vrs = slice(vr, n, "vr")?;
         let out = slice_mut(v, n, "value")?;
         let ptrs = i.get_string(vrs)?;
@@ -368,11 +405,12 @@ pub unsafe fn get_string<M: FmuModel + Clone>(
 
 pub unsafe fn set_string<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     vr: *const u32,
     n: usize,
     v: *const fmi2String,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2SetString", |i| {
+    run::<M>(c, fname, |i| {
         let mut vals = Vec::with_capacity(n);
         for p in slice(v, n, "value")? {
             vals.push(
@@ -386,15 +424,19 @@ pub unsafe fn set_string<M: FmuModel + Clone>(
 
 pub unsafe fn do_step<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     t: f64,
     h: f64,
     _no_prior: fmi2Boolean,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2DoStep", |i| i.do_step(t, h))
+    run::<M>(c, fname, |i| i.do_step(t, h))
 }
 
-pub unsafe fn cancel_step<M: FmuModel + Clone>(c: fmi2Component) -> fmi2Status {
-    run::<M>(c, "fmi2CancelStep", |_| {
+pub unsafe fn cancel_step<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+) -> fmi2Status {
+    run::<M>(c, fname, |_| {
         Err(Failure::Error(
             "fmi2DoStep always completes synchronously; there is no step to cancel".into(),
         ))
@@ -404,6 +446,7 @@ pub unsafe fn cancel_step<M: FmuModel + Clone>(c: fmi2Component) -> fmi2Status {
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn get_directional_derivative<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     vu: *const u32,
     nu: usize,
     vk: *const u32,
@@ -411,7 +454,7 @@ pub unsafe fn get_directional_derivative<M: FmuModel + Clone>(
     dvk: *const f64,
     dvu: *mut f64,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetDirectionalDerivative", |i| {
+    run::<M>(c, fname, |i| {
         i.directional_derivative(
             slice(vu, nu, "vUnknown_ref")?,
             slice(vk, nk, "vKnown_ref")?,
@@ -423,12 +466,13 @@ pub unsafe fn get_directional_derivative<M: FmuModel + Clone>(
 
 pub unsafe fn set_real_input_derivatives<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     _vr: *const u32,
     _n: usize,
     _o: *const c_int,
     _v: *const f64,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2SetRealInputDerivatives", |_| {
+    run::<M>(c, fname, |_| {
         Err(Failure::Error(
             "input derivatives are not supported (canInterpolateInputs=false)".into(),
         ))
@@ -437,12 +481,13 @@ pub unsafe fn set_real_input_derivatives<M: FmuModel + Clone>(
 
 pub unsafe fn get_real_output_derivatives<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     _vr: *const u32,
     _n: usize,
     _o: *const c_int,
     _v: *mut f64,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetRealOutputDerivatives", |_| {
+    run::<M>(c, fname, |_| {
         Err(Failure::Error(
             "output derivatives are not provided (maxOutputDerivativeOrder=0)".into(),
         ))
@@ -451,10 +496,11 @@ pub unsafe fn get_real_output_derivatives<M: FmuModel + Clone>(
 
 pub unsafe fn get_status<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     kind: c_int,
     _v: *mut c_int,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetStatus", |_| {
+    run::<M>(c, fname, |_| {
         Err(Failure::Error(format!(
             "status kind {kind}: fmi2DoStep never returns fmi2Pending, no status to query"
         )))
@@ -463,10 +509,11 @@ pub unsafe fn get_status<M: FmuModel + Clone>(
 
 pub unsafe fn get_real_status<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     kind: c_int,
     v: *mut f64,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetRealStatus", |i| {
+    run::<M>(c, fname, |i| {
         if kind != FMI2_LAST_SUCCESSFUL_TIME {
             return Err(Failure::Error(format!(
                 "status kind {kind} is not a real status (fmi2LastSuccessfulTime = 2)"
@@ -480,10 +527,11 @@ pub unsafe fn get_real_status<M: FmuModel + Clone>(
 
 pub unsafe fn get_integer_status<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     kind: c_int,
     _v: *mut c_int,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetIntegerStatus", |_| {
+    run::<M>(c, fname, |_| {
         Err(Failure::Error(format!(
             "status kind {kind} is not an integer status"
         )))
@@ -492,10 +540,11 @@ pub unsafe fn get_integer_status<M: FmuModel + Clone>(
 
 pub unsafe fn get_boolean_status<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     kind: c_int,
     v: *mut fmi2Boolean,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetBooleanStatus", |i| {
+    run::<M>(c, fname, |i| {
         if kind != FMI2_TERMINATED {
             return Err(Failure::Error(format!(
                 "status kind {kind} is not a boolean status (fmi2Terminated = 3)"
@@ -509,10 +558,11 @@ pub unsafe fn get_boolean_status<M: FmuModel + Clone>(
 
 pub unsafe fn get_string_status<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     kind: c_int,
     _v: *mut fmi2String,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetStringStatus", |_| {
+    run::<M>(c, fname, |_| {
         Err(Failure::Error(format!(
             "status kind {kind}: fmi2DoStep never returns fmi2Pending, no status string"
         )))
@@ -535,9 +585,10 @@ unsafe fn saved<'a, M: FmuModel>(s: fmi2FMUstate) -> Result<&'a mut SavedState, 
 
 pub unsafe fn get_fmu_state<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     s: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2GetFMUstate", |i| {
+    run::<M>(c, fname, |i| {
         if s.is_null() {
             return Err(Failure::Error("FMUstate pointer is NULL".into()));
         }
@@ -555,8 +606,12 @@ pub unsafe fn get_fmu_state<M: FmuModel + Clone>(
     })
 }
 
-pub unsafe fn set_fmu_state<M: FmuModel + Clone>(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
-    run::<M>(c, "fmi2SetFMUstate", |i| {
+pub unsafe fn set_fmu_state<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+    s: fmi2FMUstate,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| {
         let st = saved::<M>(s)?;
         i.restore_state(&st.bytes)
     })
@@ -564,9 +619,10 @@ pub unsafe fn set_fmu_state<M: FmuModel + Clone>(c: fmi2Component, s: fmi2FMUsta
 
 pub unsafe fn free_fmu_state<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     s: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2FreeFMUstate", |_| {
+    run::<M>(c, fname, |_| {
         if s.is_null() || (*s).is_null() {
             return Ok(fmi2OK);
         }
@@ -580,10 +636,11 @@ pub unsafe fn free_fmu_state<M: FmuModel + Clone>(
 
 pub unsafe fn serialized_fmu_state_size<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     s: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2SerializedFMUstateSize", |_| {
+    run::<M>(c, fname, |_| {
         let st = saved::<M>(s)?;
         if size.is_null() {
             return Err(Failure::Error("size pointer is NULL".into()));
@@ -595,11 +652,12 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel + Clone>(
 
 pub unsafe fn serialize_fmu_state<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     s: fmi2FMUstate,
     buf: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2SerializeFMUstate", |_| {
+    run::<M>(c, fname, |_| {
         let st = saved::<M>(s)?;
         if size < st.bytes.len() {
             return Err(Failure::Error(format!(
@@ -615,11 +673,12 @@ pub unsafe fn serialize_fmu_state<M: FmuModel + Clone>(
 
 pub unsafe fn deserialize_fmu_state<M: FmuModel + Clone>(
     c: fmi2Component,
+    fname: &'static str,
     buf: *const fmi2Byte,
     size: usize,
     s: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    run::<M>(c, "fmi2DeSerializeFMUstate", |i| {
+    run::<M>(c, fname, |i| {
         if s.is_null() {
             return Err(Failure::Error("FMUstate pointer is NULL".into()));
         }
@@ -638,16 +697,121 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel + Clone>(
     })
 }
 
-/// A Model Exchange function: this is a co-simulation FMU, so it is always an error.
-pub unsafe fn model_exchange_only<M: FmuModel + Clone>(
+// ---- Model Exchange (FMI 2.0 section 3.2)
+
+pub unsafe fn enter_event_mode<M: FmuModel + Clone>(
     c: fmi2Component,
     fname: &'static str,
 ) -> fmi2Status {
-    run::<M>(c, fname, |_| {
-        Err(Failure::Error(
-            "this is a Model Exchange function; this FMU supports co-simulation only".into(),
-        ))
+    run::<M>(c, fname, |i| i.enter_event_mode())
+}
+
+pub unsafe fn new_discrete_states<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+    info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| {
+        if info.is_null() {
+            return Err(Failure::Error("eventInfo is NULL".into()));
+        }
+        let u = i.new_discrete_states()?;
+        let info = &mut *info;
+        info.newDiscreteStatesNeeded = fmi2False;
+        info.terminateSimulation = fmi2False;
+        info.nominalsOfContinuousStatesChanged = fmi2False;
+        info.valuesOfContinuousStatesChanged = u.states_changed as fmi2Boolean;
+        info.nextEventTimeDefined = u.next_event_time.is_some() as fmi2Boolean;
+        info.nextEventTime = u.next_event_time.unwrap_or(0.0);
+        Ok(fmi2OK)
     })
+}
+
+pub unsafe fn enter_continuous_time_mode<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| i.enter_continuous_time_mode())
+}
+
+pub unsafe fn completed_integrator_step<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+    _no_set_fmu_state_prior: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate_simulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| {
+        if enter_event_mode.is_null() || terminate_simulation.is_null() {
+            return Err(Failure::Error(
+                "enterEventMode or terminateSimulation is NULL".into(),
+            ));
+        }
+        let (event, terminate) = i.completed_integrator_step()?;
+        *enter_event_mode = event as fmi2Boolean;
+        *terminate_simulation = terminate as fmi2Boolean;
+        Ok(fmi2OK)
+    })
+}
+
+pub unsafe fn set_time<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+    t: f64,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| i.set_time(t))
+}
+
+pub unsafe fn set_continuous_states<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+    x: *const f64,
+    nx: usize,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| i.set_continuous_states(slice(x, nx, "x")?))
+}
+
+pub unsafe fn get_derivatives<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+    dx: *mut f64,
+    nx: usize,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| {
+        i.get_derivatives(slice_mut(dx, nx, "derivatives")?)
+    })
+}
+
+pub unsafe fn get_event_indicators<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+    z: *mut f64,
+    ni: usize,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| {
+        slice_mut(z, ni, "eventIndicators")?;
+        i.get_event_indicators(ni)
+    })
+}
+
+pub unsafe fn get_continuous_states<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+    x: *mut f64,
+    nx: usize,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| {
+        i.get_continuous_states(slice_mut(x, nx, "x")?)
+    })
+}
+
+pub unsafe fn get_nominals_of_continuous_states<M: FmuModel + Clone>(
+    c: fmi2Component,
+    fname: &'static str,
+    x: *mut f64,
+    nx: usize,
+) -> fmi2Status {
+    run::<M>(c, fname, |i| i.get_nominals(slice_mut(x, nx, "x_nominal")?))
 }
 
 /// The generated modelDescription.xml (the non-standard export `fmi2csModelDescription`),

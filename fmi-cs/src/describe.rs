@@ -19,6 +19,8 @@ use std::sync::OnceLock;
 pub struct Described<B> {
     spec: ModelSpec<B>,
     generated: OnceLock<Result<Generated, String>>,
+    /// The FMI 3.0 description (from the FMI 2.0 one's GUID, see [`crate::describe3`]).
+    generated3: OnceLock<Result<CString, String>>,
 }
 
 /// The generated description.
@@ -35,6 +37,7 @@ impl<B> Described<B> {
         Described {
             spec,
             generated: OnceLock::new(),
+            generated3: OnceLock::new(),
         }
     }
 
@@ -60,6 +63,20 @@ impl<B> Described<B> {
         }
     }
 
+    /// The FMI 3.0 modelDescription.xml as a NUL-terminated C string (for the
+    /// `fmi3csModelDescription` export); its `instantiationToken` is the FMI 2.0 GUID.
+    pub fn xml3_c(&self) -> Result<&CStr, String> {
+        let r = self.generated3.get_or_init(|| {
+            let (_, guid) = self.xml_and_guid()?;
+            let xml = crate::describe3::generate_xml3(&self.spec, guid);
+            CString::new(xml).map_err(|_| "the XML contains a NUL byte".to_string())
+        });
+        match r {
+            Ok(c) => Ok(c.as_c_str()),
+            Err(e) => Err(e.clone()),
+        }
+    }
+
     /// The XML as a NUL-terminated C string (for the `fmi2csModelDescription` export).
     pub fn xml_c(&self) -> Option<&CStr> {
         self.generated().as_ref().ok().map(|g| g.xml_c.as_c_str())
@@ -73,7 +90,7 @@ impl<B> std::ops::Deref for Described<B> {
     }
 }
 
-fn causality(c: spec::Causality) -> md::Causality {
+pub(crate) fn causality(c: spec::Causality) -> md::Causality {
     match c {
         spec::Causality::Parameter => md::Causality::Parameter,
         spec::Causality::CalculatedParameter => md::Causality::CalculatedParameter,
@@ -84,7 +101,7 @@ fn causality(c: spec::Causality) -> md::Causality {
     }
 }
 
-fn variability(v: spec::Variability) -> md::Variability {
+pub(crate) fn variability(v: spec::Variability) -> md::Variability {
     match v {
         spec::Variability::Constant => md::Variability::Constant,
         spec::Variability::Fixed => md::Variability::Fixed,
@@ -94,7 +111,7 @@ fn variability(v: spec::Variability) -> md::Variability {
     }
 }
 
-fn initial(i: spec::Initial) -> md::Initial {
+pub(crate) fn initial(i: spec::Initial) -> md::Initial {
     match i {
         spec::Initial::Exact => md::Initial::Exact,
         spec::Initial::Approx => md::Initial::Approx,
@@ -102,18 +119,23 @@ fn initial(i: spec::Initial) -> md::Initial {
     }
 }
 
-fn kind(k: &Kind) -> md::VariableKind {
+/// The XML type element of a variable; `derivative_of` is the value reference of the state a
+/// derivative belongs to (its `derivative` attribute is that state's 1-based index).
+fn kind(k: &Kind, derivative_of: Option<u32>) -> md::VariableKind {
     match k {
         Kind::Real {
             unit,
             start,
             min,
             max,
+            nominal,
         } => md::VariableKind::Real(md::RealVariable {
             unit: unit.clone(),
             start: *start,
             min: *min,
             max: *max,
+            nominal: *nominal,
+            derivative: derivative_of.map(|vr| vr + 1),
             ..Default::default()
         }),
         Kind::Integer { start, min, max } => md::VariableKind::Integer(md::IntegerVariable {
@@ -154,25 +176,32 @@ pub fn model_description<B>(spec: &ModelSpec<B>) -> md::FmiModelDescription {
             variability: variability(v.variability),
             initial: v.initial.map(initial),
             can_handle_multiple_set_per_time_instant: None,
-            kind: kind(&v.kind),
+            kind: kind(&v.kind, v.derivative_of),
         })
         .collect();
+    let unknown = |i: usize, v: &spec::Variable<B>| md::Unknown {
+        index: i as u32 + 1,
+        dependencies: v
+            .dependencies
+            .as_ref()
+            .map(|d| d.iter().map(|vr| vr + 1).collect()),
+        dependencies_kind: None,
+    };
     let outputs: Vec<md::Unknown> = spec
         .variables
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == spec::Causality::Output)
-        .map(|(i, v)| md::Unknown {
-            index: i as u32 + 1,
-            dependencies: v
-                .dependencies
-                .as_ref()
-                .map(|d| d.iter().map(|vr| vr + 1).collect()),
-            dependencies_kind: None,
-        })
+        .map(|(i, v)| unknown(i, v))
         .collect();
-    // InitialUnknowns (FMI 2.0 section 2.2.8): outputs with initial approx|calculated and
-    // calculated parameters; dependencies omitted = may depend on every known.
+    let derivatives: Vec<md::Unknown> = spec
+        .derivatives()
+        .iter()
+        .filter_map(|&vr| spec.variable(vr).map(|v| unknown(vr as usize, v)))
+        .collect();
+    // InitialUnknowns (FMI 2.0 section 2.2.8): outputs with initial approx|calculated,
+    // calculated parameters and the state derivatives (calculated); dependencies omitted =
+    // may depend on every known.
     let initial_unknowns: Vec<md::Unknown> = spec
         .variables
         .iter()
@@ -184,6 +213,7 @@ pub fn model_description<B>(spec: &ModelSpec<B>) -> md::FmiModelDescription {
                     Some(spec::Initial::Approx) | Some(spec::Initial::Calculated)
                 ))
                 || v.causality == spec::Causality::CalculatedParameter
+                || v.derivative_of.is_some()
         })
         .map(|(i, _)| md::Unknown {
             index: i as u32 + 1,
@@ -249,7 +279,16 @@ pub fn model_description<B>(spec: &ModelSpec<B>) -> md::FmiModelDescription {
         generation_date_and_time: None,
         variable_naming_convention: Some(md::VariableNamingConvention::Structured),
         number_of_event_indicators: Some(0),
-        model_exchange: None,
+        model_exchange: caps.model_exchange.then(|| md::ModelExchange {
+            model_identifier: spec.model_identifier.clone(),
+            needs_execution_tool: Some(false),
+            completed_integrator_step_not_needed: Some(true),
+            can_be_instantiated_only_once_per_process: Some(false),
+            can_not_use_memory_management_functions: Some(true),
+            can_get_and_set_fmu_state: Some(caps.can_get_and_set_fmu_state),
+            can_serialize_fmu_state: Some(caps.can_serialize_fmu_state),
+            provides_directional_derivative: Some(caps.provides_directional_derivative),
+        }),
         co_simulation: Some(md::CoSimulation {
             model_identifier: spec.model_identifier.clone(),
             needs_execution_tool: Some(false),
@@ -286,7 +325,7 @@ pub fn model_description<B>(spec: &ModelSpec<B>) -> md::FmiModelDescription {
         model_variables: md::ModelVariables { variables },
         model_structure: md::ModelStructure {
             outputs,
-            derivatives: Vec::new(),
+            derivatives,
             initial_unknowns,
         },
     };

@@ -1,20 +1,50 @@
-//! One FMU instance: the FMI 2.0 co-simulation state machine (FMI 2.0 section 4.2.4) and the
-//! checked dispatch of every call to the model. This module is safe Rust; [`crate::abi`] turns
+//! One FMU instance: the FMI 2.0 state machines of co-simulation (FMI 2.0 section 4.2.4) and
+//! Model Exchange (section 3.2.3), and the checked dispatch of every call to the model. This module is safe Rust; [`crate::abi`] turns
 //! the C arguments into slices and calls it.
 //!
 //! Every failure is logged (category `logStatusError`/`logStatusWarning`) with the name of the
 //! function and the reason, and moves the instance to the state the standard prescribes:
 //! `fmi2Error` → *error* (only get, reset, free, state and logging functions allowed),
-//! `fmi2Discard` from `fmi2DoStep` → *stepFailed*, a caught panic → *fatal*.
+//! `fmi2Discard` from `fmi2DoStep` → *stepFailed*, a caught panic → *fatal*. A Model Exchange
+//! instance has no *stepComplete*/*stepFailed*: it leaves initialization into *eventMode* and
+//! alternates between it and *continuousTimeMode*; a co-simulation instance never enters
+//! those two.
 
 use crate::bytes::{fnv1a, ByteReader, ByteWrite};
 use crate::ffi::fmi2Status;
 use crate::log::Log;
-use crate::model::{Experiment, FmuModel, InstanceContext, ModelError, StepError, StepStatus};
+use crate::model::{
+    EventUpdate, Experiment, FmuModel, InstanceContext, ModelError, StepError, StepStatus,
+};
 use crate::spec::{BaseType, Causality, Initial, Variability, Variable};
 use std::ffi::CString;
 
-/// The states of the FMI 2.0 co-simulation state machine that a synchronous slave can be in.
+/// The interface an instance was created for (`fmuType` of `fmi2Instantiate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interface {
+    CoSimulation,
+    ModelExchange,
+}
+
+impl Interface {
+    fn code(self) -> u8 {
+        match self {
+            Interface::CoSimulation => 1,
+            Interface::ModelExchange => 0,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "co-simulation",
+            Interface::ModelExchange => "Model Exchange",
+        }
+    }
+}
+
+/// The states of the FMI 2.0 state machines: a synchronous co-simulation slave's
+/// (section 4.2.4) and a Model Exchange FMU's (section 3.2.3, *eventMode* and
+/// *continuousTimeMode*).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum State {
     Instantiated,
@@ -24,6 +54,8 @@ pub enum State {
     Terminated,
     Error,
     Fatal,
+    EventMode,
+    ContinuousTimeMode,
 }
 
 impl State {
@@ -36,6 +68,8 @@ impl State {
             State::Terminated => "terminated",
             State::Error => "error",
             State::Fatal => "fatal",
+            State::EventMode => "eventMode",
+            State::ContinuousTimeMode => "continuousTimeMode",
         }
     }
 
@@ -53,6 +87,8 @@ impl State {
             Terminated,
             Error,
             Fatal,
+            EventMode,
+            ContinuousTimeMode,
         ]
         .get(c as usize)
         .copied()
@@ -61,16 +97,27 @@ impl State {
 
 use State::*;
 
-/// States in which values may be read (FMI 2.0 table of section 4.2.4).
+// The state sets below are those of both machines: a co-simulation instance never is in
+// *eventMode*/*continuousTimeMode*, a Model Exchange one never in *stepComplete*/*stepFailed*.
+
+/// States in which values may be read (FMI 2.0 tables of sections 3.2.3 and 4.2.4).
 const GET_STATES: &[State] = &[
     InitializationMode,
     StepComplete,
     StepFailed,
+    EventMode,
+    ContinuousTimeMode,
     Terminated,
     Error,
 ];
 /// States in which values may be set (subject to per-variable rules).
-const SET_STATES: &[State] = &[Instantiated, InitializationMode, StepComplete];
+const SET_STATES: &[State] = &[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    EventMode,
+    ContinuousTimeMode,
+];
 /// Every state but *fatal*: FMU states may be got, set and serialized, debug logging set,
 /// and the instance reset.
 const LIVE_STATES: &[State] = &[
@@ -78,6 +125,26 @@ const LIVE_STATES: &[State] = &[
     InitializationMode,
     StepComplete,
     StepFailed,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+    Error,
+];
+/// Model Exchange: where the states may be read (`fmi2GetContinuousStates`).
+const ME_STATES_GET: &[State] = &[
+    InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+    Error,
+];
+/// Model Exchange: where the derivatives may be read (`fmi2GetDerivatives`).
+const ME_DERIVATIVES_GET: &[State] = &[EventMode, ContinuousTimeMode, Terminated, Error];
+/// Model Exchange: where the nominals may be read.
+const ME_NOMINALS_GET: &[State] = &[
+    Instantiated,
+    EventMode,
+    ContinuousTimeMode,
     Terminated,
     Error,
 ];
@@ -107,13 +174,15 @@ impl From<ModelError> for Failure {
 }
 
 const STATE_MAGIC: &[u8; 8] = b"FMI2CSst";
-const STATE_FORMAT: u32 = 1;
+/// 2: with the interface after the machine state.
+const STATE_FORMAT: u32 = 2;
 
 /// An instance of model `M` with its FMI bookkeeping.
 pub struct Instance<M: FmuModel + Clone> {
     pub log: Log,
     ctx: InstanceContext,
     model: M,
+    interface: Interface,
     state: State,
     time: f64,
     experiment: Experiment,
@@ -122,12 +191,13 @@ pub struct Instance<M: FmuModel + Clone> {
 
 impl<M: FmuModel + Clone> Instance<M> {
     /// `fmi2Instantiate` after the C arguments were checked.
-    pub fn new(ctx: InstanceContext, log: Log) -> Result<Self, ModelError> {
+    pub fn new(ctx: InstanceContext, log: Log, interface: Interface) -> Result<Self, ModelError> {
         let model = M::instantiate(&ctx, &log)?;
         Ok(Instance {
             log,
             ctx,
             model,
+            interface,
             state: Instantiated,
             time: 0.0,
             experiment: Experiment {
@@ -141,6 +211,24 @@ impl<M: FmuModel + Clone> Instance<M> {
 
     pub fn state(&self) -> State {
         self.state
+    }
+
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
+    /// Fails unless this instance was created for `interface` (the interface of the function
+    /// called, which the logged message names before this text).
+    fn require_interface(&self, interface: Interface) -> Res {
+        if self.interface == interface {
+            Ok(())
+        } else {
+            err(format!(
+                "this is a {} function; this instance was instantiated for {}",
+                interface.name(),
+                self.interface.name()
+            ))
+        }
     }
 
     pub fn time(&self) -> f64 {
@@ -165,7 +253,11 @@ impl<M: FmuModel + Clone> Instance<M> {
             }
             Err(Failure::Discard(m)) => {
                 self.log.discard(&format!("{fname}: {m}"));
-                self.state = StepFailed;
+                // a Model Exchange discard (non-finite derivatives) asks the integrator for a
+                // smaller step and leaves the state as it is
+                if self.interface == Interface::CoSimulation {
+                    self.state = StepFailed;
+                }
                 fmi2Status::fmi2Discard
             }
         }
@@ -220,10 +312,15 @@ impl<M: FmuModel + Clone> Instance<M> {
                 v.variability != Variability::Constant
                     && (v.initial == Some(Initial::Exact) || v.causality == Causality::Input)
             }
-            StepComplete => {
+            StepComplete | EventMode => {
                 v.causality == Causality::Input
                     || (v.causality == Causality::Parameter
                         && v.variability == Variability::Tunable)
+            }
+            // FMI 2.0 section 3.2.3: only continuous inputs (states go through
+            // fmi2SetContinuousStates)
+            ContinuousTimeMode => {
+                v.causality == Causality::Input && v.variability == Variability::Continuous
             }
             _ => false,
         };
@@ -295,12 +392,18 @@ impl<M: FmuModel + Clone> Instance<M> {
     pub fn exit_initialization_mode(&mut self) -> Res<fmi2Status> {
         self.require(&[InitializationMode])?;
         self.model.exit_initialization(&self.log)?;
-        self.state = StepComplete;
+        self.state = match self.interface {
+            Interface::CoSimulation => StepComplete,
+            Interface::ModelExchange => {
+                self.model.start_model_exchange(self.time, &self.log)?;
+                EventMode
+            }
+        };
         Ok(fmi2Status::fmi2OK)
     }
 
     pub fn terminate(&mut self) -> Res<fmi2Status> {
-        self.require(&[StepComplete, StepFailed])?;
+        self.require(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode])?;
         self.state = Terminated;
         Ok(fmi2Status::fmi2OK)
     }
@@ -432,6 +535,7 @@ impl<M: FmuModel + Clone> Instance<M> {
 
     /// `fmi2DoStep` (FMI 2.0 section 4.2.2).
     pub fn do_step(&mut self, t: f64, h: f64) -> Res<fmi2Status> {
+        self.require_interface(Interface::CoSimulation)?;
         self.require(&[StepComplete])?;
         if !h.is_finite() || h <= 0.0 {
             return err(format!(
@@ -511,6 +615,7 @@ impl<M: FmuModel + Clone> Instance<M> {
         out.put_str(guid);
         out.put_u32(M::STATE_VERSION);
         out.put_u8(self.state.code());
+        out.put_u8(self.interface.code());
         out.put_f64(self.time);
         out.put_f64(self.experiment.start_time);
         out.put_f64(self.experiment.stop_time.unwrap_or(f64::NAN));
@@ -575,6 +680,31 @@ impl<M: FmuModel + Clone> Instance<M> {
         let st = State::from_code(code)
             .filter(|s| LIVE_STATES.contains(s))
             .ok_or_else(|| bad(format!("FMU state: invalid machine state {code}")))?;
+        let interface = r.u8()?;
+        if interface != self.interface.code() {
+            return Err(bad(format!(
+                "FMU state of a {} instance cannot be set in a {} instance",
+                if interface == Interface::ModelExchange.code() {
+                    Interface::ModelExchange.name()
+                } else {
+                    Interface::CoSimulation.name()
+                },
+                self.interface.name()
+            )));
+        }
+        let (co_simulation_only, model_exchange_only) = (
+            matches!(st, StepComplete | StepFailed),
+            matches!(st, EventMode | ContinuousTimeMode),
+        );
+        if (self.interface == Interface::ModelExchange && co_simulation_only)
+            || (self.interface == Interface::CoSimulation && model_exchange_only)
+        {
+            return Err(bad(format!(
+                "FMU state: machine state '{}' is not one of a {} instance",
+                st.name(),
+                self.interface.name()
+            )));
+        }
         let time = r.f64()?;
         let start = r.f64()?;
         let stop = r.f64()?;
@@ -630,13 +760,150 @@ impl<M: FmuModel + Clone> Instance<M> {
 
     /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
     pub fn last_successful_time(&self) -> Res<f64> {
+        self.require_interface(Interface::CoSimulation)?;
         self.require(&[StepComplete, StepFailed, Terminated])?;
         Ok(self.time)
     }
 
     /// `fmi2GetBooleanStatus(fmi2Terminated)`: this slave never asks to terminate.
     pub fn terminated_status(&self) -> Res<bool> {
+        self.require_interface(Interface::CoSimulation)?;
         self.require(&[StepComplete, StepFailed, Terminated])?;
         Ok(false)
+    }
+
+    // ---- Model Exchange (FMI 2.0 sections 3.2.1-3.2.3)
+
+    /// Checks that an ME array has one entry per continuous state.
+    fn require_states_len(&self, n: usize, what: &str) -> Res {
+        let nx = M::spec().states().len();
+        if n == nx {
+            Ok(())
+        } else {
+            err(format!(
+                "{what} has {n} elements, but the FMU has {nx} continuous states (nx = {nx})"
+            ))
+        }
+    }
+
+    /// `fmi2EnterEventMode`.
+    pub fn enter_event_mode(&mut self) -> Res<fmi2Status> {
+        self.require_interface(Interface::ModelExchange)?;
+        self.require(&[EventMode, ContinuousTimeMode])?;
+        self.model.enter_event_mode(self.time)?;
+        self.state = EventMode;
+        Ok(fmi2Status::fmi2OK)
+    }
+
+    /// `fmi2NewDiscreteStates`: the model's event update at the current time.
+    pub fn new_discrete_states(&mut self) -> Res<EventUpdate> {
+        self.require_interface(Interface::ModelExchange)?;
+        self.require(&[EventMode])?;
+        let u = self.model.update_discrete_states(self.time, &self.log)?;
+        if let Some(t) = u.next_event_time {
+            if !t.is_finite() || t < self.time {
+                return err(format!(
+                    "internal: next event time {t} is not a finite time at or after {}",
+                    self.time
+                ));
+            }
+        }
+        Ok(u)
+    }
+
+    /// `fmi2EnterContinuousTimeMode`.
+    pub fn enter_continuous_time_mode(&mut self) -> Res<fmi2Status> {
+        self.require_interface(Interface::ModelExchange)?;
+        self.require(&[EventMode])?;
+        self.state = ContinuousTimeMode;
+        Ok(fmi2Status::fmi2OK)
+    }
+
+    /// `fmi2CompletedIntegratorStep`: this layer's models have no step events; returns
+    /// (enterEventMode, terminateSimulation).
+    pub fn completed_integrator_step(&mut self) -> Res<(bool, bool)> {
+        self.require_interface(Interface::ModelExchange)?;
+        self.require(&[ContinuousTimeMode])?;
+        Ok((false, false))
+    }
+
+    /// `fmi2SetTime`.
+    pub fn set_time(&mut self, t: f64) -> Res<fmi2Status> {
+        self.require_interface(Interface::ModelExchange)?;
+        self.require(&[EventMode, ContinuousTimeMode])?;
+        if !t.is_finite() {
+            return err(format!("time {t} is not finite"));
+        }
+        self.time = t;
+        self.model.set_time(t);
+        Ok(fmi2Status::fmi2OK)
+    }
+
+    /// `fmi2SetContinuousStates`.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Res<fmi2Status> {
+        self.require_interface(Interface::ModelExchange)?;
+        self.require(&[ContinuousTimeMode])?;
+        self.require_states_len(x.len(), "x")?;
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            let name = M::spec()
+                .variable(M::spec().states()[i])
+                .map_or("?", |v| v.name.as_str());
+            return err(format!("x[{i}] ('{name}') = {} is not finite", x[i]));
+        }
+        if !x.is_empty() {
+            self.model.set_continuous_states(x)?;
+        }
+        Ok(fmi2Status::fmi2OK)
+    }
+
+    /// `fmi2GetContinuousStates`.
+    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Res<fmi2Status> {
+        self.require_interface(Interface::ModelExchange)?;
+        self.require(ME_STATES_GET)?;
+        self.require_states_len(x.len(), "x")?;
+        if !x.is_empty() {
+            self.model.continuous_states(x)?;
+        }
+        Ok(fmi2Status::fmi2OK)
+    }
+
+    /// `fmi2GetDerivatives`; non-finite derivatives are an `fmi2Discard` (the integrator may
+    /// retry with a smaller step).
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Res<fmi2Status> {
+        self.require_interface(Interface::ModelExchange)?;
+        self.require(ME_DERIVATIVES_GET)?;
+        self.require_states_len(dx.len(), "derivatives")?;
+        if !dx.is_empty() {
+            self.model.derivatives(dx)?;
+        }
+        if dx.iter().any(|v| !v.is_finite()) {
+            return Err(Failure::Discard(
+                "the derivatives are not finite (states or inputs too large?)".into(),
+            ));
+        }
+        Ok(fmi2Status::fmi2OK)
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates`.
+    pub fn get_nominals(&mut self, out: &mut [f64]) -> Res<fmi2Status> {
+        self.require_interface(Interface::ModelExchange)?;
+        self.require(ME_NOMINALS_GET)?;
+        self.require_states_len(out.len(), "x_nominal")?;
+        if !out.is_empty() {
+            self.model.nominals(out)?;
+        }
+        Ok(fmi2Status::fmi2OK)
+    }
+
+    /// `fmi2GetEventIndicators`: the models of this layer have none.
+    pub fn get_event_indicators(&mut self, n: usize) -> Res<fmi2Status> {
+        self.require_interface(Interface::ModelExchange)?;
+        self.require(ME_STATES_GET)?;
+        if n != 0 {
+            return err(format!(
+                "ni = {n}, but the FMU has no event indicators (numberOfEventIndicators = 0)"
+            ));
+        }
+        Ok(fmi2Status::fmi2OK)
     }
 }

@@ -1,18 +1,37 @@
-//! Safe calls of the importer's `fmi2CallbackLogger` (FMI 2.0 section 2.1.5).
+//! Safe calls of the importer's `fmi2CallbackLogger` (FMI 2.0 section 2.1.5) or
+//! `fmi3LogMessageCallback` (FMI 3.0 section 2.3.1).
 //!
-//! The logger is a C variadic function. It is always called with the format `"%s"` and the
-//! message as the single variadic argument, so a `%` or `#` inside a message is never
-//! interpreted by the importer. Interior NUL bytes are replaced. Errors and warnings are always
+//! The FMI 2.0 logger is a C variadic function. It is always called with the format `"%s"`
+//! and the message as the single variadic argument, so a `%` or `#` inside a message is never
+//! interpreted by the importer. The FMI 3.0 one takes the message as it is. Interior NUL bytes are replaced. Errors and warnings are always
 //! passed on; informational messages only when debug logging is on for their category.
 
-use crate::ffi::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
+use crate::ffi::{
+    fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi3LogMessageCallback,
+};
 use crate::spec::LOG_CATEGORIES;
 use std::cell::Cell;
 use std::ffi::CString;
 
+/// The importer's callback, of either standard.
+#[derive(Clone, Copy)]
+enum Logger {
+    Fmi2(fmi2CallbackLogger),
+    Fmi3(fmi3LogMessageCallback),
+}
+
+impl Logger {
+    fn is_some(&self) -> bool {
+        match self {
+            Logger::Fmi2(f) => f.is_some(),
+            Logger::Fmi3(f) => f.is_some(),
+        }
+    }
+}
+
 /// The logging context of one instance.
 pub struct Log {
-    logger: fmi2CallbackLogger,
+    logger: Logger,
     env: fmi2ComponentEnvironment,
     instance_name: CString,
     /// Per category of [`LOG_CATEGORIES`]: debug logging enabled.
@@ -46,7 +65,24 @@ impl Log {
         debug: bool,
     ) -> Self {
         let log = Log {
-            logger,
+            logger: Logger::Fmi2(logger),
+            env,
+            instance_name: c_string(instance_name),
+            enabled: Default::default(),
+        };
+        log.set_all(debug);
+        log
+    }
+
+    /// A logger for an FMI 3.0 instance: `callback == None` silences everything.
+    pub fn new_fmi3(
+        callback: fmi3LogMessageCallback,
+        env: fmi2ComponentEnvironment,
+        instance_name: &str,
+        debug: bool,
+    ) -> Self {
+        let log = Log {
+            logger: Logger::Fmi3(callback),
             env,
             instance_name: c_string(instance_name),
             enabled: Default::default(),
@@ -81,21 +117,39 @@ impl Log {
     }
 
     fn emit(&self, status: fmi2Status, category: usize, message: &str) {
-        let Some(f) = self.logger else { return };
+        if !self.logger.is_some() {
+            return;
+        }
         let cat = c_string(LOG_CATEGORIES[category].0);
-        let msg = c_string(message);
-        // SAFETY: the importer gave us this function pointer for exactly this purpose; all
-        // string arguments are valid NUL-terminated strings that outlive the call, and the
-        // format "%s" consumes exactly the one variadic argument we pass.
-        unsafe {
-            f(
-                self.env,
-                self.instance_name.as_ptr(),
-                status,
-                cat.as_ptr(),
-                c"%s".as_ptr(),
-                msg.as_ptr(),
-            );
+        match self.logger {
+            Logger::Fmi2(Some(f)) => {
+                let msg = c_string(message);
+                // SAFETY: the importer gave us this function pointer for exactly this
+                // purpose; all string arguments are valid NUL-terminated strings that outlive
+                // the call, and the format "%s" consumes exactly the one variadic argument we
+                // pass.
+                unsafe {
+                    f(
+                        self.env,
+                        self.instance_name.as_ptr(),
+                        status,
+                        cat.as_ptr(),
+                        c"%s".as_ptr(),
+                        msg.as_ptr(),
+                    );
+                }
+            }
+            Logger::Fmi3(Some(f)) => {
+                // FMI 3.0 passes no instance name: put it in front, as the FMI 2.0 importers
+                // show it
+                let msg = c_string(&format!(
+                    "[{}] {message}",
+                    self.instance_name.to_string_lossy()
+                ));
+                // SAFETY: as above; the callback is not variadic.
+                unsafe { f(self.env, status.into(), cat.as_ptr(), msg.as_ptr()) };
+            }
+            _ => {}
         }
     }
 

@@ -149,7 +149,92 @@ pub enum StepError {
     Error(ModelError),
 }
 
-/// A model served through the FMI 2.0 co-simulation interface.
+/// What `fmi2NewDiscreteStates` reports after a model's event update (FMI 2.0 section 3.2.2,
+/// `fmi2EventInfo`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventUpdate {
+    /// The next time event, if any (`nextEventTimeDefined`, `nextEventTime`).
+    pub next_event_time: Option<f64>,
+    /// The update changed continuous states (`valuesOfContinuousStatesChanged`).
+    pub states_changed: bool,
+}
+
+/// Periodic time events for a sampled model in Model Exchange: sample instants at
+/// `t0 + k·period`, k = 0, 1, 2, … (computed from k, so they do not drift).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleClock {
+    t0: f64,
+    period: f64,
+    /// Index of the next sample instant.
+    next: u64,
+}
+
+impl SampleClock {
+    /// A clock whose first instant is `t0` (`period` > 0 and finite, checked by the model).
+    pub fn new(t0: f64, period: f64) -> Self {
+        SampleClock {
+            t0,
+            period,
+            next: 0,
+        }
+    }
+
+    /// Appends an optional clock to a serialized model state (tag byte, t0, period, next).
+    pub fn write_optional(clock: Option<&SampleClock>, out: &mut Vec<u8>) {
+        use crate::bytes::ByteWrite;
+        match clock {
+            None => out.put_u8(0),
+            Some(c) => {
+                out.put_u8(1);
+                out.put_f64(c.t0);
+                out.put_f64(c.period);
+                out.put_u64(c.next);
+            }
+        }
+    }
+
+    /// Reads what [`SampleClock::write_optional`] wrote; a corrupt clock is an error.
+    pub fn read_optional(r: &mut ByteReader<'_>) -> Result<Option<SampleClock>, ModelError> {
+        match r.u8()? {
+            0 => Ok(None),
+            1 => {
+                let (t0, period, next) = (r.f64()?, r.f64()?, r.u64()?);
+                let ok = t0.is_finite() && period.is_finite() && period > 0.0;
+                if ok {
+                    Ok(Some(SampleClock { t0, period, next }))
+                } else {
+                    Err(ModelError::InvalidState {
+                        reason: format!("state has an invalid sample clock ({t0}, {period})"),
+                    })
+                }
+            }
+            b => Err(ModelError::InvalidState {
+                reason: format!("state has an invalid sample clock tag {b}"),
+            }),
+        }
+    }
+
+    /// The next sample instant.
+    pub fn next_time(&self) -> f64 {
+        self.t0 + self.next as f64 * self.period
+    }
+
+    /// Whether a sample instant is due at `t` (reached within rounding); if so the clock moves
+    /// past `t`, so that an event iteration at the same instant samples once.
+    pub fn take_due(&mut self, t: f64) -> bool {
+        let tol = 1e-9 * self.period.max(t.abs() * 1e-3);
+        if t < self.next_time() - tol {
+            return false;
+        }
+        while self.next_time() <= t + tol {
+            self.next += 1;
+        }
+        true
+    }
+}
+
+/// A model served through the FMI 2.0 co-simulation interface and, if its
+/// [`crate::Capabilities::model_exchange`] is set, the Model Exchange interface.
 ///
 /// Errors are [`ModelError`]s: the layer logs them (category `logStatusError`) with the name
 /// of the function and returns `fmi2Error`.
@@ -229,6 +314,56 @@ pub trait FmuModel: Sized + Send + 'static {
     ) -> Result<f64, ModelError> {
         Err(ModelError::NoDerivative {
             reason: "directional derivatives are not provided",
+        })
+    }
+
+    // ---- Model Exchange (FMI 2.0 chapter 3). The layer checks the state machine, the array
+    // lengths (the number of states is `Self::spec().states().len()`) and finiteness, and
+    // calls the state methods only with nonempty arrays: a model without continuous states
+    // (a sampled controller) keeps their defaults.
+
+    /// The continuous states in the order of [`crate::ModelSpec::states`]
+    /// (`fmi2GetContinuousStates`).
+    fn continuous_states(&mut self, _x: &mut [f64]) -> Result<(), ModelError> {
+        Err(ModelError::Internal("no continuous states"))
+    }
+
+    /// `fmi2SetContinuousStates` (finite values, checked by the layer).
+    fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), ModelError> {
+        Err(ModelError::Internal("no continuous states"))
+    }
+
+    /// The state derivatives at the current time, states and inputs (`fmi2GetDerivatives`).
+    fn derivatives(&mut self, _dx: &mut [f64]) -> Result<(), ModelError> {
+        Err(ModelError::Internal("no continuous states"))
+    }
+
+    /// Nominal magnitudes of the states (`fmi2GetNominalsOfContinuousStates`); default 1.
+    fn nominals(&mut self, out: &mut [f64]) -> Result<(), ModelError> {
+        out.fill(1.0);
+        Ok(())
+    }
+
+    /// `fmi2SetTime` (finite, checked by the layer).
+    fn set_time(&mut self, _t: f64) {}
+
+    /// `fmi2ExitInitializationMode` of a Model Exchange instance, after
+    /// [`FmuModel::exit_initialization`]: the model enters Event Mode at `t`.
+    fn start_model_exchange(&mut self, _t: f64, _log: &Log) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    /// `fmi2EnterEventMode` at time `t`: the values of the left limit are the current ones.
+    fn enter_event_mode(&mut self, _t: f64) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    /// `fmi2NewDiscreteStates` at time `t`: the model updates its discrete states (e.g. those
+    /// of a time event that is due) and says when its next time event is.
+    fn update_discrete_states(&mut self, _t: f64, _log: &Log) -> Result<EventUpdate, ModelError> {
+        Ok(EventUpdate {
+            next_event_time: None,
+            states_changed: false,
         })
     }
 

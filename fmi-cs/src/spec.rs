@@ -46,6 +46,9 @@ pub enum Kind {
         start: Option<f64>,
         min: Option<f64>,
         max: Option<f64>,
+        /// Typical magnitude (`nominal`): for a continuous state, what
+        /// `fmi2GetNominalsOfContinuousStates` returns and the integrator scales by.
+        nominal: Option<f64>,
     },
     Integer {
         start: Option<i32>,
@@ -96,9 +99,14 @@ pub struct Variable<B> {
     pub variability: Variability,
     pub initial: Option<Initial>,
     pub kind: Kind,
-    /// For outputs: the value references of the inputs this output depends on *directly*
-    /// (`Some(vec![])`: no direct feedthrough; `None`: depends on all knowns).
+    /// For outputs and state derivatives: the value references of the knowns (inputs and
+    /// continuous states) it depends on *directly* (`Some(vec![])`: on none; `None`: on all
+    /// knowns). FMI 2.0 section 2.2.8.
     pub dependencies: Option<Vec<u32>>,
+    /// For the derivative of a continuous state: the value reference of that state (the
+    /// `derivative` attribute, FMI 2.0 section 2.2.7). The derivatives in table order define
+    /// the state vector of Model Exchange.
+    pub derivative_of: Option<u32>,
     pub binding: B,
 }
 
@@ -159,6 +167,51 @@ impl<B> Variable<B> {
         v
     }
 
+    /// A continuous state (`causality="local" variability="continuous" initial="exact"`,
+    /// start 0) of typical magnitude `nominal`: its start value can be set before
+    /// initialization.
+    pub fn real_state(name: &str, unit: &str, nominal: f64, description: &str, binding: B) -> Self {
+        let mut v = Self::real(
+            name,
+            unit,
+            Causality::Local,
+            Variability::Continuous,
+            Some(Initial::Exact),
+            Some(0.0),
+            description,
+            binding,
+        );
+        if let Kind::Real { nominal: n, .. } = &mut v.kind {
+            *n = Some(nominal);
+        }
+        v
+    }
+
+    /// The derivative of the state with value reference `state` (`causality="local"
+    /// variability="continuous"`, calculated), depending on the knowns `dependencies`.
+    pub fn real_derivative(
+        name: &str,
+        unit: &str,
+        description: &str,
+        state: u32,
+        dependencies: Vec<u32>,
+        binding: B,
+    ) -> Self {
+        let mut v = Self::real(
+            name,
+            unit,
+            Causality::Local,
+            Variability::Continuous,
+            None,
+            None,
+            description,
+            binding,
+        );
+        v.dependencies = Some(dependencies);
+        v.derivative_of = Some(state);
+        v
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn real(
         name: &str,
@@ -181,8 +234,10 @@ impl<B> Variable<B> {
                 start,
                 min: None,
                 max: None,
+                nominal: None,
             },
             dependencies: None,
+            derivative_of: None,
             binding,
         }
     }
@@ -212,9 +267,14 @@ pub struct EnumType {
     pub items: Vec<(String, String)>,
 }
 
-/// The capability flags of the `<CoSimulation>` element (FMI 2.0 section 4.3.1).
+/// The capability flags of the `<CoSimulation>` element (FMI 2.0 section 4.3.1); the FMU
+/// state and directional-derivative flags apply to `<ModelExchange>` as well.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Capabilities {
+    /// The FMU also has a Model Exchange interface (`<ModelExchange>`, FMI 2.0 chapter 3):
+    /// `fmi2Instantiate` accepts `fmi2ModelExchange` and the model implements the ME methods
+    /// of [`crate::FmuModel`].
+    pub model_exchange: bool,
     pub can_handle_variable_communication_step_size: bool,
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
@@ -243,6 +303,10 @@ pub struct ModelSpec<B> {
     pub units: Vec<UnitDef>,
     pub enum_types: Vec<EnumType>,
     pub variables: Vec<Variable<B>>,
+    /// Value references of the continuous states, in the order of their derivatives.
+    states: Vec<u32>,
+    /// Value references of the derivatives (same order).
+    derivatives: Vec<u32>,
     magic: u64,
 }
 
@@ -277,6 +341,13 @@ impl<B> ModelSpec<B> {
         enum_types: Vec<EnumType>,
         variables: Vec<Variable<B>>,
     ) -> Self {
+        let derivatives: Vec<u32> = variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.derivative_of.is_some())
+            .map(|(i, _)| i as u32)
+            .collect();
+        let states = variables.iter().filter_map(|v| v.derivative_of).collect();
         ModelSpec {
             model_identifier: model_identifier.to_string(),
             model_name: model_name.to_string(),
@@ -288,6 +359,8 @@ impl<B> ModelSpec<B> {
             units,
             enum_types,
             variables,
+            states,
+            derivatives,
             magic: crate::bytes::fnv1a(model_identifier.as_bytes()) ^ 0x464d_4932_4353_0001,
         }
     }
@@ -304,6 +377,16 @@ impl<B> ModelSpec<B> {
             .iter()
             .position(|v| v.name == name)
             .map(|i| i as u32)
+    }
+
+    /// Value references of the continuous states (Model Exchange's state vector order).
+    pub fn states(&self) -> &[u32] {
+        &self.states
+    }
+
+    /// Value references of the state derivatives, in the order of [`ModelSpec::states`].
+    pub fn derivatives(&self) -> &[u32] {
+        &self.derivatives
     }
 
     /// A number identifying objects (components, FMU states) created for this model.

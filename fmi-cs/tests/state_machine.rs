@@ -1,7 +1,8 @@
-//! The FMI 2.0 co-simulation state machine of the layer, on a tiny model (a first-order lag
-//! y' = (u − y)/τ), called through the same generic C functions the FMUs export.
+//! The FMI 2.0 co-simulation and Model Exchange state machines of the layer, on a tiny model
+//! (a first-order lag y' = (gain·u − y)/τ, whose state y is its output), called through the
+//! same generic C functions the FMUs export.
 
-use fmi_cs::ffi::{fmi2CallbackFunctions, fmi2Component, fmi2Status};
+use fmi_cs::ffi::{fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2EventInfo, fmi2Status};
 use fmi_cs::spec::{Causality, Initial, Kind, Variability};
 use fmi_cs::*;
 use std::ffi::{c_char, CString};
@@ -16,6 +17,7 @@ enum B {
     Y,
     Tau,
     Gain,
+    DerY,
 }
 
 #[derive(Clone)]
@@ -40,6 +42,7 @@ impl FmuModel for Lag {
                 "first-order lag",
                 "1",
                 Capabilities {
+                    model_exchange: true,
                     can_handle_variable_communication_step_size: true,
                     can_get_and_set_fmu_state: true,
                     can_serialize_fmu_state: true,
@@ -53,6 +56,7 @@ impl FmuModel for Lag {
                     Variable::real_output("y", "", "output", vec![], B::Y),
                     Variable::real_parameter("tau", "s", 0.5, "time constant", B::Tau),
                     gain,
+                    Variable::real_derivative("der(y)", "", "dy/dt", 1, vec![0, 1], B::DerY),
                 ],
             ))
         })
@@ -71,6 +75,7 @@ impl FmuModel for Lag {
             B::Y => self.y,
             B::Tau => self.tau,
             B::Gain => self.gain,
+            B::DerY => (self.gain * self.u - self.y) / self.tau,
         })
     }
     fn set_real(&mut self, b: B, v: f64) -> Result<(), ModelError> {
@@ -78,7 +83,7 @@ impl FmuModel for Lag {
             B::U => self.u = v,
             B::Tau => self.tau = v,
             B::Gain => self.gain = v,
-            B::Y => return Err(ModelError::NotSettable),
+            B::Y | B::DerY => return Err(ModelError::NotSettable),
         }
         Ok(())
     }
@@ -101,6 +106,18 @@ impl FmuModel for Lag {
         self.y = a * self.y + (1.0 - a) * self.gain * self.u;
         Ok(StepStatus::Ok)
     }
+    fn continuous_states(&mut self, x: &mut [f64]) -> Result<(), ModelError> {
+        x[0] = self.y;
+        Ok(())
+    }
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), ModelError> {
+        self.y = x[0];
+        Ok(())
+    }
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), ModelError> {
+        dx[0] = (self.gain * self.u - self.y) / self.tau;
+        Ok(())
+    }
     fn save_state(&self, out: &mut Vec<u8>) {
         out.put_f64s(&[self.u, self.y, self.tau, self.gain]);
     }
@@ -116,6 +133,11 @@ fmi_cs::export_fmi2!(Lag);
 use __fmi2_exports as f;
 
 fn new() -> fmi2Component {
+    new_as(1)
+}
+
+/// An instance for `fmu_type` (0 Model Exchange, 1 co-simulation).
+fn new_as(fmu_type: i32) -> fmi2Component {
     let cb = Box::leak(Box::new(fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,
@@ -125,7 +147,7 @@ fn new() -> fmi2Component {
     }));
     let guid = CString::new(Lag::spec().xml_and_guid().unwrap().1).unwrap();
     let name = CString::new("lag").unwrap();
-    let c = unsafe { f::fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), null(), cb, 0, 0) };
+    let c = unsafe { f::fmi2Instantiate(name.as_ptr(), fmu_type, guid.as_ptr(), null(), cb, 0, 0) };
     assert!(!c.is_null());
     c
 }
@@ -364,7 +386,8 @@ fn instantiate_checks_its_arguments() {
     unsafe {
         assert!(f::fmi2Instantiate(name.as_ptr(), 1, bad.as_ptr(), null(), &cb, 0, 0).is_null());
         assert!(f::fmi2Instantiate(name.as_ptr(), 1, null(), null(), &cb, 0, 0).is_null());
-        assert!(f::fmi2Instantiate(name.as_ptr(), 0, guid.as_ptr(), null(), &cb, 0, 0).is_null());
+        assert!(f::fmi2Instantiate(name.as_ptr(), 2, guid.as_ptr(), null(), &cb, 0, 0).is_null());
+        assert!(f::fmi2Instantiate(name.as_ptr(), -1, guid.as_ptr(), null(), &cb, 0, 0).is_null());
         assert!(f::fmi2Instantiate(empty.as_ptr(), 1, guid.as_ptr(), null(), &cb, 0, 0).is_null());
         assert!(f::fmi2Instantiate(null(), 1, guid.as_ptr(), null(), &cb, 0, 0).is_null());
         assert!(
@@ -382,7 +405,13 @@ fn generated_xml_is_valid_and_lists_the_table() {
     let d = modeldescription::FmiModelDescription::from_xml(xml).unwrap();
     assert_eq!(d.guid, guid);
     assert!(d.validate().is_empty(), "{:?}", d.validate());
-    assert_eq!(d.model_variables.variables.len(), 4);
+    assert_eq!(d.model_variables.variables.len(), 5);
+    assert!(d.model_exchange.is_some());
+    assert_eq!(d.model_structure.derivatives[0].index, 5);
+    assert_eq!(
+        d.model_structure.derivatives[0].dependencies,
+        Some(vec![1, 2])
+    );
     assert_eq!(d.model_structure.outputs[0].index, 2);
     assert_eq!(d.model_structure.outputs[0].dependencies, Some(vec![]));
     let _ = (
@@ -452,7 +481,7 @@ fn a_state_buffer_with_a_non_finite_time_is_rejected() {
     // "continues the FMU's time" check of fmi2DoStep (NaN comparisons are false).
     let c = new();
     init(c);
-    for (what, off) in [("time", 1), ("start time", 9)] {
+    for (what, off) in [("time", 2), ("start time", 10)] {
         for v in [f64::NAN, f64::INFINITY] {
             let buf =
                 crafted_state(|b, at| b[at + off..at + off + 8].copy_from_slice(&v.to_le_bytes()));
@@ -462,7 +491,12 @@ fn a_state_buffer_with_a_non_finite_time_is_rejected() {
         }
     }
     // A negative tolerance is as invalid in a buffer as in fmi2SetupExperiment.
-    let buf = crafted_state(|b, at| b[at + 25..at + 33].copy_from_slice(&(-1.0f64).to_le_bytes()));
+    let buf = crafted_state(|b, at| b[at + 26..at + 34].copy_from_slice(&(-1.0f64).to_le_bytes()));
+    assert_eq!(deserialize(c, &buf), fmi2Error);
+    assert_eq!(unsafe { f::fmi2Reset(c) }, fmi2OK);
+    init(c);
+    // A co-simulation state that claims to be of a Model Exchange instance.
+    let buf = crafted_state(|b, at| b[at + 1] = 0);
     assert_eq!(deserialize(c, &buf), fmi2Error);
     unsafe { f::fmi2FreeInstance(c) };
 }
@@ -471,13 +505,13 @@ fn a_state_buffer_with_a_non_finite_time_is_rejected() {
 /// and the model's `Display` text, with the status and state FMI 2.0 prescribes.
 #[test]
 fn model_errors_become_the_logged_messages() {
-    use fmi_cs::instance::{Failure, Instance, State};
+    use fmi_cs::instance::{Failure, Instance, Interface, State};
     let ctx = InstanceContext {
         instance_name: "lag".into(),
         resource_dir: Err("none".into()),
         visible: false,
     };
-    let mut i = Instance::<Lag>::new(ctx, Log::silent()).unwrap();
+    let mut i = Instance::<Lag>::new(ctx, Log::silent(), Interface::CoSimulation).unwrap();
     i.setup_experiment(None, 0.0, None).unwrap();
     i.enter_initialization_mode().unwrap();
     let tau = Lag::spec().vr("tau").unwrap();
@@ -501,4 +535,244 @@ fn model_errors_become_the_logged_messages() {
     }
     assert_eq!(i.finish("fmi2DoStep", r), fmi2Discard);
     assert_eq!(i.state(), State::StepFailed);
+}
+
+fn event_info() -> fmi2EventInfo {
+    fmi2EventInfo {
+        newDiscreteStatesNeeded: 1,
+        terminateSimulation: 1,
+        nominalsOfContinuousStatesChanged: 1,
+        valuesOfContinuousStatesChanged: 1,
+        nextEventTimeDefined: 1,
+        nextEventTime: -1.0,
+    }
+}
+
+/// A Model Exchange instance through initialization and the initial event iteration, in
+/// continuous-time mode at t = 0.
+fn init_me(c: fmi2Component) {
+    unsafe {
+        init(c);
+        let mut e = event_info();
+        assert_eq!(f::fmi2NewDiscreteStates(c, &mut e), fmi2OK);
+        assert_eq!(
+            (
+                e.newDiscreteStatesNeeded,
+                e.terminateSimulation,
+                e.nextEventTimeDefined
+            ),
+            (0, 0, 0)
+        );
+        assert_eq!(f::fmi2EnterContinuousTimeMode(c), fmi2OK);
+    }
+}
+
+/// An importer's integration loop (explicit Euler, as fmpy's 'Euler' solver) reproduces the
+/// lag's solution, and the co-simulation functions are refused on the instance.
+#[test]
+fn model_exchange_run() {
+    let c = new_as(0);
+    init_me(c);
+    assert_eq!(
+        set(c, 0, 1.0),
+        fmi2OK,
+        "a continuous input in continuous-time mode"
+    );
+    let (h, n) = (1e-4, 10_000);
+    let (mut x, mut dx) = ([0.0], [0.0]);
+    unsafe {
+        for k in 0..n {
+            assert_eq!(f::fmi2SetTime(c, k as f64 * h), fmi2OK);
+            assert_eq!(f::fmi2GetContinuousStates(c, x.as_mut_ptr(), 1), fmi2OK);
+            assert_eq!(f::fmi2GetDerivatives(c, dx.as_mut_ptr(), 1), fmi2OK);
+            x[0] += h * dx[0];
+            assert_eq!(f::fmi2SetContinuousStates(c, x.as_ptr(), 1), fmi2OK);
+            let (mut ev, mut term): (fmi2Boolean, fmi2Boolean) = (1, 1);
+            assert_eq!(
+                f::fmi2CompletedIntegratorStep(c, 1, &mut ev, &mut term),
+                fmi2OK
+            );
+            assert_eq!((ev, term), (0, 0));
+        }
+        // y(1) = 1 - exp(-2); explicit Euler's global error is O(h)
+        let (s, y) = get(c, 1);
+        assert_eq!(s, fmi2OK);
+        assert!((y - (1.0 - (-2.0f64).exp())).abs() < 1e-4, "{y}");
+        let mut nom = [0.0];
+        assert_eq!(
+            f::fmi2GetNominalsOfContinuousStates(c, nom.as_mut_ptr(), 1),
+            fmi2OK
+        );
+        assert_eq!(nom, [1.0]);
+        assert_eq!(f::fmi2GetEventIndicators(c, null_mut(), 0), fmi2OK);
+        // the directional derivative of the state derivative: d(der y)/du = gain/tau
+        let (vu, vk, dk) = (4u32, 0u32, 1.0);
+        let mut du = 0.0;
+        assert_eq!(
+            f::fmi2GetDirectionalDerivative(c, &vu, 1, &vk, 1, &dk, &mut du),
+            fmi2Error,
+            "the lag provides no directional derivatives"
+        );
+        assert_eq!(f::fmi2Reset(c), fmi2OK);
+        init_me(c);
+        assert_eq!(
+            f::fmi2DoStep(c, 0.0, 1e-3, 1),
+            fmi2Error,
+            "a co-simulation call"
+        );
+        assert_eq!(f::fmi2Reset(c), fmi2OK);
+        init_me(c);
+        assert_eq!(f::fmi2EnterEventMode(c), fmi2OK);
+        assert_eq!(f::fmi2Terminate(c), fmi2OK, "terminate from event mode");
+        f::fmi2FreeInstance(c);
+    }
+}
+
+/// The Model Exchange state machine (FMI 2.0 section 3.2.3): every call outside its states,
+/// with wrong lengths, NULL pointers or non-finite values is an fmi2Error; reset recovers.
+#[test]
+fn model_exchange_calls_in_forbidden_states_are_errors() {
+    let c = new_as(0);
+    let mut x = [0.0];
+    let mut e = event_info();
+    let (mut ev, mut term): (fmi2Boolean, fmi2Boolean) = (0, 0);
+    unsafe {
+        let again = |c| {
+            assert_eq!(f::fmi2Reset(c), fmi2OK);
+        };
+        // instantiated
+        assert_eq!(f::fmi2EnterEventMode(c), fmi2Error);
+        again(c);
+        assert_eq!(f::fmi2NewDiscreteStates(c, &mut e), fmi2Error);
+        again(c);
+        assert_eq!(f::fmi2GetDerivatives(c, x.as_mut_ptr(), 1), fmi2Error);
+        again(c);
+        assert_eq!(f::fmi2SetTime(c, 0.0), fmi2Error);
+        again(c);
+        assert_eq!(
+            f::fmi2GetNominalsOfContinuousStates(c, x.as_mut_ptr(), 1),
+            fmi2OK
+        );
+        // initialization mode
+        assert_eq!(f::fmi2EnterInitializationMode(c), fmi2OK);
+        assert_eq!(f::fmi2GetContinuousStates(c, x.as_mut_ptr(), 1), fmi2OK);
+        assert_eq!(f::fmi2GetDerivatives(c, x.as_mut_ptr(), 1), fmi2Error);
+        again(c);
+        // event mode
+        init(c);
+        assert_eq!(f::fmi2SetContinuousStates(c, x.as_ptr(), 1), fmi2Error);
+        again(c);
+        init(c);
+        assert_eq!(
+            f::fmi2CompletedIntegratorStep(c, 1, &mut ev, &mut term),
+            fmi2Error
+        );
+        again(c);
+        init(c);
+        assert_eq!(set(c, 3, 2.0), fmi2OK, "a tunable parameter in event mode");
+        assert_eq!(set(c, 2, 2.0), fmi2Error, "a fixed one");
+        again(c);
+        init(c);
+        assert_eq!(f::fmi2NewDiscreteStates(c, null_mut()), fmi2Error);
+        again(c);
+        // continuous-time mode
+        init_me(c);
+        assert_eq!(f::fmi2NewDiscreteStates(c, &mut e), fmi2Error);
+        again(c);
+        init_me(c);
+        assert_eq!(f::fmi2EnterContinuousTimeMode(c), fmi2Error);
+        again(c);
+        init_me(c);
+        assert_eq!(
+            set(c, 3, 2.0),
+            fmi2Error,
+            "a tunable parameter needs event mode"
+        );
+        again(c);
+        init_me(c);
+        assert_eq!(
+            f::fmi2SetContinuousStates(c, x.as_ptr(), 2),
+            fmi2Error,
+            "nx = 2"
+        );
+        again(c);
+        init_me(c);
+        assert_eq!(f::fmi2SetContinuousStates(c, null(), 1), fmi2Error);
+        again(c);
+        init_me(c);
+        assert_eq!(
+            f::fmi2SetContinuousStates(c, [f64::NAN].as_ptr(), 1),
+            fmi2Error
+        );
+        again(c);
+        init_me(c);
+        assert_eq!(f::fmi2SetTime(c, f64::INFINITY), fmi2Error);
+        again(c);
+        init_me(c);
+        assert_eq!(
+            f::fmi2GetDerivatives(c, x.as_mut_ptr(), 0),
+            fmi2Error,
+            "nx = 0"
+        );
+        again(c);
+        init_me(c);
+        assert_eq!(
+            f::fmi2GetEventIndicators(c, x.as_mut_ptr(), 1),
+            fmi2Error,
+            "ni = 1"
+        );
+        again(c);
+        init_me(c);
+        assert_eq!(
+            f::fmi2CompletedIntegratorStep(c, 1, null_mut(), &mut term),
+            fmi2Error
+        );
+        again(c);
+        init_me(c);
+        assert_eq!(
+            f::fmi2GetRealStatus(c, 2, x.as_mut_ptr()),
+            fmi2Error,
+            "a CS status"
+        );
+        // the error state keeps the reads and FMU states, not the ME transitions
+        assert_eq!(f::fmi2GetContinuousStates(c, x.as_mut_ptr(), 1), fmi2OK);
+        assert_eq!(f::fmi2EnterEventMode(c), fmi2Error);
+        again(c);
+        // terminated
+        init_me(c);
+        assert_eq!(f::fmi2Terminate(c), fmi2OK);
+        assert_eq!(f::fmi2EnterEventMode(c), fmi2Error);
+        again(c);
+        // an FMU state of the ME instance restores into it, not into a CS one
+        init_me(c);
+        let mut s = null_mut();
+        assert_eq!(f::fmi2GetFMUstate(c, &mut s), fmi2OK);
+        assert_eq!(f::fmi2SetFMUstate(c, s), fmi2OK);
+        assert_eq!(
+            f::fmi2SetContinuousStates(c, x.as_ptr(), 1),
+            fmi2OK,
+            "back in CT mode"
+        );
+        let cs = new();
+        assert_eq!(f::fmi2SetFMUstate(cs, s), fmi2Error);
+        assert_eq!(f::fmi2FreeFMUstate(c, &mut s), fmi2OK);
+        f::fmi2FreeInstance(cs);
+        f::fmi2FreeInstance(c);
+        // the ME functions on a co-simulation instance
+        let c = new();
+        init(c);
+        assert_eq!(f::fmi2EnterEventMode(c), fmi2Error);
+        again(c);
+        init(c);
+        assert_eq!(f::fmi2GetDerivatives(c, x.as_mut_ptr(), 1), fmi2Error);
+        f::fmi2FreeInstance(c);
+        // NULL components
+        assert_eq!(f::fmi2EnterEventMode(null_mut()), fmi2Error);
+        assert_eq!(f::fmi2NewDiscreteStates(null_mut(), &mut e), fmi2Error);
+        assert_eq!(f::fmi2SetTime(null_mut(), 0.0), fmi2Error);
+        assert_eq!(
+            f::fmi2GetDerivatives(null_mut(), x.as_mut_ptr(), 1),
+            fmi2Error
+        );
+    }
 }

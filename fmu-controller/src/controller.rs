@@ -1,11 +1,17 @@
 //! The `HinfController` model: a discrete state-space controller run at its sample period.
+//!
+//! Co-simulation: `fmi2DoStep(t_k, T)` samples the inputs set at t_k, and the force it
+//! computes is the output after the step (a Jacobi master applies it over [t_{k+1}, t_{k+2})).
+//! Model Exchange gives the same loop with time events at t0 + k·T: at each instant the output
+//! becomes the force computed at the previous instant (0 at t0), and the inputs as they were
+//! at `fmi2EnterEventMode` (at t0: at the end of initialization) are sampled for the next one.
 
 use crate::anti_windup::{for_controller, ModelRecovery};
 use crate::variables::{design_of, spec, Binding, DEFAULT_SAMPLE_PERIOD};
 use fmi_cs::spec::BaseType;
 use fmi_cs::{
-    ByteReader, ByteWrite, Described, FmuModel, InstanceContext, Log, ModelError, StepError,
-    StepStatus,
+    ByteReader, ByteWrite, Described, EventUpdate, FmuModel, InstanceContext, Log, ModelError,
+    SampleClock, StepError, StepStatus,
 };
 use hinf::io::StateSpaceJson;
 use hinf::realization::is_quasi_triangular;
@@ -366,6 +372,12 @@ pub struct Controller {
     run: Option<Running>,
     /// A communication step of several sample periods has been reported (once per instance).
     warned_coarse_step: bool,
+    /// Model Exchange: the sample instants (from the end of initialization).
+    clock: Option<SampleClock>,
+    /// Model Exchange: the inputs at the last `fmi2EnterEventMode` (the left limit).
+    left_y: [f64; 4],
+    /// Model Exchange: the force computed at the last sample instant, output from the next.
+    pending: [f64; 4],
 }
 
 impl Controller {
@@ -382,6 +394,9 @@ impl Controller {
             f: [0.0; 4],
             run: None,
             warned_coarse_step: false,
+            clock: None,
+            left_y: [0.0; 4],
+            pending: [0.0; 4],
         }
     }
 
@@ -525,7 +540,8 @@ impl Controller {
 
 impl FmuModel for Controller {
     type Binding = Binding;
-    const STATE_VERSION: u32 = 4;
+    /// 5: with the Model Exchange clock, sampled inputs and pending force.
+    const STATE_VERSION: u32 = 5;
 
     fn spec() -> &'static Described<Binding> {
         spec()
@@ -740,6 +756,51 @@ impl FmuModel for Controller {
         }
     }
 
+    fn start_model_exchange(&mut self, t: f64, _log: &Log) -> Result<(), ModelError> {
+        self.clock = Some(SampleClock::new(t, self.sample_period));
+        self.left_y = std::array::from_fn(|i| self.y[i]);
+        self.pending = self.f;
+        Ok(())
+    }
+
+    fn enter_event_mode(&mut self, _t: f64) -> Result<(), ModelError> {
+        self.left_y = std::array::from_fn(|i| self.y[i]);
+        Ok(())
+    }
+
+    fn update_discrete_states(&mut self, t: f64, _log: &Log) -> Result<EventUpdate, ModelError> {
+        let clock = self
+            .clock
+            .as_mut()
+            .ok_or(ModelError::Internal("the sample clock is not started"))?;
+        if clock.take_due(t) {
+            let run = self
+                .run
+                .as_mut()
+                .ok_or(ModelError::Internal("controller not initialized"))?;
+            self.f = self.pending;
+            run.y = self.left_y;
+            let lim = self.force_limit;
+            if !run.sample(lim) {
+                return Err(ModelError::Internal(
+                    "controller buffers have inconsistent sizes",
+                ));
+            }
+            if run.x().iter().any(|v| !v.is_finite()) || run.v().iter().any(|v| !v.is_finite()) {
+                return Err(ModelError::NotFinite {
+                    what: "the controller state",
+                });
+            }
+            for (p, v) in self.pending.iter_mut().zip(run.v()) {
+                *p = if lim > 0.0 { v.clamp(-lim, lim) } else { *v };
+            }
+        }
+        Ok(EventUpdate {
+            next_event_time: self.clock.map(|c| c.next_time()),
+            states_changed: false,
+        })
+    }
+
     fn save_state(&self, out: &mut Vec<u8>) {
         out.put_u32(self.design as u32);
         out.put_f64(self.sample_period);
@@ -771,6 +832,9 @@ impl FmuModel for Controller {
                 }
             }
         }
+        SampleClock::write_optional(self.clock.as_ref(), out);
+        out.put_f64s(&self.left_y);
+        out.put_f64s(&self.pending);
     }
 
     fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), ModelError> {
@@ -850,6 +914,9 @@ impl FmuModel for Controller {
                 run.aw = aw;
             }
         }
+        c.clock = SampleClock::read_optional(r)?;
+        r.f64s_into(&mut c.left_y)?;
+        r.f64s_into(&mut c.pending)?;
         *self = c;
         Ok(())
     }

@@ -26,3 +26,4 @@ fmi_cs::export_fmi2!(
     crate::controller::Controller,
     embedded_description = include_bytes!(concat!(env!("OUT_DIR"), "/modelDescription.xml"))
 );
+fmi_cs::export_fmi3!(crate::controller::Controller);

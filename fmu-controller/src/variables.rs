@@ -50,6 +50,7 @@ fn build() -> ModelSpec<Binding> {
         initial: Some(Initial::Exact),
         kind: Kind::Enumeration { type_name: "ControllerDesign".into(), start: Some(1) },
         dependencies: None,
+        derivative_of: None,
         binding: Binding::Design,
     });
     v.push(Variable::real_parameter(
@@ -74,6 +75,7 @@ fn build() -> ModelSpec<Binding> {
         initial: Some(Initial::Exact),
         kind: Kind::Boolean { start: Some(true) },
         dependencies: None,
+        derivative_of: None,
         binding: Binding::AntiWindup,
     });
     // appended after the older variables: value references stay those of earlier versions
@@ -85,6 +87,7 @@ fn build() -> ModelSpec<Binding> {
         initial: Some(Initial::Exact),
         kind: Kind::Integer { start: Some(DESIGN_DELAY as i32), min: Some(0), max: Some(MAX_DELAY as i32) },
         dependencies: None,
+        derivative_of: None,
         binding: Binding::LoopDelay,
     });
     ModelSpec::new(
@@ -93,6 +96,7 @@ fn build() -> ModelSpec<Binding> {
         "Discrete-time H-infinity active-suspension controllers of Suzuki & Takahashi's three designs and an Occupants design (both front heads), synthesized for the sampled co-simulation loop",
         env!("CARGO_PKG_VERSION"),
         Capabilities {
+            model_exchange: true,
             can_handle_variable_communication_step_size: true,
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,

@@ -2,7 +2,7 @@
 //! whole-multiple steps, saturation, resources errors, FMU state, re-synthesis at another
 //! sample period.
 
-use fmi_cs::ffi::{fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status};
+use fmi_cs::ffi::{fmi2CallbackFunctions, fmi2Component, fmi2EventInfo, fmi2FMUstate, fmi2Status};
 use fmu_controller::__fmi2_exports as fmi;
 use fmu_controller::variables::spec;
 use std::ffi::{c_char, CStr, CString};
@@ -74,11 +74,16 @@ fn callbacks() -> &'static fmi2CallbackFunctions {
 }
 
 fn instantiate(dir: &Path) -> fmi2Component {
+    instantiate_as(dir, 1)
+}
+
+/// An instance for `fmu_type` (0 Model Exchange, 1 co-simulation).
+fn instantiate_as(dir: &Path, fmu_type: i32) -> fmi2Component {
     let n = CString::new("ctl").unwrap();
     unsafe {
         fmi::fmi2Instantiate(
             n.as_ptr(),
-            1,
+            fmu_type,
             guid().as_ptr(),
             uri(dir).as_ptr(),
             callbacks(),
@@ -495,4 +500,101 @@ fn loop_statistics_reproduces_the_records_and_names_bad_cases() {
         "invalid parameter passenger1.mb = -3: must be finite and > 0"
     );
     assert_eq!(got[n + 2]["rms_force_n"], 0.0, "the passive car");
+}
+
+/// The controller through Model Exchange: time events every sample period; the force over
+/// [t_k, t_k+1) is the one computed from the inputs of t_k-1, so the ME outputs after each
+/// event equal, bit for bit, the CS outputs a Jacobi master applies at the same instant (the
+/// output of the step before). The inputs are sampled as they were at fmi2EnterEventMode.
+#[test]
+fn model_exchange_matches_co_simulation_sample_by_sample() {
+    for design in [1, 4] {
+        let cs = instantiate(resources());
+        init(cs, design);
+        let want = run(cs, 200, 1);
+        let me = instantiate_as(resources(), 0);
+        assert!(!me.is_null());
+        let mut info = fmi2EventInfo {
+            newDiscreteStatesNeeded: 1,
+            terminateSimulation: 1,
+            nominalsOfContinuousStatesChanged: 1,
+            valuesOfContinuousStatesChanged: 1,
+            nextEventTimeDefined: 0,
+            nextEventTime: 0.0,
+        };
+        let mut f = [f64::NAN; 4];
+        unsafe {
+            let d = vr("design");
+            assert_eq!(fmi::fmi2SetInteger(me, &d, 1, &design), fmi2OK);
+            assert_eq!(fmi::fmi2SetupExperiment(me, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+            assert_eq!(fmi::fmi2EnterInitializationMode(me), fmi2OK);
+            let y0 = y_at(0);
+            assert_eq!(
+                fmi::fmi2SetReal(me, inputs().as_ptr(), 4, y0.as_ptr()),
+                fmi2OK
+            );
+            assert_eq!(fmi::fmi2ExitInitializationMode(me), fmi2OK);
+            let mut nx = [0.0; 1];
+            assert_eq!(fmi::fmi2GetContinuousStates(me, nx.as_mut_ptr(), 0), fmi2OK);
+            assert_eq!(
+                fmi::fmi2GetContinuousStates(me, nx.as_mut_ptr(), 1),
+                fmi2Error,
+                "nx = 0"
+            );
+            assert_eq!(fmi::fmi2Reset(me), fmi2OK);
+            assert_eq!(fmi::fmi2SetInteger(me, &d, 1, &design), fmi2OK);
+            assert_eq!(fmi::fmi2SetupExperiment(me, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+            assert_eq!(fmi::fmi2EnterInitializationMode(me), fmi2OK);
+            assert_eq!(
+                fmi::fmi2SetReal(me, inputs().as_ptr(), 4, y0.as_ptr()),
+                fmi2OK
+            );
+            assert_eq!(fmi::fmi2ExitInitializationMode(me), fmi2OK);
+            for k in 0..=200 {
+                let t = k as f64 * 1e-3;
+                if k > 0 {
+                    // inputs set in continuous-time mode (as an integrator does), then the event
+                    let y = y_at(k);
+                    assert_eq!(
+                        fmi::fmi2SetReal(me, inputs().as_ptr(), 4, y.as_ptr()),
+                        fmi2OK
+                    );
+                    assert_eq!(fmi::fmi2SetTime(me, t), fmi2OK);
+                    assert_eq!(fmi::fmi2EnterEventMode(me), fmi2OK);
+                    // a value set during the event iteration is not this instant's sample
+                    let junk = [1e3; 4];
+                    assert_eq!(
+                        fmi::fmi2SetReal(me, inputs().as_ptr(), 4, junk.as_ptr()),
+                        fmi2OK
+                    );
+                }
+                assert_eq!(fmi::fmi2NewDiscreteStates(me, &mut info), fmi2OK);
+                assert_eq!(info.nextEventTimeDefined, 1);
+                assert!((info.nextEventTime - (k + 1) as f64 * 1e-3).abs() < 1e-15);
+                assert_eq!(
+                    fmi::fmi2GetReal(me, outputs().as_ptr(), 4, f.as_mut_ptr()),
+                    fmi2OK
+                );
+                let expected = if k == 0 { [0.0; 4] } else { want[k - 1] };
+                assert_eq!(f, expected, "design {design}, t = {t}");
+                // a second update at the same instant changes nothing
+                assert_eq!(fmi::fmi2NewDiscreteStates(me, &mut info), fmi2OK);
+                let mut g = [f64::NAN; 4];
+                assert_eq!(
+                    fmi::fmi2GetReal(me, outputs().as_ptr(), 4, g.as_mut_ptr()),
+                    fmi2OK
+                );
+                assert_eq!(f, g);
+                let y = y_at(k);
+                assert_eq!(
+                    fmi::fmi2SetReal(me, inputs().as_ptr(), 4, y.as_ptr()),
+                    fmi2OK
+                );
+                assert_eq!(fmi::fmi2EnterContinuousTimeMode(me), fmi2OK);
+            }
+            assert!(want[100].iter().any(|v| v.abs() > 1.0), "a nonzero command");
+            fmi::fmi2FreeInstance(me);
+            fmi::fmi2FreeInstance(cs);
+        }
+    }
 }

@@ -19,3 +19,4 @@ fmi_cs::export_fmi2!(
     crate::plant::Plant,
     embedded_description = include_bytes!(concat!(env!("OUT_DIR"), "/modelDescription.xml"))
 );
+fmi_cs::export_fmi3!(crate::plant::Plant);

@@ -1,15 +1,22 @@
-//! The `VehiclePassenger` model behind the FMI layer: parameters, inputs, state and the
-//! integration over a communication step. Plain Rust; the FMI layer does all checking of
-//! calls, states and value references.
+//! The `VehiclePassenger` model behind the FMI layer: parameters, inputs, state, the
+//! integration over a communication step (co-simulation) and the derivatives and sampling
+//! events of Model Exchange. Plain Rust; the FMI layer does all checking of calls, states and
+//! value references.
+//!
+//! Model Exchange: the state vector is that of the plant with every seat occupied
+//! ([`crate::variables::N_STATES`]); the states of an unoccupied seat are 0 with derivative 0.
+//! `sensor.a*` are sampled at time events every `sensor_sample_period` (the value a* had at
+//! `fmi2EnterEventMode`, i.e. with the force held, as co-simulation samples at the end of a
+//! step), and the stroke and lift-off flags are evaluated at the same events.
 
 use crate::variables::{
-    param_mut, spec, Binding, DEFAULT_STROKE_LIMITS, METHOD_EXACT, METHOD_RK4, STROKE_LIMIT_NAMES,
-    WHEEL_NAMES,
+    internal_state, param_mut, spec, state_names, Binding, DEFAULT_SENSOR_SAMPLE_PERIOD,
+    DEFAULT_STROKE_LIMITS, METHOD_EXACT, METHOD_RK4, N_STATES, STROKE_LIMIT_NAMES, WHEEL_NAMES,
 };
 use fmi_cs::spec::BaseType;
 use fmi_cs::{
-    ByteReader, ByteWrite, Described, FmuModel, InstanceContext, Log, ModelError, StepError,
-    StepStatus,
+    ByteReader, ByteWrite, Described, EventUpdate, FmuModel, InstanceContext, Log, ModelError,
+    SampleClock, StepError, StepStatus,
 };
 use nalgebra::{DMatrix, DVector};
 use vehicle_model::{LinearPlant, PlantParams, Rk4, ZohDiscretization, INPUT_F, N_INPUTS};
@@ -42,6 +49,8 @@ fn model_error(e: vehicle_model::ModelError) -> ModelError {
 }
 
 const NOT_BUILT: ModelError = ModelError::Internal("plant not built");
+/// A parameter binding out of range (the table's bindings are checked by its unit test).
+const BAD_PARAM: ModelError = ModelError::Internal("parameter binding out of range");
 
 /// Where a suspension stroke `zs` [m] (body minus wheel, from the static position) stands
 /// against the stops: -1 beyond the compression limit (`zs < -compression`), +1 beyond the
@@ -71,6 +80,19 @@ fn check_stroke_limit(k: usize, v: f64) -> Result<(), ModelError> {
             name: STROKE_LIMIT_NAMES[k.min(1)].into(),
             value: v,
             requirement: "must be finite and >= 0 m (0 disables the check)".into(),
+        })
+    }
+}
+
+/// Checks `sensor_sample_period`: finite and >= 0 (0 disables the sampling events).
+fn check_sample_period(v: f64) -> Result<(), ModelError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ModelError::InvalidValue {
+            name: "sensor_sample_period".into(),
+            value: v,
+            requirement: "must be finite and >= 0 s (0: no sampling events)".into(),
         })
     }
 }
@@ -141,6 +163,10 @@ struct Sim {
     zt: [SparseRow; 4],
     /// Static tyre deflections [m] (`VehicleParams::static_tyre_deflections`).
     static_deflection: [f64; 4],
+    /// Model Exchange: the plant's state index of each full-occupancy state.
+    full_to_internal: Vec<Option<usize>>,
+    /// Model Exchange: work buffer of the derivatives A x + B u.
+    dx: DVector<f64>,
 }
 
 /// One instance of the plant.
@@ -159,6 +185,15 @@ pub struct Plant {
     /// Built lazily for outputs read in initialization mode, and at its exit.
     sim: Option<Sim>,
     initialized: bool,
+    /// Start values of the full-occupancy states (`state.*`), applied when the plant is built.
+    x_start: Vec<f64>,
+    /// Model Exchange: period of the sensor sampling events [s] (0: none).
+    sensor_sample_period: f64,
+    /// Model Exchange: the sampling clock (set when Event Mode is first entered, if
+    /// `sensor_sample_period` > 0).
+    clock: Option<SampleClock>,
+    /// Model Exchange: a1..a4 at the last `fmi2EnterEventMode` (the left limit).
+    left_sensors: [f64; 4],
 }
 
 impl Plant {
@@ -175,6 +210,10 @@ impl Plant {
             flags: [WheelFlags::default(); 4],
             sim: None,
             initialized: false,
+            x_start: vec![0.0; N_STATES],
+            sensor_sample_period: DEFAULT_SENSOR_SAMPLE_PERIOD,
+            clock: None,
+            left_sensors: [0.0; 4],
         }
     }
 
@@ -194,8 +233,16 @@ impl Plant {
             };
             let (a_rows, zs_rows, zt_rows) = (rows("a")?, rows("zs")?, rows("zt")?);
             let n = lin.a.nrows();
-            if self.x.len() != n {
-                self.x = DVector::zeros(n);
+            // a new build happens only before initialization: the state starts at state.*
+            let full_to_internal: Vec<Option<usize>> =
+                (0..N_STATES).map(|k| internal_state(&lin, k)).collect();
+            self.x = DVector::zeros(n);
+            for (k, j) in full_to_internal.iter().enumerate() {
+                if let (Some(j), Some(v)) = (j, self.x_start.get(k)) {
+                    if *j < n {
+                        self.x[*j] = *v;
+                    }
+                }
             }
             let c_a = DMatrix::from_fn(4, n, |i, j| lin.c[(a_rows[i], j)]);
             let d_a = DMatrix::from_fn(4, lin.d.ncols(), |i, j| lin.d[(a_rows[i], j)]);
@@ -214,6 +261,8 @@ impl Plant {
                 zs,
                 zt,
                 static_deflection: self.params.vehicle.static_tyre_deflections(),
+                full_to_internal,
+                dx: DVector::zeros(n),
             });
         }
         self.sim.as_mut().ok_or(NOT_BUILT)
@@ -236,10 +285,7 @@ impl Plant {
     }
 
     fn update_sensors(&mut self) -> Result<(), ModelError> {
-        let rows = self.sim.as_ref().ok_or(NOT_BUILT)?.a_rows;
-        for (i, r) in rows.iter().enumerate() {
-            self.sensors[i] = self.output(*r)?;
-        }
+        self.sensors = self.body_accelerations()?;
         Ok(())
     }
 
@@ -282,6 +328,24 @@ impl Plant {
         Ok(status)
     }
 
+    /// The state index in the built plant of full-occupancy state `k` (`None`: the state of an
+    /// unoccupied seat, or the plant is not built).
+    fn internal(&self, k: usize) -> Option<usize> {
+        self.sim
+            .as_ref()
+            .and_then(|s| s.full_to_internal.get(k).copied().flatten())
+    }
+
+    /// a1..a4 from the current state and inputs.
+    fn body_accelerations(&mut self) -> Result<[f64; 4], ModelError> {
+        let rows = self.sim.as_ref().ok_or(NOT_BUILT)?.a_rows;
+        let mut a = [0.0; 4];
+        for (ai, r) in a.iter_mut().zip(rows) {
+            *ai = self.output(r)?;
+        }
+        Ok(a)
+    }
+
     /// The linear plant the FMU simulates (after initialization).
     pub fn linear_plant(&self) -> Option<&LinearPlant> {
         self.sim.as_ref().map(|s| &s.lin)
@@ -296,8 +360,9 @@ impl Default for Plant {
 
 impl FmuModel for Plant {
     type Binding = Binding;
-    /// 2: with the stroke limits and the per-wheel flags.
-    const STATE_VERSION: u32 = 2;
+    /// 3: with the state start values and the Model Exchange sampling (2: the stroke limits
+    /// and the per-wheel flags).
+    const STATE_VERSION: u32 = 3;
 
     fn spec() -> &'static Described<Binding> {
         spec()
@@ -315,10 +380,25 @@ impl FmuModel for Plant {
                 self.output(j)
             }
             Binding::Sensor(i) => Ok(self.sensors[i]),
-            Binding::Real(p) => Ok(*param_mut(&mut self.params, p)),
+            Binding::Real(p) => param_mut(&mut self.params, p).map(|x| *x).ok_or(BAD_PARAM),
             Binding::Rk4Step => Ok(self.rk4_step),
             Binding::StrokeLimit(k) => Ok(self.stroke_limits[k]),
             Binding::StaticTyreDeflection(i) => Ok(self.build()?.static_deflection[i]),
+            Binding::SensorSamplePeriod => Ok(self.sensor_sample_period),
+            Binding::State(k) => {
+                self.build()?;
+                Ok(self.internal(k).map_or(0.0, |j| self.x[j]))
+            }
+            Binding::Derivative(k) => {
+                self.build()?;
+                let Some(i) = self.internal(k) else {
+                    return Ok(0.0);
+                };
+                let lin = &self.sim.as_ref().ok_or(NOT_BUILT)?.lin;
+                let ax: f64 = (0..lin.a.ncols()).map(|j| lin.a[(i, j)] * self.x[j]).sum();
+                let bu: f64 = (0..lin.b.ncols()).map(|j| lin.b[(i, j)] * self.u[j]).sum();
+                Ok(ax + bu)
+            }
             Binding::Occupied(_)
             | Binding::Method
             | Binding::Liftoff(_)
@@ -336,7 +416,7 @@ impl FmuModel for Plant {
             }
             Binding::Real(p) => {
                 self.invalidate()?;
-                *param_mut(&mut self.params, p) = v;
+                *param_mut(&mut self.params, p).ok_or(BAD_PARAM)? = v;
                 Ok(())
             }
             Binding::Rk4Step => {
@@ -355,6 +435,27 @@ impl FmuModel for Plant {
                 // tunable: no effect on the dynamics, checked from the next step on
                 check_stroke_limit(k, v)?;
                 self.stroke_limits[k] = v;
+                Ok(())
+            }
+            Binding::SensorSamplePeriod => {
+                check_sample_period(v)?;
+                self.invalidate()?;
+                self.sensor_sample_period = v;
+                Ok(())
+            }
+            Binding::State(k) => {
+                // a start value (the layer allows it before the end of initialization)
+                if self.initialized {
+                    return Err(ModelError::ChangeAfterInitialization);
+                }
+                let slot = self
+                    .x_start
+                    .get_mut(k)
+                    .ok_or(ModelError::Internal("state index out of range"))?;
+                *slot = v;
+                if let Some(j) = self.internal(k) {
+                    self.x[j] = v;
+                }
                 Ok(())
             }
             _ => Err(ModelError::NotSettable),
@@ -412,6 +513,23 @@ impl FmuModel for Plant {
         let method = self.method;
         for (k, v) in self.stroke_limits.iter().enumerate() {
             check_stroke_limit(k, *v)?;
+        }
+        check_sample_period(self.sensor_sample_period)?;
+        self.build()?;
+        // a start value given to a state that does not exist would be lost silently
+        for (k, v) in self.x_start.iter().enumerate() {
+            if *v != 0.0 && self.internal(k).is_none() {
+                let name = state_names().get(k).map_or("?", |n| n.as_str());
+                return Err(ModelError::InvalidParameter {
+                    name: format!("state.{name}"),
+                    value: *v,
+                    reason: format!(
+                        "seat {} is unoccupied, so its passenger has no states (set seat{}.occupied = true, or leave the start value 0)",
+                        (k - vehicle_model::N_VEHICLE_STATES) / vehicle_model::N_PASSENGER_STATES + 1,
+                        (k - vehicle_model::N_VEHICLE_STATES) / vehicle_model::N_PASSENGER_STATES + 1
+                    ),
+                });
+            }
         }
         let sim = self.build()?;
         if method == METHOD_RK4 {
@@ -495,22 +613,116 @@ impl FmuModel for Plant {
         self.check_limits(t + h, log).map_err(StepError::Error)
     }
 
+    /// The exact Jacobian [A B; C D]: ∂(der(state), output)/∂(state, input); the sampled
+    /// sensors and the states of unoccupied seats have zero partials.
     fn partial_derivative(&mut self, unknown: Binding, known: Binding) -> Result<f64, ModelError> {
-        let Binding::Input(i) = known else {
-            return Err(ModelError::NoDerivative {
-                reason: "directional derivatives are defined with respect to inputs only",
-            });
+        self.build()?;
+        // the column: a state (None for one of an unoccupied seat) or an input
+        let col = match known {
+            Binding::Input(i) => Ok(i),
+            Binding::State(k) => Err(self.internal(k)),
+            _ => {
+                return Err(ModelError::NoDerivative {
+                    reason: "directional derivatives are defined with respect to states and inputs",
+                })
+            }
         };
+        let sim = self.sim.as_ref().ok_or(NOT_BUILT)?;
+        let lin = &sim.lin;
         match unknown {
-            Binding::Output(j) => {
-                let sim = self.build()?;
-                Ok(sim.lin.d[(j, i)])
+            Binding::Output(j) => Ok(match col {
+                Ok(i) => lin.d[(j, i)],
+                Err(Some(x)) => lin.c[(j, x)],
+                Err(None) => 0.0,
+            }),
+            Binding::Derivative(k) => {
+                let Some(r) = self.internal(k) else {
+                    return Ok(0.0);
+                };
+                Ok(match col {
+                    Ok(i) => lin.b[(r, i)],
+                    Err(Some(x)) => lin.a[(r, x)],
+                    Err(None) => 0.0,
+                })
             }
             Binding::Sensor(_) => Ok(0.0),
             _ => Err(ModelError::NoDerivative {
-                reason: "directional derivatives are defined for outputs only",
+                reason: "directional derivatives are defined for outputs and state derivatives",
             }),
         }
+    }
+
+    fn continuous_states(&mut self, out: &mut [f64]) -> Result<(), ModelError> {
+        self.build()?;
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = self.internal(k).map_or(0.0, |j| self.x[j]);
+        }
+        Ok(())
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), ModelError> {
+        let sim = self.sim.as_ref().ok_or(NOT_BUILT)?;
+        for (k, v) in x.iter().enumerate() {
+            // the states of an unoccupied seat do not exist: their derivative is 0, and an
+            // integrator that sets them sets the 0 it read
+            if let Some(Some(j)) = sim.full_to_internal.get(k) {
+                self.x[*j] = *v;
+            }
+        }
+        Ok(())
+    }
+
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), ModelError> {
+        let sim = self.sim.as_mut().ok_or(NOT_BUILT)?;
+        sim.lin
+            .derivatives(&self.x, &self.u, &mut sim.dx)
+            .map_err(model_error)?;
+        for (d, j) in dx.iter_mut().zip(&sim.full_to_internal) {
+            *d = j.map_or(0.0, |j| sim.dx[j]);
+        }
+        Ok(())
+    }
+
+    fn nominals(&mut self, out: &mut [f64]) -> Result<(), ModelError> {
+        for (o, name) in out.iter_mut().zip(state_names()) {
+            *o = crate::variables::state_units(name).2;
+        }
+        Ok(())
+    }
+
+    fn start_model_exchange(&mut self, t: f64, _log: &Log) -> Result<(), ModelError> {
+        // the sample at t0 is the one of exit_initialization (sensors = a(t0))
+        self.left_sensors = self.sensors;
+        let period = self.sensor_sample_period;
+        self.clock = (period > 0.0).then(|| {
+            let mut c = SampleClock::new(t, period);
+            c.take_due(t);
+            c
+        });
+        Ok(())
+    }
+
+    fn enter_event_mode(&mut self, _t: f64) -> Result<(), ModelError> {
+        self.left_sensors = self.body_accelerations()?;
+        Ok(())
+    }
+
+    fn update_discrete_states(&mut self, t: f64, log: &Log) -> Result<EventUpdate, ModelError> {
+        let Some(clock) = self.clock.as_mut() else {
+            // sensor_sample_period = 0: no events
+            return Ok(EventUpdate {
+                next_event_time: None,
+                states_changed: false,
+            });
+        };
+        if clock.take_due(t) {
+            self.sensors = self.left_sensors;
+            self.check_limits(t, log)?;
+        }
+        Ok(EventUpdate {
+            next_event_time: self.clock.map(|c| c.next_time()),
+            states_changed: false,
+        })
     }
 
     fn save_state(&self, out: &mut Vec<u8>) {
@@ -518,7 +730,7 @@ impl FmuModel for Plant {
         let mut reals = Vec::new();
         for v in &spec().variables {
             if let Binding::Real(which) = v.binding {
-                reals.push(*param_mut(&mut p, which));
+                reals.push(param_mut(&mut p, which).map_or(f64::NAN, |x| *x));
             }
         }
         out.put_f64s(&reals);
@@ -536,6 +748,10 @@ impl FmuModel for Plant {
             out.put_u8((f.stroke + 1) as u8);
             out.put_u8(f.liftoff as u8);
         }
+        out.put_f64s(&self.x_start);
+        out.put_f64(self.sensor_sample_period);
+        SampleClock::write_optional(self.clock.as_ref(), out);
+        out.put_f64s(&self.left_sensors);
     }
 
     fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), ModelError> {
@@ -562,7 +778,7 @@ impl FmuModel for Plant {
             });
         }
         for (w, v) in bindings.iter().zip(&reals) {
-            *param_mut(&mut p, *w) = *v;
+            *param_mut(&mut p, *w).ok_or(BAD_PARAM)? = *v;
         }
         for s in p.seats.iter_mut() {
             s.occupied = r.u8()? != 0;
@@ -602,6 +818,21 @@ impl FmuModel for Plant {
                 liftoff: liftoff == 1,
             };
         }
+        let x_start = r.f64s()?;
+        if x_start.len() != N_STATES || x_start.iter().any(|v| !v.is_finite()) {
+            return Err(ModelError::InvalidState {
+                reason: format!(
+                    "state has {} finite state start values, expected {N_STATES}",
+                    x_start.len()
+                ),
+            });
+        }
+        fresh.x_start = x_start;
+        fresh.sensor_sample_period = r.f64()?;
+        check_sample_period(fresh.sensor_sample_period)?;
+        let clock = SampleClock::read_optional(r)?;
+        let mut left_sensors = [0.0; 4];
+        r.f64s_into(&mut left_sensors)?;
         if initialized || !x.is_empty() {
             fresh.build()?;
             if fresh.x.len() != x.len() {
@@ -620,6 +851,8 @@ impl FmuModel for Plant {
         }
         fresh.sensors = sensors;
         fresh.flags = flags;
+        fresh.clock = clock;
+        fresh.left_sensors = left_sensors;
         *self = fresh;
         Ok(())
     }

@@ -4,7 +4,7 @@
 use fmi_cs::spec::{Causality, Initial, Kind, Variability};
 use fmi_cs::{Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable};
 use std::sync::OnceLock;
-use vehicle_model::{PlantParams, N_INPUTS};
+use vehicle_model::{LinearPlant, PlantParams, N_INPUTS, N_PASSENGER_STATES, N_VEHICLE_STATES};
 // the parameter names, units and descriptions, shared with the analytic loop statistics
 pub use vehicle_model::names::{
     param_mut, Param, PassengerField, VehicleField, PASSENGER_FIELDS, VEHICLE_PARAMS,
@@ -33,6 +33,130 @@ pub enum Binding {
     StrokeStop(usize),
     /// Tyre lift-off of wheel i at the end of the last step (Boolean output).
     Liftoff(usize),
+    /// Continuous state `k` of the full-occupancy state vector ([`STATE_NAMES`]).
+    State(usize),
+    /// The derivative of state `k`.
+    Derivative(usize),
+    /// Model Exchange: period of the time events at which `sensor.a*` are sampled [s].
+    SensorSamplePeriod,
+}
+
+/// Number of continuous states of the Model Exchange interface: the plant with every seat
+/// occupied (14 vehicle states, 12 per passenger). The states of an unoccupied seat are 0
+/// and stay 0.
+pub const N_STATES: usize = N_VEHICLE_STATES + 4 * N_PASSENGER_STATES;
+
+/// Default `sensor_sample_period` [s]: the controller's default sample period.
+pub const DEFAULT_SENSOR_SAMPLE_PERIOD: f64 = 1e-3;
+
+/// The plant with every seat occupied, at the default parameters (`perturb` = false) or at
+/// parameters moved off every special value (`true`: each real parameter scaled by a factor
+/// in (1, 1.2], so that no entry of A, B, C, D is zero by coincidence).
+fn full_plant(perturb: bool) -> Option<LinearPlant> {
+    let mut p = PlantParams::default();
+    for s in p.seats.iter_mut() {
+        s.occupied = true;
+    }
+    if perturb {
+        let mut n = 0usize;
+        let mut scale = |x: &mut f64| {
+            n += 1;
+            *x *= 1.0 + 0.2 * ((n * 37) % 101) as f64 / 101.0 + 1e-3;
+            if *x == 0.0 {
+                *x = 0.01 * n as f64;
+            }
+        };
+        for (i, _) in VEHICLE_PARAMS.iter().enumerate() {
+            if let Some(x) = param_mut(&mut p, Param::Vehicle(i)) {
+                scale(x);
+            }
+        }
+        for k in 0..4 {
+            for a in 0..3 {
+                if let Some(x) = param_mut(&mut p, Param::SeatPos(k, a)) {
+                    scale(x);
+                }
+            }
+            for (_, _, _, f) in PASSENGER_FIELDS.iter() {
+                if let Some(x) = param_mut(&mut p, Param::Passenger(k, *f)) {
+                    scale(x);
+                }
+            }
+        }
+    }
+    p.build().ok()
+}
+
+/// Names of the full-occupancy states, in the order of [`Binding::State`].
+pub fn state_names() -> &'static [String] {
+    static NAMES: OnceLock<Vec<String>> = OnceLock::new();
+    NAMES.get_or_init(|| full_plant(false).map(|l| l.state_names).unwrap_or_default())
+}
+
+/// The index in `lin`'s state vector of full-occupancy state `k`, `None` if `k` belongs to
+/// an unoccupied seat (or is out of range).
+pub fn internal_state(lin: &LinearPlant, k: usize) -> Option<usize> {
+    if k < N_VEHICLE_STATES {
+        return Some(k);
+    }
+    let (p, r) = (
+        (k - N_VEHICLE_STATES) / N_PASSENGER_STATES,
+        (k - N_VEHICLE_STATES) % N_PASSENGER_STATES,
+    );
+    lin.passenger_offsets
+        .get(p)
+        .copied()
+        .flatten()
+        .map(|o| o + r)
+}
+
+/// Units of state `name` and of its derivative, and the state's nominal magnitude: the
+/// deviations on a class C road at 60 km/h are about 1 mm and 1 mrad, their rates about
+/// 1 cm/s and 1 crad/s (the integrator's absolute tolerance is its relative one times these).
+pub fn state_units(name: &str) -> (&'static str, &'static str, f64) {
+    let base = name.rsplit('.').next().unwrap_or(name);
+    let angle = ["phi", "theta", "phih", "thetah"]
+        .iter()
+        .any(|a| base == *a || base.strip_suffix("_dot") == Some(a));
+    match (angle, base.ends_with("_dot")) {
+        (false, false) => ("m", "m/s", 1e-3),
+        (false, true) => ("m/s", "m/s2", 1e-2),
+        (true, false) => ("rad", "rad/s", 1e-3),
+        (true, true) => ("rad/s", "rad/s2", 1e-2),
+    }
+}
+
+/// The structural sparsity of [A B; C D] of the full-occupancy plant: the union of the
+/// non-zero patterns at the default and at perturbed parameters.
+struct Pattern {
+    a: Vec<Vec<usize>>,
+    b: Vec<Vec<usize>>,
+    c: Vec<Vec<usize>>,
+}
+
+fn pattern() -> Pattern {
+    let plants: Vec<LinearPlant> = [false, true]
+        .iter()
+        .filter_map(|p| full_plant(*p))
+        .collect();
+    let rows = |m: fn(&LinearPlant) -> &nalgebra::DMatrix<f64>| -> Vec<Vec<usize>> {
+        let Some(first) = plants.first() else {
+            return Vec::new();
+        };
+        let (nr, nc) = m(first).shape();
+        (0..nr)
+            .map(|i| {
+                (0..nc)
+                    .filter(|&j| plants.iter().any(|l| m(l)[(i, j)] != 0.0))
+                    .collect()
+            })
+            .collect()
+    };
+    Pattern {
+        a: rows(|l| &l.a),
+        b: rows(|l| &l.b),
+        c: rows(|l| &l.c),
+    }
 }
 
 /// Names of the stroke-limit parameters, in the order of [`Binding::StrokeLimit`].
@@ -49,7 +173,7 @@ pub const WHEEL_NAMES: [&str; 4] = ["front-left", "front-right", "rear-left", "r
 pub const METHOD_EXACT: i32 = 1;
 pub const METHOD_RK4: i32 = 2;
 
-const UNITS: [(&str, [i32; 8]); 13] = [
+const UNITS: [(&str, [i32; 8]); 14] = [
     ("m", [0, 1, 0, 0, 0, 0, 0, 0]),
     ("m/s", [0, 1, -1, 0, 0, 0, 0, 0]),
     ("m/s2", [0, 1, -2, 0, 0, 0, 0, 0]),
@@ -63,6 +187,7 @@ const UNITS: [(&str, [i32; 8]); 13] = [
     ("N.m.s/rad", [1, 2, -1, 0, 0, 0, 0, -1]),
     ("s", [0, 0, 1, 0, 0, 0, 0, 0]),
     ("rad", [0, 0, 0, 0, 0, 0, 0, 1]),
+    ("rad/s", [0, 0, -1, 0, 0, 0, 0, 1]),
 ];
 
 fn output_unit(name: &str) -> &'static str {
@@ -137,7 +262,9 @@ fn build_spec() -> ModelSpec<Binding> {
             Binding::Input(N_INPUTS / 2 + i),
         ));
     }
-    // Inputs occupy value references 0..8 in the order of u.
+    // Inputs occupy value references 0..8 in the order of u. An output depends on the
+    // inputs of its direct feedthrough here, and on the states of its row of C once the
+    // states have their value references (below).
     if let Some(lin) = &lin {
         for (j, name) in lin.output_names.iter().enumerate() {
             let deps: Vec<u32> = lin.direct_feedthrough[j]
@@ -154,20 +281,26 @@ fn build_spec() -> ModelSpec<Binding> {
         }
     }
     for i in 0..4 {
-        vars.push(Variable::real_output(
+        let mut v = Variable::real_output(
             &format!("sensor.a{}", i + 1),
             "m/s2",
             &format!(
-                "Sampled measurement for a digital controller: a{} at the end of the last step, with the force held over it (no direct feedthrough)",
+                "Sampled measurement for a digital controller: a{} at the end of the last step (co-simulation) or at the last sampling event (Model Exchange, every sensor_sample_period), with the force held over it (no direct feedthrough)",
                 i + 1
             ),
             vec![],
             Binding::Sensor(i),
-        ));
+        );
+        // it changes only at communication points and sampling events
+        v.variability = Variability::Discrete;
+        vars.push(v);
     }
     let mut p = defaults;
     for (i, (name, unit, desc, _)) in VEHICLE_PARAMS.iter().enumerate() {
-        let start = *param_mut(&mut p, Param::Vehicle(i));
+        // every binding of the table is in range (checked by the test below)
+        let Some(start) = param_mut(&mut p, Param::Vehicle(i)).map(|x| *x) else {
+            continue;
+        };
         vars.push(Variable::real_parameter(
             name,
             unit,
@@ -180,7 +313,10 @@ fn build_spec() -> ModelSpec<Binding> {
     for (k, seat_name) in seat_names.iter().enumerate() {
         let n = k + 1;
         for (a, axis) in ["px", "py", "pz"].iter().enumerate() {
-            let start = *param_mut(&mut p, Param::SeatPos(k, a));
+            // every binding of the table is in range (checked by the test below)
+            let Some(start) = param_mut(&mut p, Param::SeatPos(k, a)).map(|x| *x) else {
+                continue;
+            };
             let what = [
                 "longitudinal (forward)",
                 "lateral (to the left)",
@@ -207,13 +343,17 @@ fn build_spec() -> ModelSpec<Binding> {
                 start: Some(p.seats[k].occupied),
             },
             dependencies: None,
+            derivative_of: None,
             binding: Binding::Occupied(k),
         });
     }
     for k in 0..4 {
         let n = k + 1;
         for (suffix, unit, desc, f) in PASSENGER_FIELDS.iter() {
-            let start = *param_mut(&mut p, Param::Passenger(k, *f));
+            // every binding of the table is in range (checked by the test below)
+            let Some(start) = param_mut(&mut p, Param::Passenger(k, *f)).map(|x| *x) else {
+                continue;
+            };
             vars.push(Variable::real_parameter(
                 &format!("passenger{n}.{suffix}"),
                 unit,
@@ -231,6 +371,7 @@ fn build_spec() -> ModelSpec<Binding> {
         initial: Some(Initial::Exact),
         kind: Kind::Enumeration { type_name: "IntegrationMethod".into(), start: Some(METHOD_EXACT) },
         dependencies: None,
+        derivative_of: None,
         binding: Binding::Method,
     });
     vars.push(Variable::real_parameter(
@@ -275,8 +416,10 @@ fn build_spec() -> ModelSpec<Binding> {
                 start: None,
                 min: None,
                 max: None,
+                nominal: None,
             },
             dependencies: None,
+            derivative_of: None,
             binding: Binding::StaticTyreDeflection(i),
         });
     }
@@ -296,6 +439,7 @@ fn build_spec() -> ModelSpec<Binding> {
                 max: Some(1),
             },
             dependencies: Some(vec![]),
+            derivative_of: None,
             binding: Binding::StrokeStop(i),
         });
     }
@@ -311,8 +455,71 @@ fn build_spec() -> ModelSpec<Binding> {
             initial: Some(Initial::Calculated),
             kind: Kind::Boolean { start: None },
             dependencies: Some(vec![]),
+            derivative_of: None,
             binding: Binding::Liftoff(i),
         });
+    }
+    {
+        let mut v = Variable::real_parameter(
+            "sensor_sample_period",
+            "s",
+            DEFAULT_SENSOR_SAMPLE_PERIOD,
+            "Model Exchange only: period of the time events at which sensor.a* take the value a* had at fmi2EnterEventMode (the left limit, force held); 0: no events, sensor.a* keep their value at initialization. Co-simulation samples at every communication point and ignores it",
+            Binding::SensorSamplePeriod,
+        );
+        if let Kind::Real { min, .. } = &mut v.kind {
+            *min = Some(0.0);
+        }
+        vars.push(v);
+    }
+    // The continuous states and their derivatives (Model Exchange's state vector; readable,
+    // and their start values settable, in co-simulation too), after every other variable.
+    let pat = pattern();
+    let first_state = vars.len() as u32;
+    for v in vars.iter_mut() {
+        if let (Binding::Output(j), Some(deps)) = (v.binding, v.dependencies.as_mut()) {
+            if let Some(row) = pat.c.get(j) {
+                deps.extend(row.iter().map(|&k| first_state + k as u32));
+            }
+        }
+    }
+    let names = state_names();
+    for (k, name) in names.iter().enumerate() {
+        let (unit, _, nominal) = state_units(name);
+        let seat = if k < N_VEHICLE_STATES {
+            String::new()
+        } else {
+            format!(
+                "; 0 while seat {} is unoccupied",
+                (k - N_VEHICLE_STATES) / N_PASSENGER_STATES + 1
+            )
+        };
+        vars.push(Variable::real_state(
+            &format!("state.{name}"),
+            unit,
+            nominal,
+            &format!("Continuous state {name} (deviation from the static equilibrium){seat}"),
+            Binding::State(k),
+        ));
+    }
+    for (k, name) in names.iter().enumerate() {
+        let (_, unit, _) = state_units(name);
+        let mut deps: Vec<u32> = pat
+            .b
+            .get(k)
+            .map(|r| r.iter().map(|&i| i as u32).collect())
+            .unwrap_or_default();
+        if let Some(row) = pat.a.get(k) {
+            deps.extend(row.iter().map(|&j| first_state + j as u32));
+        }
+        vars.push(Variable::real_derivative(
+            &format!("der(state.{name})"),
+            unit,
+            &format!("Time derivative of state.{name}"),
+            first_state + k as u32,
+            deps,
+            Binding::Derivative(k),
+        ));
     }
     ModelSpec::new(
         "VehiclePassenger",
@@ -320,6 +527,7 @@ fn build_spec() -> ModelSpec<Binding> {
         "Linear 7-DOF full vehicle with active suspension and 6-DOF seated passengers (Suzuki & Takahashi, Robust Active Suspension Control for Vibration Reduction of Passenger's Body)",
         env!("CARGO_PKG_VERSION"),
         Capabilities {
+            model_exchange: true,
             can_handle_variable_communication_step_size: true,
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
@@ -357,6 +565,8 @@ mod tests {
         for v in &spec().spec().variables {
             if let Binding::Real(p) = v.binding {
                 assert_eq!(Param::parse(&v.name), Some(p), "{}", v.name);
+                let mut q = PlantParams::default();
+                assert!(param_mut(&mut q, p).is_some(), "{} is in range", v.name);
                 assert_eq!(p.name(), v.name);
                 n += 1;
             }

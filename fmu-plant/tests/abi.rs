@@ -158,8 +158,10 @@ fn xml_lists_exactly_the_variable_table() {
         assert_eq!(x.name, s.name);
         assert_eq!(x.value_reference, i as u32);
     }
-    // Outputs: body-point accelerations depend on the forces, passenger ones on nothing.
-    let deps = |name: &str| {
+    // Outputs: body-point accelerations depend directly on the forces, passenger ones on no
+    // input; the continuous outputs depend on states, the sampled ones on nothing.
+    let n_inputs = 8;
+    let all_deps = |name: &str| {
         let idx = vars.iter().position(|v| v.name == name).unwrap() as u32 + 1;
         d.model_structure
             .outputs
@@ -170,6 +172,32 @@ fn xml_lists_exactly_the_variable_table() {
             .clone()
             .unwrap()
     };
+    let deps = |name: &str| -> Vec<u32> {
+        all_deps(name)
+            .into_iter()
+            .filter(|i| *i <= n_inputs)
+            .collect()
+    };
+    let state_index = |name: &str| Fmu::vr(&format!("state.{name}")) + 1;
+    assert!(all_deps("a1").contains(&state_index("zcg")));
+    assert!(all_deps("head1.az").contains(&state_index("passenger1.zh")));
+    assert!(!all_deps("head1.az").contains(&state_index("passenger2.zh")));
+    assert!(all_deps("head3.az").contains(&state_index("passenger3.zh")));
+    assert!(all_deps("sensor.a1").is_empty() && all_deps("wheel1.liftoff").is_empty());
+    // Derivatives: one per state, in state order; der(zcg) = zcg_dot, der(zcg_dot) depends on
+    // the forces
+    let ders = &d.model_structure.derivatives;
+    assert_eq!(ders.len(), fmu_plant::variables::N_STATES);
+    let der_of = |name: &str| {
+        let idx = Fmu::vr(&format!("der(state.{name})")) + 1;
+        ders.iter()
+            .find(|u| u.index == idx)
+            .and_then(|u| u.dependencies.clone())
+            .unwrap()
+    };
+    assert_eq!(der_of("zcg"), vec![state_index("zcg_dot")]);
+    let f_vr: Vec<u32> = (1..=4).map(|i| Fmu::vr(&format!("F{i}")) + 1).collect();
+    assert!(f_vr.iter().all(|i| der_of("zcg_dot").contains(i)));
     let f_idx: Vec<u32> = (1..=4).map(|i| Fmu::vr(&format!("F{i}")) + 1).collect();
     assert_eq!(deps("a1"), f_idx);
     assert_eq!(deps("seat1.az"), f_idx);
@@ -180,10 +208,11 @@ fn xml_lists_exactly_the_variable_table() {
     assert_eq!(deps("zt1"), vec![Fmu::vr("zr1") + 1]);
     assert!(deps("wheel1.liftoff").is_empty());
     assert!(deps("wheel4.stroke_stop").is_empty());
-    // InitialUnknowns: every output plus the four calculated static tyre deflections.
+    // InitialUnknowns: every output, the four calculated static tyre deflections and the
+    // state derivatives.
     assert_eq!(
         d.model_structure.initial_unknowns.len(),
-        d.model_structure.outputs.len() + 4
+        d.model_structure.outputs.len() + 4 + fmu_plant::variables::N_STATES
     );
 }
 
@@ -197,9 +226,15 @@ fn every_variable_set_and_read_back_by_value_reference() {
             match &v.kind {
                 fmi_cs::Kind::Real { start, .. }
                     if v.causality != fmi_cs::Causality::Output
-                        && v.causality != fmi_cs::Causality::CalculatedParameter =>
+                        && v.causality != fmi_cs::Causality::CalculatedParameter
+                        && v.derivative_of.is_none() =>
                 {
-                    let x = start.unwrap_or(0.0) * 1.25 + 0.001 * (i as f64 + 1.0);
+                    // states start near the equilibrium (µm), within the stroke limits
+                    let x = if v.name.starts_with("state.") {
+                        1e-7 * (i as f64 + 1.0)
+                    } else {
+                        start.unwrap_or(0.0) * 1.25 + 0.001 * (i as f64 + 1.0)
+                    };
                     assert_eq!(fmi::fmi2SetReal(f.c, &vr, 1, &x), fmi2OK, "{}", v.name);
                     expected.push((vr, x));
                 }
@@ -493,10 +528,11 @@ fn misuse_is_an_error_and_reset_recovers() {
         };
         assert!(fmi::fmi2Instantiate(n.as_ptr(), 1, g.as_ptr(), null(), &cb, 0, 0).is_null());
         let gg = guid();
-        assert!(
-            fmi::fmi2Instantiate(n.as_ptr(), 0, gg.as_ptr(), null(), &cb, 0, 0).is_null(),
-            "Model Exchange"
-        );
+        let me = fmi::fmi2Instantiate(n.as_ptr(), 0, gg.as_ptr(), null(), &cb, 0, 0);
+        assert!(!me.is_null(), "Model Exchange");
+        assert_eq!(fmi::fmi2DoStep(me, 0.0, 1e-3, 1), fmi2Error, "doStep on ME");
+        fmi::fmi2FreeInstance(me);
+        assert!(fmi::fmi2Instantiate(n.as_ptr(), 2, gg.as_ptr(), null(), &cb, 0, 0).is_null());
         assert!(fmi::fmi2Instantiate(n.as_ptr(), 1, gg.as_ptr(), null(), null(), 0, 0).is_null());
     }
     // ...and after all of that a correct run works.

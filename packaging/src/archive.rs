@@ -30,6 +30,9 @@ pub struct FmuContents {
     /// Files below `resources/`: path relative to `resources/` with `/`
     /// separators, and content.
     pub resources: BTreeMap<String, Vec<u8>>,
+    /// An FMI 3.0 archive: the binaries go into the FMI 3.0 platform-tuple folders
+    /// (`binaries/x86_64-linux/`, …) instead of FMI 2.0's (`binaries/linux64/`, …).
+    pub fmi3: bool,
 }
 
 impl FmuContents {
@@ -41,10 +44,12 @@ impl FmuContents {
             (self.model_description_xml.as_bytes(), FILE_MODE),
         );
         for (platform, binary) in &self.binaries {
-            e.insert(
-                binary_entry_for(*platform, &self.model_identifier),
-                (binary, BINARY_MODE),
-            );
+            let name = if self.fmi3 {
+                crate::binary_entry3_for(*platform, &self.model_identifier)
+            } else {
+                binary_entry_for(*platform, &self.model_identifier)
+            };
+            e.insert(name, (binary, BINARY_MODE));
         }
         if let Some(html) = &self.documentation_html {
             e.insert(
@@ -177,6 +182,7 @@ mod tests {
         resources.insert("z.txt".to_string(), b"last".to_vec());
         resources.insert("sub/table.csv".to_string(), b"t,x\n0,1\n".to_vec());
         FmuContents {
+            fmi3: false,
             model_identifier: "demo".into(),
             model_description_xml: "<fmiModelDescription/>\n".into(),
             binaries: [

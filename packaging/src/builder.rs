@@ -80,6 +80,8 @@ impl BuildOptions {
 pub struct Packaged {
     pub model_identifier: String,
     pub fmu_path: PathBuf,
+    /// The FMI 3.0 archive of the same binaries (`<dist>/fmi3/<modelIdentifier>.fmu`).
+    pub fmu3_path: PathBuf,
     pub model_description: modeldescription::FmiModelDescription,
     pub resource_count: usize,
 }
@@ -223,7 +225,12 @@ pub fn package_library(
     }
     let resources = read_resources(&resources_root.join(&id))?;
     let resource_count = resources.len();
-    let contents = FmuContents {
+    let xml3 = fmi3_description(&lib, &md).map_err(|problems| Error::Problems {
+        context: format!("{context}: FMI 3.0"),
+        problems,
+    })?;
+    let mut contents = FmuContents {
+        fmi3: false,
         model_identifier: id.clone(),
         model_description_xml: xml,
         binaries,
@@ -232,12 +239,57 @@ pub fn package_library(
     };
     let fmu_path = dist.join(format!("{id}.fmu"));
     contents.write_to(&fmu_path)?;
+    // the FMI 3.0 archive: the same binaries, resources and variable documentation
+    contents.fmi3 = true;
+    contents.model_description_xml = xml3;
+    let fmu3_path = dist.join("fmi3").join(format!("{id}.fmu"));
+    contents.write_to(&fmu3_path)?;
     Ok(Packaged {
         model_identifier: id,
         fmu_path,
+        fmu3_path,
         model_description: md,
         resource_count,
     })
+}
+
+/// The FMI 3.0 description the library generates, after the checks that need no XML schema
+/// (`fmpy validate` checks it against the schema in the test suite): the FMI 3.0 symbols are
+/// exported, it is FMI 3.0, and its instantiationToken is the FMI 2.0 GUID of `md`.
+fn fmi3_description(
+    lib: &FmuLibrary,
+    md: &modeldescription::FmiModelDescription,
+) -> Result<String, Vec<String>> {
+    let missing: Vec<&str> = crate::REQUIRED_SYMBOLS_3
+        .iter()
+        .copied()
+        .filter(|s| !lib.has_symbol(s))
+        .collect();
+    if !missing.is_empty() {
+        return Err(vec![format!(
+            "the library does not export {}",
+            missing.join(", ")
+        )]);
+    }
+    let xml = lib
+        .model_description_xml3()
+        .map_err(|e| vec![e.to_string()])?;
+    let mut problems = Vec::new();
+    if !xml.contains("fmiVersion=\"3.0\"") {
+        problems.push("the FMI 3.0 description has no fmiVersion=\"3.0\"".to_string());
+    }
+    let token = format!("instantiationToken=\"{}\"", md.guid);
+    if !xml.contains(&token) {
+        problems.push(format!(
+            "the FMI 3.0 description's instantiationToken is not the FMI 2.0 GUID {}",
+            md.guid
+        ));
+    }
+    if problems.is_empty() {
+        Ok(xml)
+    } else {
+        Err(problems)
+    }
 }
 
 /// The whole `packaging build`. `log` receives progress lines and notices.
@@ -308,12 +360,13 @@ pub fn build(opts: &BuildOptions, log: &mut dyn FnMut(&str)) -> Result<Vec<Packa
             .chain(others.keys().map(|p| p.folder()))
             .collect();
         log(&format!(
-            "{}: {} variables, {} resource file(s), binaries {} -> {}",
+            "{}: {} variables, {} resource file(s), binaries {} -> {} and {} (FMI 3.0)",
             c.name,
             p.model_description.model_variables.variables.len(),
             p.resource_count,
             platforms.join(" "),
-            p.fmu_path.display()
+            p.fmu_path.display(),
+            p.fmu3_path.display()
         ));
         out.push(p);
     }

@@ -322,6 +322,22 @@ pub fn summary(md: &FmiModelDescription) -> String {
             }
         );
     }
+    let interfaces: Vec<&str> = [
+        md.co_simulation.as_ref().map(|_| "co-simulation"),
+        md.model_exchange.as_ref().map(|_| "Model Exchange"),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let _ = writeln!(s, "interfaces:  {}", interfaces.join(", "));
+    if md.model_exchange.is_some() {
+        let _ = writeln!(
+            s,
+            "states:      {} continuous, {} event indicators",
+            md.model_structure.derivatives.len(),
+            md.number_of_event_indicators.unwrap_or(0)
+        );
+    }
     if let Some(de) = &md.default_experiment {
         let f = |v: Option<f64>| {
             v.map(modeldescription::fmt::format_f64)
@@ -416,6 +432,7 @@ pub(crate) mod tests {
     fn fixture_contents() -> FmuContents {
         let md = fixture_md();
         FmuContents {
+            fmi3: false,
             model_identifier: "fixture".into(),
             model_description_xml: fixture_xml(),
             binaries: [(Platform::Linux64, b"\x7fELF not really a library".to_vec())].into(),
@@ -594,6 +611,7 @@ pub(crate) mod tests {
         let xml = l.model_description_xml().unwrap();
         let md = check_model_description(&xml).unwrap();
         let c = FmuContents {
+            fmi3: false,
             model_identifier: md.model_identifier().unwrap().to_string(),
             model_description_xml: xml,
             binaries: [(Platform::Linux64, std::fs::read(&lib).unwrap())].into(),

@@ -136,6 +136,40 @@ pub fn render_documentation(md: &FmiModelDescription) -> String {
     let _ = writeln!(h, "</table>");
 
     // Capabilities
+    if let Some(me) = &md.model_exchange {
+        let _ = writeln!(h, "<h2>Model Exchange capabilities</h2>");
+        let _ = writeln!(h, "<table>");
+        let _ = writeln!(
+            h,
+            "<tr><th>continuous states</th><td class=\"num\">{}</td></tr>",
+            md.model_structure.derivatives.len()
+        );
+        let _ = writeln!(
+            h,
+            "<tr><th>event indicators</th><td class=\"num\">{}</td></tr>",
+            md.number_of_event_indicators.unwrap_or(0)
+        );
+        for (k, v) in [
+            ("needsExecutionTool", me.needs_execution_tool),
+            (
+                "completedIntegratorStepNotNeeded",
+                me.completed_integrator_step_not_needed,
+            ),
+            ("canGetAndSetFMUstate", me.can_get_and_set_fmu_state),
+            ("canSerializeFMUstate", me.can_serialize_fmu_state),
+            (
+                "providesDirectionalDerivative",
+                me.provides_directional_derivative,
+            ),
+        ] {
+            let _ = writeln!(
+                h,
+                "<tr><th><code>{k}</code></th><td>{}</td></tr>",
+                opt_bool(v)
+            );
+        }
+        let _ = writeln!(h, "</table>");
+    }
     if let Some(cs) = &md.co_simulation {
         let _ = writeln!(h, "<h2>Co-simulation capabilities</h2>");
         let _ = writeln!(h, "<table>");

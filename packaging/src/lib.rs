@@ -57,6 +57,90 @@ impl FmuCrate {
 /// The non-standard symbol returning the NUL-terminated modelDescription.xml.
 pub const MODEL_DESCRIPTION_SYMBOL: &str = "fmi2csModelDescription";
 
+/// The non-standard function returning the generated FMI 3.0 modelDescription.xml
+/// (`fmi_cs::export_fmi3!`).
+pub const MODEL_DESCRIPTION_SYMBOL_3: &str = "fmi3csModelDescription";
+
+/// Functions of `fmi3Functions.h` (FMI 3.0.1) every FMU library exports for its FMI 3.0
+/// archive: the common, co-simulation and Model Exchange ones (fmpy resolves all of them).
+pub const REQUIRED_SYMBOLS_3: &[&str] = &[
+    "fmi3GetVersion",
+    "fmi3SetDebugLogging",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3FreeInstance",
+    "fmi3EnterInitializationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3EnterEventMode",
+    "fmi3Terminate",
+    "fmi3Reset",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt8",
+    "fmi3GetUInt8",
+    "fmi3GetInt16",
+    "fmi3GetUInt16",
+    "fmi3GetInt32",
+    "fmi3GetUInt32",
+    "fmi3GetInt64",
+    "fmi3GetUInt64",
+    "fmi3GetBoolean",
+    "fmi3GetString",
+    "fmi3GetBinary",
+    "fmi3GetClock",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt8",
+    "fmi3SetUInt8",
+    "fmi3SetInt16",
+    "fmi3SetUInt16",
+    "fmi3SetInt32",
+    "fmi3SetUInt32",
+    "fmi3SetInt64",
+    "fmi3SetUInt64",
+    "fmi3SetBoolean",
+    "fmi3SetString",
+    "fmi3SetBinary",
+    "fmi3SetClock",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetVariableDependencies",
+    "fmi3GetFMUState",
+    "fmi3SetFMUState",
+    "fmi3FreeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState",
+    "fmi3DeserializeFMUState",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative",
+    "fmi3EnterConfigurationMode",
+    "fmi3ExitConfigurationMode",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives",
+    "fmi3DoStep",
+    "fmi3ActivateModelPartition",
+];
+
 /// The non-standard data symbol holding the NUL-terminated model description the binary was
 /// built to carry (a lone NUL: none), read from the file without loading it
 /// (`fmi_cs::export_fmi2!`).
@@ -102,7 +186,7 @@ pub const REQUIRED_SYMBOLS: &[&str] = &[
     "fmi2GetIntegerStatus",
     "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
-    // model exchange (resolved by some importers even for CS FMUs)
+    // model exchange
     "fmi2EnterEventMode",
     "fmi2NewDiscreteStates",
     "fmi2EnterContinuousTimeMode",
@@ -147,6 +231,15 @@ impl Platform {
         }
     }
 
+    /// The FMI 3.0 platform tuple of the folder below `binaries/` (FMI 3.0 section 2.5.1.4).
+    pub fn fmi3_folder(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "x86_64-linux",
+            Platform::Win64 => "x86_64-windows",
+            Platform::Aarch64Linux => "aarch64-linux",
+        }
+    }
+
     /// File extension of the shared library.
     pub fn extension(self) -> &'static str {
         match self {
@@ -171,6 +264,15 @@ impl Platform {
 }
 
 /// Path of the binary inside the archive for a platform and a model identifier.
+/// Path of a platform's binary inside an FMI 3.0 archive.
+pub fn binary_entry3_for(platform: Platform, model_identifier: &str) -> String {
+    format!(
+        "binaries/{}/{model_identifier}.{}",
+        platform.fmi3_folder(),
+        platform.extension()
+    )
+}
+
 pub fn binary_entry_for(platform: Platform, model_identifier: &str) -> String {
     format!(
         "binaries/{}/{model_identifier}.{}",

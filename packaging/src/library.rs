@@ -55,17 +55,27 @@ impl FmuLibrary {
 
     /// Calls `fmi2csModelDescription()` and copies the returned text.
     pub fn model_description_xml(&self) -> Result<String, Error> {
-        let mut sym = MODEL_DESCRIPTION_SYMBOL.as_bytes().to_vec();
+        self.description_from(MODEL_DESCRIPTION_SYMBOL)
+    }
+
+    /// Calls `fmi3csModelDescription()` (the FMI 3.0 description) and copies the text.
+    pub fn model_description_xml3(&self) -> Result<String, Error> {
+        self.description_from(crate::MODEL_DESCRIPTION_SYMBOL_3)
+    }
+
+    /// Calls the non-standard `const char* SYMBOL(void)` and copies the returned text.
+    fn description_from(&self, symbol: &str) -> Result<String, Error> {
+        let mut sym = symbol.as_bytes().to_vec();
         sym.push(0);
         // SAFETY: the symbol is documented as
-        // `const char* fmi2csModelDescription(void)`.
+        // `const char* SYMBOL(void)`.
         let f = unsafe {
             self.lib
                 .get::<unsafe extern "C" fn() -> *const c_char>(&sym)
         }
         .map_err(|e| Error::Library {
             path: self.path.clone(),
-            message: format!("does not export {MODEL_DESCRIPTION_SYMBOL}: {e}"),
+            message: format!("does not export {symbol}: {e}"),
         })?;
         // SAFETY: the function takes no arguments and returns a pointer to a
         // static NUL-terminated string owned by the library (or NULL).
@@ -73,7 +83,7 @@ impl FmuLibrary {
         if ptr.is_null() {
             return Err(Error::Library {
                 path: self.path.clone(),
-                message: format!("{MODEL_DESCRIPTION_SYMBOL}() returned NULL"),
+                message: format!("{symbol}() returned NULL"),
             });
         }
         // SAFETY: non-null, NUL-terminated, static for the library's lifetime
@@ -83,7 +93,7 @@ impl FmuLibrary {
             .map(str::to_owned)
             .map_err(|e| Error::Library {
                 path: self.path.clone(),
-                message: format!("{MODEL_DESCRIPTION_SYMBOL}() returned invalid UTF-8: {e}"),
+                message: format!("{symbol}() returned invalid UTF-8: {e}"),
             })
     }
 

@@ -57,6 +57,16 @@ typedef struct {
 } fmi2CallbackFunctions;
 
 /* common functions (section 2.1) */
+/* fmi2EventInfo (section 3.2.2): what fmi2NewDiscreteStates reports */
+typedef struct {
+    fmi2Boolean newDiscreteStatesNeeded;
+    fmi2Boolean terminateSimulation;
+    fmi2Boolean nominalsOfContinuousStatesChanged;
+    fmi2Boolean valuesOfContinuousStatesChanged;
+    fmi2Boolean nextEventTimeDefined;
+    fmi2Real nextEventTime;
+} fmi2EventInfo;
+
 typedef const char *fmi2GetTypesPlatformTYPE(void);
 typedef const char *fmi2GetVersionTYPE(void);
 typedef fmi2Status fmi2SetDebugLoggingTYPE(fmi2Component, fmi2Boolean, size_t, const fmi2String[]);
@@ -95,7 +105,7 @@ typedef fmi2Status fmi2GetDirectionalDerivativeTYPE(fmi2Component, const fmi2Val
                                                     size_t, const fmi2ValueReference[], size_t,
                                                     const fmi2Real[], fmi2Real[]);
 
-/* Model Exchange (section 3.2; here only to check that a co-simulation FMU refuses it) */
+/* Model Exchange (section 3.2; here to check that a co-simulation instance refuses it) */
 typedef fmi2Status fmi2EnterEventModeTYPE(fmi2Component);
 
 /* Co-Simulation (section 4.2) */

@@ -3,7 +3,8 @@
 It loads the shared library of an extracted FMU directly (not through fmpy's wrappers, which
 check arguments and states themselves), so a test can pass anything the C signature allows:
 NULL components, NULL arrays with a nonzero length, unknown value references, calls in any
-state, arbitrary byte buffers.
+state, arbitrary byte buffers. The common, co-simulation and Model Exchange functions are
+bound (with `EventInfo` for fmi2EventInfo); `Instance` has helpers for both interfaces.
 
 The logger
 ----------
@@ -54,6 +55,18 @@ LOGGER = C.CFUNCTYPE(None, C.c_void_p, C.c_char_p, C.c_int, C.c_char_p, C.c_char
 ALLOCATE = C.CFUNCTYPE(C.c_void_p, C.c_size_t, C.c_size_t)
 FREE = C.CFUNCTYPE(None, C.c_void_p)
 STEP_FINISHED = C.CFUNCTYPE(None, C.c_void_p, C.c_int)
+
+
+class EventInfo(C.Structure):
+    """fmi2EventInfo: five fmi2Boolean flags, then nextEventTime."""
+    _fields_ = [
+        ("newDiscreteStatesNeeded", fmi2Boolean),
+        ("terminateSimulation", fmi2Boolean),
+        ("nominalsOfContinuousStatesChanged", fmi2Boolean),
+        ("valuesOfContinuousStatesChanged", fmi2Boolean),
+        ("nextEventTimeDefined", fmi2Boolean),
+        ("nextEventTime", C.c_double),
+    ]
 
 
 class CallbackFunctions(C.Structure):
@@ -138,6 +151,13 @@ class ModelDescription:
     guid: str
     model_identifier: str
     variables: dict[str, Variable] = field(default_factory=dict)
+    # the ModelExchange element's modelIdentifier (None: no ModelExchange element) and its
+    # canGetAndSetFMUstate
+    me_model_identifier: str | None = None
+    me_can_get_and_set_state: bool = False
+    # continuous states in the order of ModelStructure/Derivatives (names of the states)
+    states: list[str] = field(default_factory=list)
+    n_event_indicators: int = 0
     default_step: float | None = None
     # enumeration type name -> number of items (values 1..n)
     enum_items: dict[str, int] = field(default_factory=dict)
@@ -161,7 +181,11 @@ class ModelDescription:
 def read_model_description(path: pathlib.Path) -> ModelDescription:
     root = ET.parse(path).getroot()
     cs = root.find("CoSimulation")
-    md = ModelDescription(root.get("guid"), cs.get("modelIdentifier"))
+    me = root.find("ModelExchange")
+    md = ModelDescription(root.get("guid"), (cs if cs is not None else me).get("modelIdentifier"))
+    md.me_model_identifier = me.get("modelIdentifier") if me is not None else None
+    md.me_can_get_and_set_state = me is not None and me.get("canGetAndSetFMUstate") == "true"
+    md.n_event_indicators = int(root.get("numberOfEventIndicators") or 0)
     de = root.find("DefaultExperiment")
     if de is not None and de.get("stepSize"):
         md.default_step = float(de.get("stepSize"))
@@ -170,12 +194,17 @@ def read_model_description(path: pathlib.Path) -> ModelDescription:
         e = st.find("Enumeration")
         if e is not None:
             md.enum_items[st.get("name")] = len(e.findall("Item"))
-    for sv in root.find("ModelVariables"):
+    svs = list(root.find("ModelVariables"))
+    for sv in svs:
         t = next(iter(sv))
         md.variables[sv.get("name")] = Variable(
             sv.get("name"), int(sv.get("valueReference")), t.tag,
             sv.get("causality", "local"), sv.get("variability", "continuous"), t.get("start"),
             t.get("declaredType"))
+    der = root.find("ModelStructure/Derivatives")
+    for u in (der if der is not None else []):
+        d = next(iter(svs[int(u.get("index")) - 1]))  # the der(x) variable's Real element
+        md.states.append(svs[int(d.get("derivative")) - 1].get("name"))
     return md
 
 
@@ -247,6 +276,16 @@ class Library:
         self.GetStringStatus = _sig(L, "fmi2GetStringStatus", fmi2Status, fmi2Component,
                                     C.c_int, str_p)
         self.SetTime = _sig(L, "fmi2SetTime", fmi2Status, fmi2Component, C.c_double)
+        # Model Exchange (FMI 2.0 section 3.2)
+        self.NewDiscreteStates = _sig(L, "fmi2NewDiscreteStates", fmi2Status, fmi2Component,
+                                      P(EventInfo))
+        self.CompletedIntegratorStep = _sig(L, "fmi2CompletedIntegratorStep", fmi2Status,
+                                            fmi2Component, fmi2Boolean, bool_p, bool_p)
+        self.SetContinuousStates = _sig(L, "fmi2SetContinuousStates", fmi2Status, fmi2Component,
+                                        real_p, C.c_size_t)
+        for n in ["GetDerivatives", "GetEventIndicators", "GetContinuousStates",
+                  "GetNominalsOfContinuousStates"]:
+            setattr(self, n, _sig(L, "fmi2" + n, fmi2Status, fmi2Component, real_p, C.c_size_t))
 
 
 class FMU:
@@ -388,6 +427,57 @@ class Instance:
         cats = _arr(C.c_char_p, [c.encode() if c is not None else None for c in categories])
         return self.lib.SetDebugLogging(self.c, int(on), len(categories), cats)
 
+    # -- Model Exchange (each returns the status first)
+    def enter_event_mode(self):
+        return self.lib.EnterEventMode(self.c)
+
+    def new_discrete_states(self):
+        """fmi2NewDiscreteStates: (status, EventInfo)."""
+        info = EventInfo()
+        return self.lib.NewDiscreteStates(self.c, C.byref(info)), info
+
+    def enter_continuous_time_mode(self):
+        return self.lib.EnterContinuousTimeMode(self.c)
+
+    def completed_integrator_step(self, no_prior=True):
+        """(status, enterEventMode, terminateSimulation)."""
+        e, t = C.c_int(-1), C.c_int(-1)
+        s = self.lib.CompletedIntegratorStep(self.c, int(no_prior), C.byref(e), C.byref(t))
+        return s, e.value, t.value
+
+    def set_time(self, t):
+        return self.lib.SetTime(self.c, t)
+
+    def set_continuous_states(self, x):
+        x = list(x)
+        return self.lib.SetContinuousStates(self.c, _arr(C.c_double, x), len(x))
+
+    def _get_vector(self, f, n):
+        out = (C.c_double * max(n, 1))(*([float("nan")] * max(n, 1)))
+        s = f(self.c, out, n)
+        return s, list(out)[:n]
+
+    def get_continuous_states(self, n):
+        return self._get_vector(self.lib.GetContinuousStates, n)
+
+    def get_derivatives(self, n):
+        return self._get_vector(self.lib.GetDerivatives, n)
+
+    def get_nominals(self, n):
+        return self._get_vector(self.lib.GetNominalsOfContinuousStates, n)
+
+    def get_event_indicators(self, n):
+        return self._get_vector(self.lib.GetEventIndicators, n)
+
+    def event_iteration(self, max_iterations=100):
+        """fmi2NewDiscreteStates until no new discrete states are needed: (status, EventInfo)
+        of the last call."""
+        for _ in range(max_iterations):
+            s, info = self.new_discrete_states()
+            if s != OK or not info.newDiscreteStatesNeeded or info.terminateSimulation:
+                return s, info
+        raise AssertionError(f"event iteration did not converge in {max_iterations} calls")
+
     def free(self):
         if self.c:
             self.lib.FreeInstance(self.c)
@@ -424,7 +514,9 @@ class Instance:
 
 
 # --------------------------------------------------------------------------------------------
-# The serialized-state format of fmi-cs (see its lib.rs): helpers to craft buffers.
+# The serialized-state format of fmi-cs (see its lib.rs): helpers to craft buffers. Format 1:
+# magic, format, model identifier, GUID, model state version, machine state, times, payload,
+# checksum; format 2 adds the instance's interface (fmuType) after the machine state.
 
 def fnv1a(data: bytes) -> int:
     h = 0xcbf29ce484222325
@@ -441,6 +533,9 @@ class StateHeader:
     guid: str
     model_version: int
     machine_state: int
+    # format 2 on: the fmuType the state was saved from (0 Model Exchange, 1 co-simulation);
+    # None in format 1
+    interface: int | None
     time: float
     start: float
     stop: float
@@ -474,10 +569,11 @@ def parse_state(buf: bytes) -> StateHeader:
     mid, guid = s(), s()
     ver = u32()
     ms = take(1)[0]
+    interface = take(1)[0] if fmt >= 2 else None
     t, t0, t1, tol = f64(), f64(), f64(), f64()
     payload = take(u64())
     assert p == len(buf) - 8
-    return StateHeader(fmt, mid, guid, ver, ms, t, t0, t1, tol, payload)
+    return StateHeader(fmt, mid, guid, ver, ms, interface, t, t0, t1, tol, payload)
 
 
 def build_state(h: StateHeader) -> bytes:
@@ -486,6 +582,7 @@ def build_state(h: StateHeader) -> bytes:
         return struct.pack("<Q", len(b)) + b
     body = (b"FMI2CSst" + struct.pack("<I", h.fmt) + s(h.model_identifier) + s(h.guid)
             + struct.pack("<I", h.model_version) + bytes([h.machine_state])
+            + (bytes([h.interface]) if h.interface is not None else b"")
             + struct.pack("<dddd", h.time, h.start, h.stop, h.tolerance)
             + struct.pack("<Q", len(h.payload)) + h.payload)
     return body + struct.pack("<Q", fnv1a(body))

@@ -4,12 +4,19 @@
  * by name, as an importer does, then runs
  *   cycles N : N x (instantiate, setup, enter, exit, 10 steps, terminate, free)
  *   misuse   : a representative subset of the misuse cases of tests/python/test_misuse.py
+ *              (among them a Model Exchange instance, which refuses fmi2DoStep)
  *   states   : M x (get, size, serialize, deserialize, set, free FMU states)
+ *   me       : N/10 x a Model Exchange instance (instantiate, initialize, event iteration,
+ *              10 explicit Euler steps through the ME functions with an event in between,
+ *              terminate, free), NX continuous states
+ *   fmi3     : N/10 x the same co-simulation cycle through the FMI 3.0 functions
+ *              (fmi3InstantiateCoSimulation, ..., fmi3DoStep, FMU state, fmi3FreeInstance)
+ *              and an FMI 3.0 Model Exchange instance
  * and checks every status. No dependencies beyond libc and libdl.
  *
  * usage: fmu_harness LIB.so GUID IN_VR OUT_VR STEP CYCLES STATE_CYCLES [RESOURCE_URI]
  * environment: FMU_HARNESS_DLCLOSE=1 dlclose the library at the end; FMU_HARNESS_VERBOSE=1
- *   print every log message.
+ *   print every log message; FMU_HARNESS_NX=n the number of continuous states (default 0).
  * exit status: 0 all checks passed, 1 a check failed, 2 usage/loading error.
  */
 #include <dlfcn.h>
@@ -45,7 +52,46 @@ static struct {
     fmi2GetRealStatusTYPE *GetRealStatus;
     fmi2CancelStepTYPE *CancelStep;
     fmi2EnterEventModeTYPE *EnterEventMode;
+    /* Model Exchange */
+    fmi2Status (*NewDiscreteStates)(fmi2Component, fmi2EventInfo *);
+    fmi2Status (*EnterContinuousTimeMode)(fmi2Component);
+    fmi2Status (*CompletedIntegratorStep)(fmi2Component, fmi2Boolean, fmi2Boolean *,
+                                          fmi2Boolean *);
+    fmi2Status (*SetTime)(fmi2Component, double);
+    fmi2Status (*SetContinuousStates)(fmi2Component, const double *, size_t);
+    fmi2Status (*GetDerivatives)(fmi2Component, double *, size_t);
+    fmi2Status (*GetContinuousStates)(fmi2Component, double *, size_t);
+    fmi2Status (*GetNominalsOfContinuousStates)(fmi2Component, double *, size_t);
 } F;
+
+/* FMI 3.0 (fmi3FunctionTypes.h): the functions the fmi3 phase calls; C99 bool for fmi3Boolean */
+#include <stdbool.h>
+typedef void (*fmi3Log)(void *, int, const char *, const char *);
+static struct {
+    void *(*InstantiateCoSimulation)(const char *, const char *, const char *, bool, bool, bool,
+                                     bool, const unsigned *, size_t, void *, fmi3Log, void *);
+    void *(*InstantiateModelExchange)(const char *, const char *, const char *, bool, bool,
+                                      void *, fmi3Log);
+    void (*FreeInstance)(void *);
+    int (*EnterInitializationMode)(void *, bool, double, double, bool, double);
+    int (*ExitInitializationMode)(void *);
+    int (*Terminate)(void *);
+    int (*GetFloat64)(void *, const unsigned *, size_t, double *, size_t);
+    int (*SetFloat64)(void *, const unsigned *, size_t, const double *, size_t);
+    int (*DoStep)(void *, double, double, bool, bool *, bool *, bool *, double *);
+    int (*GetFMUState)(void *, void **);
+    int (*SerializedFMUStateSize)(void *, void *, size_t *);
+    int (*SerializeFMUState)(void *, void *, unsigned char *, size_t);
+    int (*DeserializeFMUState)(void *, const unsigned char *, size_t, void **);
+    int (*SetFMUState)(void *, void *);
+    int (*FreeFMUState)(void *, void **);
+    int (*UpdateDiscreteStates)(void *, bool *, bool *, bool *, bool *, bool *, double *);
+    int (*EnterContinuousTimeMode)(void *);
+    int (*GetContinuousStateDerivatives)(void *, double *, size_t);
+    int (*GetContinuousStates)(void *, double *, size_t);
+    int (*SetContinuousStates)(void *, const double *, size_t);
+    int (*SetTime)(void *, double);
+} F3;
 
 static long n_log, n_failed;
 static int verbose;
@@ -149,7 +195,15 @@ static void misuse(void) {
 
     /* instantiate */
     if (F.Instantiate("bad", fmi2CoSimulation, "{wrong}", RES, &CB, 0, 0) != NULL) n_failed++;
-    if (F.Instantiate("me", fmi2ModelExchange, GUID, RES, &CB, 0, 0) != NULL) n_failed++;
+    /* a Model Exchange instance: created, refuses the co-simulation fmi2DoStep, freed */
+    fmi2Component me = F.Instantiate("me", fmi2ModelExchange, GUID, RES, &CB, 0, 0);
+    if (me == NULL) {
+        fprintf(stderr, "fmi2Instantiate(me, fmi2ModelExchange) returned NULL\n");
+        n_failed++;
+    } else {
+        CHECK(F.DoStep(me, 0, H, 1), fmi2Error);
+        F.FreeInstance(me);
+    }
     if (F.Instantiate(NULL, fmi2CoSimulation, GUID, RES, &CB, 0, 0) != NULL) n_failed++;
     if (F.Instantiate("x", fmi2CoSimulation, GUID, RES, NULL, 0, 0) != NULL) n_failed++;
     /* a malformed resource location: the plant ignores it, an FMU with resources refuses */
@@ -250,6 +304,148 @@ static void misuse(void) {
     fprintf(stderr, "misuse: done\n");
 }
 
+static size_t NX;
+
+/* One Model Exchange instance: initialization, the event iteration, 10 Euler steps of h/10
+   through the ME functions with an event after the fifth, terminate, free. */
+static void me_cycle(const fmi2CallbackFunctions *cb) {
+    fmi2Component c = F.Instantiate("me", fmi2ModelExchange, GUID, RES, cb, 0, 0);
+    if (!c) {
+        fprintf(stderr, "fmi2Instantiate(me, fmi2ModelExchange) returned NULL\n");
+        n_failed++;
+        return;
+    }
+    fmi2EventInfo e;
+    double *x = calloc(NX + 1, sizeof(double)), *dx = calloc(NX + 1, sizeof(double));
+    double *nom = calloc(NX + 1, sizeof(double));
+    CHECK(F.GetNominalsOfContinuousStates(c, nom, NX), fmi2OK);
+    init(c);
+    CHECK(F.NewDiscreteStates(c, &e), fmi2OK);
+    CHECK(F.EnterContinuousTimeMode(c), fmi2OK);
+    double dt = H / 10;
+    for (int k = 0; k < 10; k++) {
+        double u = 0.01 * sin(7.0 * k * dt);
+        CHECK(F.SetReal(c, &VR_IN, 1, &u), fmi2OK);
+        CHECK(F.SetTime(c, k * dt), fmi2OK);
+        CHECK(F.GetContinuousStates(c, x, NX), fmi2OK);
+        CHECK(F.GetDerivatives(c, dx, NX), fmi2OK);
+        for (size_t i = 0; i < NX; i++)
+            x[i] += dt * dx[i];
+        CHECK(F.SetContinuousStates(c, x, NX), fmi2OK);
+        fmi2Boolean ev = 1, term = 1;
+        CHECK(F.CompletedIntegratorStep(c, 1, &ev, &term), fmi2OK);
+        if (k == 5) {
+            CHECK(F.EnterEventMode(c), fmi2OK);
+            CHECK(F.NewDiscreteStates(c, &e), fmi2OK);
+            CHECK(F.EnterContinuousTimeMode(c), fmi2OK);
+        }
+    }
+    double y = NAN;
+    CHECK(F.GetReal(c, &VR_OUT, 1, &y), fmi2OK);
+    if (!isfinite(y)) {
+        fprintf(stderr, "ME run: output %g is not finite\n", y);
+        n_failed++;
+    }
+    CHECK(F.DoStep(c, 0, H, 1), fmi2Error);
+    CHECK(F.Reset(c), fmi2OK);
+    F.FreeInstance(c);
+    free(x);
+    free(dx);
+    free(nom);
+}
+
+static void me_cycles(long n) {
+    for (long i = 0; i < n; i++)
+        me_cycle((i % 2) ? &CB : &CB_NOLOG);
+    fprintf(stderr, "me: %ld done\n", n);
+}
+
+static void logger3(void *env, int status, const char *category, const char *message) {
+    (void)env;
+    n_log++;
+    if (verbose)
+        fprintf(stderr, "  log3 [%d] %s: %s\n", status, category, message);
+}
+
+/* The resource directory of RES (file:///path/ URI) as FMI 3.0's resourcePath, or NULL. */
+static char RES_PATH[4096];
+static const char *res_path(void) {
+    if (!RES || strncmp(RES, "file://", 7) != 0)
+        return NULL;
+    snprintf(RES_PATH, sizeof RES_PATH, "%s/", RES + 7);
+    return RES_PATH;
+}
+
+static void fmi3_cycles(long n) {
+    double first = NAN;
+    for (long i = 0; i < n; i++) {
+        void *c = F3.InstantiateCoSimulation("cs3", GUID, res_path(), 0, 0, 0, 0, NULL, 0, NULL,
+                                             (i % 2) ? logger3 : NULL, NULL);
+        if (!c) {
+            fprintf(stderr, "fmi3InstantiateCoSimulation returned NULL\n");
+            n_failed++;
+            return;
+        }
+        CHECK(F3.EnterInitializationMode(c, 0, 0, 0, 0, 0), 0);
+        CHECK(F3.ExitInitializationMode(c), 0);
+        bool ev, term, early;
+        double last = NAN, y = NAN;
+        for (int k = 0; k < 10; k++) {
+            double u = 0.01 * sin(7.0 * k * H);
+            CHECK(F3.SetFloat64(c, &VR_IN, 1, &u, 1), 0);
+            CHECK(F3.DoStep(c, k * H, H, 1, &ev, &term, &early, &last), 0);
+        }
+        CHECK(F3.GetFloat64(c, &VR_OUT, 1, &y, 1), 0);
+        if (i == 0)
+            first = y;
+        else if (y != first) {
+            fprintf(stderr, "fmi3 cycle %ld: output %.17g differs from %.17g\n", i, y, first);
+            n_failed++;
+        }
+        void *s = NULL, *s2 = NULL;
+        size_t size = 0;
+        CHECK(F3.GetFMUState(c, &s), 0);
+        CHECK(F3.SerializedFMUStateSize(c, s, &size), 0);
+        unsigned char *buf = malloc(size);
+        CHECK(F3.SerializeFMUState(c, s, buf, size), 0);
+        CHECK(F3.DeserializeFMUState(c, buf, size, &s2), 0);
+        CHECK(F3.SetFMUState(c, s2), 0);
+        CHECK(F3.FreeFMUState(c, &s), 0);
+        CHECK(F3.FreeFMUState(c, &s2), 0);
+        free(buf);
+        CHECK(F3.Terminate(c), 0);
+        CHECK(F3.GetFloat64(c, &VR_OUT, 1, &y, 2), 3); /* nValues != nvr: fmi3Error */
+        F3.FreeInstance(c);
+        /* Model Exchange */
+        void *m = F3.InstantiateModelExchange("me3", GUID, res_path(), 0, 0, NULL, logger3);
+        if (!m) {
+            fprintf(stderr, "fmi3InstantiateModelExchange returned NULL\n");
+            n_failed++;
+            return;
+        }
+        double *x = calloc(NX + 1, sizeof(double)), *dx = calloc(NX + 1, sizeof(double));
+        bool need, nom, val, def;
+        double next;
+        CHECK(F3.EnterInitializationMode(m, 0, 0, 0, 0, 0), 0);
+        CHECK(F3.ExitInitializationMode(m), 0);
+        CHECK(F3.UpdateDiscreteStates(m, &need, &term, &nom, &val, &def, &next), 0);
+        CHECK(F3.EnterContinuousTimeMode(m), 0);
+        for (int k = 0; k < 5; k++) {
+            CHECK(F3.SetTime(m, k * H / 10), 0);
+            CHECK(F3.GetContinuousStates(m, x, NX), 0);
+            CHECK(F3.GetContinuousStateDerivatives(m, dx, NX), 0);
+            for (size_t j = 0; j < NX; j++)
+                x[j] += H / 10 * dx[j];
+            CHECK(F3.SetContinuousStates(m, x, NX), 0);
+        }
+        CHECK(F3.Terminate(m), 0);
+        F3.FreeInstance(m);
+        free(x);
+        free(dx);
+    }
+    fprintf(stderr, "fmi3: %ld done\n", n);
+}
+
 static void states(long m) {
     fmi2Component a = inst("stateA", &CB);
     fmi2Component b = inst("stateB", &CB);
@@ -336,10 +532,43 @@ int main(int argc, char **argv) {
     RESOLVE(GetRealStatus);
     RESOLVE(CancelStep);
     RESOLVE(EnterEventMode);
+    RESOLVE(NewDiscreteStates);
+    RESOLVE(EnterContinuousTimeMode);
+    RESOLVE(CompletedIntegratorStep);
+    RESOLVE(SetTime);
+    RESOLVE(SetContinuousStates);
+    RESOLVE(GetDerivatives);
+    RESOLVE(GetContinuousStates);
+    RESOLVE(GetNominalsOfContinuousStates);
+#define RESOLVE3(name) *(void **)(&F3.name) = sym(lib, "fmi3" #name)
+    RESOLVE3(InstantiateCoSimulation);
+    RESOLVE3(InstantiateModelExchange);
+    RESOLVE3(FreeInstance);
+    RESOLVE3(EnterInitializationMode);
+    RESOLVE3(ExitInitializationMode);
+    RESOLVE3(Terminate);
+    RESOLVE3(GetFloat64);
+    RESOLVE3(SetFloat64);
+    RESOLVE3(DoStep);
+    RESOLVE3(GetFMUState);
+    RESOLVE3(SerializedFMUStateSize);
+    RESOLVE3(SerializeFMUState);
+    RESOLVE3(DeserializeFMUState);
+    RESOLVE3(SetFMUState);
+    RESOLVE3(FreeFMUState);
+    RESOLVE3(UpdateDiscreteStates);
+    RESOLVE3(EnterContinuousTimeMode);
+    RESOLVE3(GetContinuousStateDerivatives);
+    RESOLVE3(GetContinuousStates);
+    RESOLVE3(SetContinuousStates);
+    RESOLVE3(SetTime);
+    NX = getenv("FMU_HARNESS_NX") ? strtoul(getenv("FMU_HARNESS_NX"), NULL, 10) : 0;
 
     cycles(n_cycles);
     misuse();
     states(n_states);
+    me_cycles(n_cycles / 10 + 1);
+    fmi3_cycles(n_cycles / 10 + 1);
     /* Unloading is optional: Rust keeps its once-per-process data (the variable table, the
        generated XML) in statics that are never dropped, so after dlclose valgrind reports them
        as "definitely lost" - a constant per load, not per instance (see test_memory.py). */

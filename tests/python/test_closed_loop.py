@@ -24,7 +24,12 @@ def test_controller_fmu_validates(controller_fmu):
     r = subprocess.run([sys.executable, "-m", "fmpy", "validate", str(controller_fmu)], capture_output=True, text=True)
     assert "No problems found" in r.stdout, r.stdout + r.stderr
     md = read_model_description(str(controller_fmu))
+    # F1..F4 change only at sample instants: no input dependency (no direct feedthrough) and,
+    # the controller having no continuous states, no state dependency either
     deps = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs}
+    inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+    assert {k: [d for d in ds if d in inputs] for k, ds in deps.items()} == {"F1": [], "F2": [], "F3": [], "F4": []}
+    assert md.numberOfContinuousStates == 0
     assert deps == {"F1": [], "F2": [], "F3": [], "F4": []}
 
 

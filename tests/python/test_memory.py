@@ -3,7 +3,10 @@
 tests/native/fmu_harness.c (compiled here with gcc; libc and libdl only) dlopens the FMU's
 library and resolves the fmi2* functions by name, as an importer does, then runs 1000
 instantiate/setup/enter/exit/10 steps/terminate/free cycles, a representative subset of the
-misuse cases, and 200 get/serialize/deserialize/set/free FMU-state cycles.
+misuse cases, 200 get/serialize/deserialize/set/free FMU-state cycles, then 101 Model Exchange
+instances (event iteration, Euler steps through fmi2GetDerivatives/fmi2SetContinuousStates)
+and 101 FMI 3.0 cycles (co-simulation with FMU state, and a Model Exchange instance) through
+the fmi3* functions of the same library.
 
 Asserted: the harness' own checks pass, zero memcheck errors, zero bytes "definitely lost".
 "possibly lost" and "still reachable" are not errors: Rust's std and the layer keep
@@ -76,7 +79,11 @@ def target(request, plant_fmu, tmp_path_factory):
     args = [so, md.guid, str(md.vr(inp)), str(md.vr(md.names("output", "Real")[0])),
             repr(prof.step)]
     res = (d / "resources").as_uri() if (d / "resources").exists() else None
-    return args, res
+    # the number of continuous states (FMU_HARNESS_NX): the Derivatives of the ModelStructure
+    import xml.etree.ElementTree as ET
+    root = ET.parse(d / "modelDescription.xml").getroot()
+    nx = len(root.findall("./ModelStructure/Derivatives/Unknown"))
+    return args, res, nx
 
 
 def summary(text):
@@ -93,8 +100,9 @@ def summary(text):
     return errors, definitely, "\n".join(lines)
 
 
-def run(valgrind, exe, args, res, cycles, states, dlclose=False, leak_errors=True):
+def run(valgrind, exe, args, res, cycles, states, dlclose=False, leak_errors=True, nx=0):
     env = dict(os.environ)
+    env["FMU_HARNESS_NX"] = str(nx)
     env.pop("FMU_HARNESS_DLCLOSE", None)
     if dlclose:
         env["FMU_HARNESS_DLCLOSE"] = "1"
@@ -107,8 +115,9 @@ def run(valgrind, exe, args, res, cycles, states, dlclose=False, leak_errors=Tru
 
 
 def test_valgrind_no_errors_no_definite_leaks(valgrind, harness_exe, target):
-    args, res = target
-    r, (errors, definitely, lines) = run(valgrind, harness_exe, args, res, CYCLES, STATE_CYCLES)
+    args, res, nx = target
+    r, (errors, definitely, lines) = run(valgrind, harness_exe, args, res, CYCLES, STATE_CYCLES,
+                                         nx=nx)
     print(lines)
     assert "harness: 0 checks failed" in r.stderr, r.stderr[-4000:]
     assert errors == 0, r.stderr[-8000:]
@@ -117,11 +126,11 @@ def test_valgrind_no_errors_no_definite_leaks(valgrind, harness_exe, target):
 
 
 def test_valgrind_unload_loses_a_constant_not_per_instance(valgrind, harness_exe, target):
-    args, res = target
+    args, res, nx = target
     out = []
     for cycles in (5, 50):
         r, (errors, definitely, lines) = run(valgrind, harness_exe, args, res, cycles, 5,
-                                             dlclose=True, leak_errors=False)
+                                             dlclose=True, leak_errors=False, nx=nx)
         print(f"dlclose, {cycles} cycles:\n{lines}")
         assert "harness: 0 checks failed" in r.stderr, r.stderr[-4000:]
         assert errors == 0 and r.returncode == 0, r.stderr[-8000:]

@@ -24,10 +24,21 @@ def test_model_description_names_and_dependencies(plant_fmu):
         assert n in names, n
     assert names["Mb"].start == "1900.0" or float(names["Mb"].start) == 1900.0
     assert names["a1"].unit == "m/s2" and names["F1"].unit == "N"
+    # Outputs depend on inputs (direct feedthrough) and on continuous states (y = Cx + Du)
     deps = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs}
-    assert deps["a1"] == ["F1", "F2", "F3", "F4"]
-    assert deps["head1.az"] == [] and deps["sensor.a3"] == []
-    assert deps["zt2"] == ["zr2"]
+    inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+    states = {v.derivative.name for v in md.modelVariables if v.derivative is not None}
+    assert len(states) == 62
+    in_deps = {k: [d for d in ds if d in inputs] for k, ds in deps.items()}
+    st_deps = {k: [d for d in ds if d in states] for k, ds in deps.items()}
+    assert all(d in inputs or d in states for ds in deps.values() for d in ds), deps
+    assert in_deps["a1"] == ["F1", "F2", "F3", "F4"]
+    assert in_deps["head1.az"] == []
+    assert in_deps["zt2"] == ["zr2"]
+    assert st_deps["a1"] and st_deps["head1.az"], (st_deps["a1"], st_deps["head1.az"])
+    assert st_deps["zt2"] == ["state.zu2"], st_deps["zt2"]
+    # the sampled measurements change only at sample instants: no dependencies at all
+    assert all(deps[f"sensor.a{i}"] == [] for i in range(1, 5)), [deps[f"sensor.a{i}"] for i in range(1, 5)]
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.providesDirectionalDerivative
     assert md.defaultExperiment.stepSize == "0.001" or float(md.defaultExperiment.stepSize) == 1e-3
 

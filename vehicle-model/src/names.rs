@@ -171,23 +171,31 @@ pub const PASSENGER_FIELDS: [(&str, &str, &str, PassengerField); 22] = [
     ("Ihp", "kg.m2", "Head pitch inertia", PassengerField::Ihp),
 ];
 
-/// The f64 a parameter binding refers to.
-pub fn param_mut(p: &mut PlantParams, which: Param) -> &mut f64 {
+/// The f64 a parameter binding refers to; `None` for an index out of range (a vehicle
+/// parameter beyond [`VEHICLE_PARAMS`], a seat beyond 4, an axis beyond 3, a passenger
+/// spring, damper or lever beyond 6): every index is checked, none is clamped.
+pub fn param_mut(p: &mut PlantParams, which: Param) -> Option<&mut f64> {
     match which {
-        Param::Vehicle(i) => (VEHICLE_PARAMS[i.min(VEHICLE_PARAMS.len() - 1)].3)(p),
-        Param::SeatPos(k, 0) => &mut p.seats[k].px,
-        Param::SeatPos(k, 1) => &mut p.seats[k].py,
-        Param::SeatPos(k, _) => &mut p.seats[k].pz,
+        Param::Vehicle(i) => VEHICLE_PARAMS.get(i).map(|v| (v.3)(p)),
+        Param::SeatPos(k, a) => {
+            let s = p.seats.get_mut(k)?;
+            match a {
+                0 => Some(&mut s.px),
+                1 => Some(&mut s.py),
+                2 => Some(&mut s.pz),
+                _ => None,
+            }
+        }
         Param::Passenger(k, f) => {
-            let q = &mut p.seats[k].passenger;
+            let q = &mut p.seats.get_mut(k)?.passenger;
             match f {
-                PassengerField::Mb => &mut q.mb,
-                PassengerField::Mh => &mut q.mh,
-                PassengerField::Kp(i) => &mut q.kp[i],
-                PassengerField::Cp(i) => &mut q.cp[i],
-                PassengerField::R(i) => &mut q.r[i],
-                PassengerField::Ihr => &mut q.ihr,
-                PassengerField::Ihp => &mut q.ihp,
+                PassengerField::Mb => Some(&mut q.mb),
+                PassengerField::Mh => Some(&mut q.mh),
+                PassengerField::Kp(i) => q.kp.get_mut(i),
+                PassengerField::Cp(i) => q.cp.get_mut(i),
+                PassengerField::R(i) => q.r.get_mut(i),
+                PassengerField::Ihr => Some(&mut q.ihr),
+                PassengerField::Ihp => Some(&mut q.ihp),
             }
         }
     }
@@ -223,7 +231,9 @@ impl Param {
             Param::Vehicle(i) => VEHICLE_PARAMS
                 .get(i)
                 .map_or_else(|| format!("vehicle{i}"), |v| v.0.to_string()),
-            Param::SeatPos(k, a) => format!("seat{}.{}", k + 1, SEAT_AXES[a.min(2)]),
+            Param::SeatPos(k, a) => {
+                format!("seat{}.{}", k + 1, SEAT_AXES.get(a).copied().unwrap_or("?"))
+            }
             Param::Passenger(k, f) => {
                 let suffix = PASSENGER_FIELDS
                     .iter()
@@ -239,7 +249,7 @@ impl PlantParams {
     /// The value of the parameter named `name` (as the plant FMU names it) for writing;
     /// `None` for an unknown name.
     pub fn by_name_mut(&mut self, name: &str) -> Option<&mut f64> {
-        Param::parse(name).map(|p| param_mut(self, p))
+        Param::parse(name).and_then(|p| param_mut(self, p))
     }
 }
 
@@ -255,6 +265,21 @@ mod tests {
             all.extend(PASSENGER_FIELDS.iter().map(|f| Param::Passenger(k, f.3)));
         }
         assert_eq!(all.len(), 16 + 4 * (3 + 22));
+        let mut q = PlantParams::default();
+        for p in &all {
+            assert!(param_mut(&mut q, *p).is_some(), "{p:?}");
+        }
+        // out of range is None, not a clamp to the last parameter nor a panic
+        for p in [
+            Param::Vehicle(16),
+            Param::SeatPos(4, 0),
+            Param::SeatPos(0, 3),
+            Param::Passenger(4, PassengerField::Mb),
+            Param::Passenger(0, PassengerField::Kp(6)),
+            Param::Passenger(0, PassengerField::R(99)),
+        ] {
+            assert!(param_mut(&mut q, p).is_none(), "{p:?}");
+        }
         for p in all {
             assert_eq!(Param::parse(&p.name()), Some(p), "{}", p.name());
         }

@@ -17,8 +17,11 @@
 //! ≥ 1e-4 and step sizes ≤ 0.1 s, and the state driver does not step a restored rk4 state.
 #![allow(dead_code)]
 
-use fmi_cs::ffi::{fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status};
+use fmi_cs::ffi::{
+    fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2EventInfo, fmi2FMUstate, fmi2Status,
+};
 use fmu_plant::__fmi2_exports as fmi;
+use fmu_plant::variables::N_STATES;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -123,10 +126,15 @@ pub fn ok_status(s: fmi2Status, what: &str) -> fmi2Status {
 }
 
 unsafe fn instantiate(logger: bool, logging_on: bool) -> fmi2Component {
+    instantiate_as(1, logger, logging_on)
+}
+
+/// An instance for `fmu_type` (0 Model Exchange, 1 co-simulation).
+unsafe fn instantiate_as(fmu_type: c_int, logger: bool, logging_on: bool) -> fmi2Component {
     let name = c"fuzz";
     let c = fmi::fmi2Instantiate(
         name.as_ptr(),
-        1,
+        fmu_type,
         guid().as_ptr(),
         null(),
         callbacks(logger),
@@ -137,8 +145,20 @@ unsafe fn instantiate(logger: bool, logging_on: bool) -> fmi2Component {
     c
 }
 
-/// After anything: fmi2Reset must work and a short run must give finite outputs.
-unsafe fn check_recovers(c: fmi2Component) {
+fn event_info() -> fmi2EventInfo {
+    fmi2EventInfo {
+        newDiscreteStatesNeeded: 0,
+        terminateSimulation: 0,
+        nominalsOfContinuousStatesChanged: 0,
+        valuesOfContinuousStatesChanged: 0,
+        nextEventTimeDefined: 0,
+        nextEventTime: 0.0,
+    }
+}
+
+/// After anything: fmi2Reset must work and a short run must give finite outputs (`me`: a
+/// Model Exchange instance, run by explicit Euler through the ME functions).
+unsafe fn check_recovers(c: fmi2Component, me: bool) {
     use fmi2Status::fmi2OK;
     assert_eq!(
         ok_status(fmi::fmi2Reset(c), "reset"),
@@ -150,10 +170,35 @@ unsafe fn check_recovers(c: fmi2Component) {
     assert_eq!(fmi::fmi2ExitInitializationMode(c), fmi2OK);
     let zr1 = vr("zr1");
     let a1 = vr("a1");
+    if me {
+        let mut e = event_info();
+        assert_eq!(fmi::fmi2NewDiscreteStates(c, &mut e), fmi2OK);
+        assert_eq!(fmi::fmi2EnterContinuousTimeMode(c), fmi2OK);
+    }
+    let (mut x, mut dx) = ([0.0; N_STATES], [0.0; N_STATES]);
     for k in 0..5 {
         let v = 0.01 * (k as f64 * 0.3).sin();
         assert_eq!(fmi::fmi2SetReal(c, &zr1, 1, &v), fmi2OK);
-        assert_eq!(fmi::fmi2DoStep(c, k as f64 * 1e-3, 1e-3, 1), fmi2OK);
+        if me {
+            assert_eq!(fmi::fmi2SetTime(c, k as f64 * 1e-4), fmi2OK);
+            assert_eq!(
+                fmi::fmi2GetContinuousStates(c, x.as_mut_ptr(), N_STATES),
+                fmi2OK
+            );
+            assert_eq!(
+                fmi::fmi2GetDerivatives(c, dx.as_mut_ptr(), N_STATES),
+                fmi2OK
+            );
+            for (x, d) in x.iter_mut().zip(&dx) {
+                *x += 1e-4 * d;
+            }
+            assert_eq!(
+                fmi::fmi2SetContinuousStates(c, x.as_ptr(), N_STATES),
+                fmi2OK
+            );
+        } else {
+            assert_eq!(fmi::fmi2DoStep(c, k as f64 * 1e-3, 1e-3, 1), fmi2OK);
+        }
     }
     let mut y = f64::NAN;
     assert_eq!(fmi::fmi2GetReal(c, &a1, 1, &mut y), fmi2OK);
@@ -218,7 +263,7 @@ pub fn deserialize_state(data: &[u8]) {
             assert_eq!(fmi::fmi2FreeFMUstate(c, &mut s), fmi2OK);
             assert!(s.is_null());
         }
-        check_recovers(c);
+        check_recovers(c, false);
         fmi::fmi2FreeInstance(c);
     }
 }
@@ -317,6 +362,8 @@ const SPECIAL: [f64; 14] = [
 
 struct Seq {
     c: fmi2Component,
+    /// A Model Exchange instance.
+    me: bool,
     time: f64,
     rk4_allowed: bool,
     states: [fmi2FMUstate; 3],
@@ -623,6 +670,41 @@ impl Seq {
                     fmi::fmi2GetDerivatives(c, x.as_mut_ptr(), 4),
                     "GetDerivatives",
                 );
+                // the Model Exchange calls with the right lengths and fuzzed values
+                let mut e = event_info();
+                r(fmi::fmi2NewDiscreteStates(c, &mut e), "NewDiscreteStates");
+                r(
+                    fmi::fmi2EnterContinuousTimeMode(c),
+                    "EnterContinuousTimeMode",
+                );
+                let mut xs = [0.0; N_STATES];
+                r(
+                    fmi::fmi2GetContinuousStates(c, xs.as_mut_ptr(), N_STATES),
+                    "GetContinuousStates",
+                );
+                let k = b.u8() as usize % N_STATES;
+                xs[k] = self.value(b);
+                r(
+                    fmi::fmi2SetContinuousStates(c, xs.as_ptr(), N_STATES),
+                    "SetContinuousStates",
+                );
+                r(
+                    fmi::fmi2GetDerivatives(c, xs.as_mut_ptr(), N_STATES),
+                    "GetDerivatives nx",
+                );
+                r(
+                    fmi::fmi2GetNominalsOfContinuousStates(c, xs.as_mut_ptr(), N_STATES),
+                    "GetNominals",
+                );
+                r(
+                    fmi::fmi2GetEventIndicators(c, null_mut(), 0),
+                    "GetEventIndicators",
+                );
+                let (mut ev, mut term): (fmi2Boolean, fmi2Boolean) = (0, 0);
+                r(
+                    fmi::fmi2CompletedIntegratorStep(c, 1, &mut ev, &mut term),
+                    "CompletedIntegratorStep",
+                );
                 let vr0 = 0u32;
                 let o = 1;
                 r(
@@ -687,7 +769,7 @@ impl Seq {
                 }
                 fmi::fmi2FreeInstance(c);
                 let k = b.u8();
-                self.c = instantiate(k & 1 != 0, k & 2 != 0);
+                self.c = instantiate_as(self.me as c_int ^ 1, k & 1 != 0, k & 2 != 0);
                 self.time = 0.0;
             }
             29 => {
@@ -715,7 +797,8 @@ impl Seq {
                     0,
                     (k >> 7) as c_int,
                 );
-                let valid = k & 1 == 0 && ty == 1 && k & 8 == 0;
+                // fmuType 0 (Model Exchange) and 1 (co-simulation) are both served
+                let valid = k & 1 == 0 && ty <= 1 && k & 8 == 0;
                 assert_eq!(!c2.is_null(), valid, "instantiate k={k}");
                 fmi::fmi2FreeInstance(c2);
             }
@@ -732,15 +815,17 @@ impl Seq {
 }
 
 /// `data[0]` bit 0: rk4 may be selected (then with rk4_step ≥ 1e-4 and steps ≤ 0.1 s);
-/// bit 1: a logger; bit 2: debug logging on. Then operations until the bytes run out
-/// (at most 64).
+/// bit 1: a logger; bit 2: debug logging on; bit 3: a Model Exchange instance. Then
+/// operations until the bytes run out (at most 64).
 pub fn call_sequence(data: &[u8]) {
     let mut b = Bytes::new(data);
     let flags = b.u8();
+    let me = flags & 8 != 0;
     unsafe {
-        let c = instantiate(flags & 2 != 0, flags & 4 != 0);
+        let c = instantiate_as(me as c_int ^ 1, flags & 2 != 0, flags & 4 != 0);
         let mut s = Seq {
             c,
+            me,
             time: 0.0,
             rk4_allowed: flags & 1 != 0,
             states: [null_mut(); 3],
@@ -760,7 +845,7 @@ pub fn call_sequence(data: &[u8]) {
                 );
             }
         }
-        check_recovers(s.c);
+        check_recovers(s.c, s.me);
         fmi::fmi2FreeInstance(s.c);
     }
 }
