@@ -251,6 +251,20 @@ fn scalar_values(nvr: usize, n_values: usize) -> Result<(), Failure> {
     }
 }
 
+/// A typed get/set (`fname`) of `nvr` scalars with `nv` values: the nValues check, then `f`.
+unsafe fn typed<M: FmuModel + Clone>(
+    c: fmi3Instance,
+    fname: &'static str,
+    nvr: usize,
+    nv: usize,
+    f: impl FnOnce(&mut crate::instance::Instance<M>) -> Result<fmi2Status, Failure>,
+) -> fmi3Status {
+    st(run::<M>(c, fname, |i| {
+        scalar_values(nvr, nv)?;
+        f(i)
+    }))
+}
+
 /// Checks that every value reference of an Int32 (`enumeration` false) or Int64
 /// (`enumeration` true) access is a variable of that FMI 3.0 type.
 fn integer_kind<M: FmuModel>(vrs: &[u32], enumeration: bool) -> Result<(), Failure> {
@@ -286,8 +300,7 @@ pub unsafe fn get_float64<M: FmuModel + Clone>(
     v: *mut f64,
     nv: usize,
 ) -> fmi3Status {
-    st(run::<M>(c, "fmi3GetFloat64", |i| {
-        scalar_values(nvr, nv)?;
+    typed::<M>(c, "fmi3GetFloat64", nvr, nv, |i| {
         let vrs = slice(vr, nvr, "valueReferences")?;
         let out = slice_mut(v, nv, "values")?;
         // the independent variable `time` (after the table's variables)
@@ -310,7 +323,7 @@ pub unsafe fn get_float64<M: FmuModel + Clone>(
             return Ok(fmi2Status::fmi2OK);
         }
         i.get_real(vrs, out)
-    }))
+    })
 }
 
 pub unsafe fn set_float64<M: FmuModel + Clone>(
@@ -320,10 +333,9 @@ pub unsafe fn set_float64<M: FmuModel + Clone>(
     v: *const f64,
     nv: usize,
 ) -> fmi3Status {
-    st(run::<M>(c, "fmi3SetFloat64", |i| {
-        scalar_values(nvr, nv)?;
+    typed::<M>(c, "fmi3SetFloat64", nvr, nv, |i| {
         i.set_real(slice(vr, nvr, "valueReferences")?, slice(v, nv, "values")?)
-    }))
+    })
 }
 
 pub unsafe fn get_int32<M: FmuModel + Clone>(
@@ -333,12 +345,11 @@ pub unsafe fn get_int32<M: FmuModel + Clone>(
     v: *mut i32,
     nv: usize,
 ) -> fmi3Status {
-    st(run::<M>(c, "fmi3GetInt32", |i| {
-        scalar_values(nvr, nv)?;
+    typed::<M>(c, "fmi3GetInt32", nvr, nv, |i| {
         let vrs = slice(vr, nvr, "valueReferences")?;
         integer_kind::<M>(vrs, false)?;
         i.get_integer(vrs, slice_mut(v, nv, "values")?)
-    }))
+    })
 }
 
 pub unsafe fn set_int32<M: FmuModel + Clone>(
@@ -348,12 +359,11 @@ pub unsafe fn set_int32<M: FmuModel + Clone>(
     v: *const i32,
     nv: usize,
 ) -> fmi3Status {
-    st(run::<M>(c, "fmi3SetInt32", |i| {
-        scalar_values(nvr, nv)?;
+    typed::<M>(c, "fmi3SetInt32", nvr, nv, |i| {
         let vrs = slice(vr, nvr, "valueReferences")?;
         integer_kind::<M>(vrs, false)?;
         i.set_integer(vrs, slice(v, nv, "values")?)
-    }))
+    })
 }
 
 pub unsafe fn get_int64<M: FmuModel + Clone>(
@@ -363,8 +373,7 @@ pub unsafe fn get_int64<M: FmuModel + Clone>(
     v: *mut i64,
     nv: usize,
 ) -> fmi3Status {
-    st(run::<M>(c, "fmi3GetInt64", |i| {
-        scalar_values(nvr, nv)?;
+    typed::<M>(c, "fmi3GetInt64", nvr, nv, |i| {
         let vrs = slice(vr, nvr, "valueReferences")?;
         integer_kind::<M>(vrs, true)?;
         let out = slice_mut(v, nv, "values")?;
@@ -374,7 +383,7 @@ pub unsafe fn get_int64<M: FmuModel + Clone>(
             *o = x.into();
         }
         Ok(s)
-    }))
+    })
 }
 
 pub unsafe fn set_int64<M: FmuModel + Clone>(
@@ -384,8 +393,7 @@ pub unsafe fn set_int64<M: FmuModel + Clone>(
     v: *const i64,
     nv: usize,
 ) -> fmi3Status {
-    st(run::<M>(c, "fmi3SetInt64", |i| {
-        scalar_values(nvr, nv)?;
+    typed::<M>(c, "fmi3SetInt64", nvr, nv, |i| {
         let vrs = slice(vr, nvr, "valueReferences")?;
         integer_kind::<M>(vrs, true)?;
         let mut vals = Vec::with_capacity(nvr);
@@ -395,7 +403,7 @@ pub unsafe fn set_int64<M: FmuModel + Clone>(
             vals.push(i32::try_from(*x).unwrap_or(i32::MAX));
         }
         i.set_integer(vrs, &vals)
-    }))
+    })
 }
 
 pub unsafe fn get_boolean<M: FmuModel + Clone>(
@@ -405,8 +413,7 @@ pub unsafe fn get_boolean<M: FmuModel + Clone>(
     v: *mut u8,
     nv: usize,
 ) -> fmi3Status {
-    st(run::<M>(c, "fmi3GetBoolean", |i| {
-        scalar_values(nvr, nv)?;
+    typed::<M>(c, "fmi3GetBoolean", nvr, nv, |i| {
         let vrs = slice(vr, nvr, "valueReferences")?;
         let out = slice_mut(v, nv, "values")?;
         let mut tmp = vec![false; nvr];
@@ -415,7 +422,7 @@ pub unsafe fn get_boolean<M: FmuModel + Clone>(
             *o = b as u8;
         }
         Ok(s)
-    }))
+    })
 }
 
 pub unsafe fn set_boolean<M: FmuModel + Clone>(
@@ -425,11 +432,10 @@ pub unsafe fn set_boolean<M: FmuModel + Clone>(
     v: *const u8,
     nv: usize,
 ) -> fmi3Status {
-    st(run::<M>(c, "fmi3SetBoolean", |i| {
-        scalar_values(nvr, nv)?;
+    typed::<M>(c, "fmi3SetBoolean", nvr, nv, |i| {
         let vals: Vec<bool> = slice(v, nv, "values")?.iter().map(|b| *b != 0).collect();
         i.set_boolean(slice(vr, nvr, "valueReferences")?, &vals)
-    }))
+    })
 }
 
 pub unsafe fn get_string<M: FmuModel + Clone>(
@@ -439,14 +445,13 @@ pub unsafe fn get_string<M: FmuModel + Clone>(
     v: *mut fmi3String,
     nv: usize,
 ) -> fmi3Status {
-    st(run::<M>(c, "fmi3GetString", |i| {
-        scalar_values(nvr, nv)?;
+    typed::<M>(c, "fmi3GetString", nvr, nv, |i| {
         let vrs = slice(vr, nvr, "valueReferences")?;
         let out = slice_mut(v, nv, "values")?;
         let ptrs = i.get_string(vrs)?;
         out.copy_from_slice(&ptrs);
         Ok(fmi2Status::fmi2OK)
-    }))
+    })
 }
 
 pub unsafe fn set_string<M: FmuModel + Clone>(
@@ -456,8 +461,7 @@ pub unsafe fn set_string<M: FmuModel + Clone>(
     v: *const fmi3String,
     nv: usize,
 ) -> fmi3Status {
-    st(run::<M>(c, "fmi3SetString", |i| {
-        scalar_values(nvr, nv)?;
+    typed::<M>(c, "fmi3SetString", nvr, nv, |i| {
         let mut vals = Vec::with_capacity(nv);
         for p in slice(v, nv, "values")? {
             vals.push(
@@ -466,7 +470,7 @@ pub unsafe fn set_string<M: FmuModel + Clone>(
             );
         }
         i.set_string(slice(vr, nvr, "valueReferences")?, &vals)
-    }))
+    })
 }
 
 /// A typed get/set of a type the FMU has no variables of (Float32, Int8, …, Binary, Clock):

@@ -19,7 +19,12 @@
  * k for these columns) as float64 into OUT, and checks every status and that every plant
  * output and force read after an fmi2OK call is finite.
  *
- * usage: loop_driver [--order jacobi|plant-first|controller-first]
+ * With --fmi3 (first option) the same loop runs through the libraries' FMI 3.0 functions
+ * (fmi3InstantiateCoSimulation, fmi3EnterInitializationMode, fmi3GetFloat64/fmi3SetFloat64,
+ * fmi3SetInt64 for the design, fmi3DoStep, ...; the GUIDs are the instantiationTokens, the
+ * resource URI becomes a resource path), through adapters of the FMI 2.0 function types.
+ *
+ * usage: loop_driver [--fmi3] [--order jacobi|plant-first|controller-first]
  *                    PLANT.so PLANT_GUID CTL.so CTL_GUID CTL_RESOURCE_URI DESIGN FORCE_LIMIT
  *                    ROAD.f64 N OUT.f64 OUT_VRS
  *   ROAD.f64: N x 4 float64 (row-major); OUT_VRS: comma-separated value references of the
@@ -79,11 +84,104 @@ static void *sym(void *lib, const char *name) {
     return p;
 }
 
-static void load(Fmu *f, const char *path) {
+/* ---- FMI 3.0 through the FMI 2.0 function types: one table of fmi3 functions per library
+   (P: the plant, C: the controller) and one set of adapters per table */
+#include "../include/fmi3.h"
+typedef struct {
+    fmi3InstantiateCoSimulationTYPE *Instantiate;
+    fmi3FreeInstanceTYPE *FreeInstance;
+    fmi3EnterInitializationModeTYPE *EnterInitializationMode;
+    fmi3InstanceTYPE *ExitInitializationMode, *Terminate;
+    fmi3GetFloat64TYPE *GetFloat64;
+    fmi3SetFloat64TYPE *SetFloat64;
+    fmi3SetInt64TYPE *SetInt64;
+    fmi3DoStepTYPE *DoStep;
+} Fmi3;
+static Fmi3 F3_P, F3_C;
+
+static void logger3(void *env, int status, const char *cat, const char *msg) {
+    (void)env;
+    if (status >= fmi2Discard) fprintf(stderr, "[fmi3 status %d %s] %s\n", status, cat, msg);
+}
+
+/* FMI 3.0's resourcePath from an FMI 2.0 resource URI: file:///C:/x -> C:/x/, file:///x -> /x/,
+   "" -> NULL (no resources) */
+static char RES3[2][4096];
+static const char *res_path(const char *uri, int which) {
+    if (!uri || strncmp(uri, "file://", 7) != 0) return NULL;
+    const char *p = uri + 7;
+    if (p[0] == '/' && p[1] && p[2] == ':') p++; /* a drive letter */
+    size_t n = strlen(p);
+    snprintf(RES3[which], sizeof RES3[which], "%s%s", p, n && p[n - 1] == '/' ? "" : "/");
+    return RES3[which];
+}
+
+#define FMI3_ADAPTERS(X, W)                                                                                           \
+    static fmi2Component X##_instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String res,          \
+                                         const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean log) { \
+        (void)type;                                                                                                 \
+        (void)cb;                                                                                                   \
+        return F3_##X.Instantiate(name, guid, res_path(res, W), visible, log, 0, 0, NULL, 0, NULL, logger3, NULL); \
+    }                                                                                                               \
+    static void X##_free(fmi2Component c) { F3_##X.FreeInstance(c); }                                               \
+    static fmi2Status X##_setup(fmi2Component c, fmi2Boolean td, fmi2Real tol, fmi2Real t0, fmi2Boolean sd,       \
+                                fmi2Real t1) {                                                                      \
+        /* the experiment goes with fmi3EnterInitializationMode (start 0, as the loop sets) */                      \
+        (void)c, (void)td, (void)tol, (void)t0, (void)sd, (void)t1;                                                 \
+        return fmi2OK;                                                                                              \
+    }                                                                                                               \
+    static fmi2Status X##_enter(fmi2Component c) {                                                                  \
+        return (fmi2Status)F3_##X.EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0);                                   \
+    }                                                                                                               \
+    static fmi2Status X##_exit(fmi2Component c) { return (fmi2Status)F3_##X.ExitInitializationMode(c); }            \
+    static fmi2Status X##_terminate(fmi2Component c) { return (fmi2Status)F3_##X.Terminate(c); }                    \
+    static fmi2Status X##_get(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {             \
+        return (fmi2Status)F3_##X.GetFloat64(c, vr, n, v, n);                                                       \
+    }                                                                                                               \
+    static fmi2Status X##_set(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {       \
+        return (fmi2Status)F3_##X.SetFloat64(c, vr, n, v, n);                                                       \
+    }                                                                                                               \
+    static fmi2Status X##_set_int(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) { \
+        long long w[8];                                                                                             \
+        for (size_t i = 0; i < n && i < 8; i++) w[i] = v[i];                                                        \
+        return (fmi2Status)F3_##X.SetInt64(c, vr, n, w, n);                                                         \
+    }                                                                                                               \
+    static fmi2Status X##_step(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean np) {                           \
+        bool event, term, early;                                                                                    \
+        double last;                                                                                                \
+        return (fmi2Status)F3_##X.DoStep(c, t, h, np, &event, &term, &early, &last);                                \
+    }
+FMI3_ADAPTERS(P, 0)
+FMI3_ADAPTERS(C, 1)
+
+static void load(Fmu *f, const char *path, int fmi3, Fmi3 *t3) {
     void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
         fprintf(stderr, "dlopen %s: %s\n", path, dlerror());
         exit(2);
+    }
+    if (fmi3) {
+        *(void **)&t3->Instantiate = sym(lib, "fmi3InstantiateCoSimulation");
+        *(void **)&t3->FreeInstance = sym(lib, "fmi3FreeInstance");
+        *(void **)&t3->EnterInitializationMode = sym(lib, "fmi3EnterInitializationMode");
+        *(void **)&t3->ExitInitializationMode = sym(lib, "fmi3ExitInitializationMode");
+        *(void **)&t3->Terminate = sym(lib, "fmi3Terminate");
+        *(void **)&t3->GetFloat64 = sym(lib, "fmi3GetFloat64");
+        *(void **)&t3->SetFloat64 = sym(lib, "fmi3SetFloat64");
+        *(void **)&t3->SetInt64 = sym(lib, "fmi3SetInt64");
+        *(void **)&t3->DoStep = sym(lib, "fmi3DoStep");
+        int plant = t3 == &F3_P;
+        f->Instantiate = plant ? P_instantiate : C_instantiate;
+        f->FreeInstance = plant ? P_free : C_free;
+        f->SetupExperiment = plant ? P_setup : C_setup;
+        f->EnterInitializationMode = plant ? P_enter : C_enter;
+        f->ExitInitializationMode = plant ? P_exit : C_exit;
+        f->Terminate = plant ? P_terminate : C_terminate;
+        f->GetReal = plant ? P_get : C_get;
+        f->SetReal = plant ? P_set : C_set;
+        f->SetInteger = plant ? P_set_int : C_set_int;
+        f->DoStep = plant ? P_step : C_step;
+        return;
     }
     *(void **)&f->Instantiate = sym(lib, "fmi2Instantiate");
     *(void **)&f->FreeInstance = sym(lib, "fmi2FreeInstance");
@@ -132,6 +230,13 @@ static const char *const ORDER_NAME[] = {"jacobi", "plant-first", "controller-fi
 
 int main(int argc, char **argv) {
     enum order order = JACOBI;
+    int fmi3 = 0;
+    if (argc > 1 && strcmp(argv[1], "--fmi3") == 0) {
+        fmi3 = 1;
+        argv[1] = argv[0];
+        argv += 1;
+        argc -= 1;
+    }
     if (argc > 2 && strcmp(argv[1], "--order") == 0) {
         int found = 0;
         for (int i = 0; i < 3; i++)
@@ -153,8 +258,8 @@ int main(int argc, char **argv) {
         return 2;
     }
     Fmu p, c;
-    load(&p, argv[1]);
-    load(&c, argv[3]);
+    load(&p, argv[1], fmi3, &F3_P);
+    load(&c, argv[3], fmi3, &F3_C);
     long n = atol(argv[9]);
     double *road = malloc(sizeof(double) * 4 * (size_t)n);
     double *out = calloc((size_t)n * 5, sizeof(double));
@@ -275,9 +380,9 @@ int main(int argc, char **argv) {
         c.FreeInstance(c.c);
     }
     printf("steps=%ld status=%d failed_call=%s nonfinite_ok=%ld seconds=%.3f after_get_status=%d,%d "
-           "after_nonfinite_ok=%ld order=%s warnings=%ld\n", k, status, failed, nonfinite,
+           "after_nonfinite_ok=%ld order=%s warnings=%ld fmi=%s\n", k, status, failed, nonfinite,
            (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec), after_c, after_p,
-           after_nonfinite, ORDER_NAME[order], warnings);
+           after_nonfinite, ORDER_NAME[order], warnings, fmi3 ? "3.0" : "2.0");
     free(road);
     free(out);
     return 0;

@@ -58,12 +58,13 @@ class Extracted:
 
 
 def driver_args(plant_lib, plant_guid, ctl_lib, ctl_guid, resource_uri, design, force_limit, road_in, n, out,
-                outputs, order="jacobi"):
+                outputs, order="jacobi", fmi3=False):
     """loop_driver.c's command-line arguments after the program (paths as the program sees them);
-    ``order`` one of ORDERS (jacobi, the default, passes no option)."""
+    ``order`` one of ORDERS (jacobi, the default, passes no option); ``fmi3``: through the
+    libraries' FMI 3.0 functions."""
     if order not in ORDERS:
         raise ValueError(f"order {order!r}: one of {ORDERS}")
-    opt = [] if order == "jacobi" else ["--order", order]
+    opt = (["--fmi3"] if fmi3 else []) + ([] if order == "jacobi" else ["--order", order])
     return opt + [str(plant_lib), plant_guid, str(ctl_lib), ctl_guid, resource_uri, str(DESIGN_VALUE[design]),
                   repr(float(force_limit)), str(road_in), str(n), str(out), ",".join(map(str, outputs))]
 

@@ -64,33 +64,27 @@ static struct {
     fmi2Status (*GetNominalsOfContinuousStates)(fmi2Component, double *, size_t);
 } F;
 
-/* FMI 3.0 (fmi3FunctionTypes.h): the functions the fmi3 phase calls; C99 bool for fmi3Boolean */
-#include <stdbool.h>
-typedef void (*fmi3Log)(void *, int, const char *, const char *);
+/* FMI 3.0: the functions the fmi3 phase calls */
+#include "../include/fmi3.h"
 static struct {
-    void *(*InstantiateCoSimulation)(const char *, const char *, const char *, bool, bool, bool,
-                                     bool, const unsigned *, size_t, void *, fmi3Log, void *);
-    void *(*InstantiateModelExchange)(const char *, const char *, const char *, bool, bool,
-                                      void *, fmi3Log);
-    void (*FreeInstance)(void *);
-    int (*EnterInitializationMode)(void *, bool, double, double, bool, double);
-    int (*ExitInitializationMode)(void *);
-    int (*Terminate)(void *);
-    int (*GetFloat64)(void *, const unsigned *, size_t, double *, size_t);
-    int (*SetFloat64)(void *, const unsigned *, size_t, const double *, size_t);
-    int (*DoStep)(void *, double, double, bool, bool *, bool *, bool *, double *);
-    int (*GetFMUState)(void *, void **);
-    int (*SerializedFMUStateSize)(void *, void *, size_t *);
-    int (*SerializeFMUState)(void *, void *, unsigned char *, size_t);
-    int (*DeserializeFMUState)(void *, const unsigned char *, size_t, void **);
-    int (*SetFMUState)(void *, void *);
-    int (*FreeFMUState)(void *, void **);
-    int (*UpdateDiscreteStates)(void *, bool *, bool *, bool *, bool *, bool *, double *);
-    int (*EnterContinuousTimeMode)(void *);
-    int (*GetContinuousStateDerivatives)(void *, double *, size_t);
-    int (*GetContinuousStates)(void *, double *, size_t);
-    int (*SetContinuousStates)(void *, const double *, size_t);
-    int (*SetTime)(void *, double);
+    fmi3InstantiateCoSimulationTYPE *InstantiateCoSimulation;
+    fmi3InstantiateModelExchangeTYPE *InstantiateModelExchange;
+    fmi3FreeInstanceTYPE *FreeInstance;
+    fmi3EnterInitializationModeTYPE *EnterInitializationMode;
+    fmi3InstanceTYPE *ExitInitializationMode, *Terminate, *EnterContinuousTimeMode;
+    fmi3GetFloat64TYPE *GetFloat64;
+    fmi3SetFloat64TYPE *SetFloat64;
+    fmi3DoStepTYPE *DoStep;
+    fmi3GetFMUStateTYPE *GetFMUState;
+    fmi3SerializedFMUStateSizeTYPE *SerializedFMUStateSize;
+    fmi3SerializeFMUStateTYPE *SerializeFMUState;
+    fmi3DeserializeFMUStateTYPE *DeserializeFMUState;
+    fmi3SetFMUStateTYPE *SetFMUState;
+    fmi3FreeFMUStateTYPE *FreeFMUState;
+    fmi3UpdateDiscreteStatesTYPE *UpdateDiscreteStates;
+    fmi3ArrayTYPE *GetContinuousStateDerivatives, *GetContinuousStates;
+    fmi3SetContinuousStatesTYPE *SetContinuousStates;
+    fmi3SetTimeTYPE *SetTime;
 } F3;
 
 static long n_log, n_failed;

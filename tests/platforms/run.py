@@ -80,7 +80,8 @@ def resource_uri(platform: str, p: pathlib.Path) -> str:
 
 def compile_c(platform: str, source: pathlib.Path, out_dir: pathlib.Path) -> pathlib.Path:
     cc, libs, suffix = CC[platform]
-    tag = hashlib.sha256(source.read_bytes() + (ROOT / "tests/include/dynload.h").read_bytes()).hexdigest()[:12]
+    headers = b"".join((ROOT / "tests/include" / h).read_bytes() for h in ("dynload.h", "fmi2.h", "fmi3.h"))
+    tag = hashlib.sha256(source.read_bytes() + headers).hexdigest()[:12]
     exe = out_dir / f"{source.stem}-{platform}-{tag}{suffix}"
     if not exe.exists():
         subprocess.run([*cc, *CFLAGS, "-o", str(exe), str(source), *libs], check=True)
@@ -144,8 +145,9 @@ def describe(platform: str, exe: pathlib.Path, lib: pathlib.Path,
 
 
 def run_loop(platform: str, exe: pathlib.Path, plant: Extracted, ctl: Extracted, road, design="Passenger",
-             force_limit=0.0, uri=None, work=None):
-    """Runs the closed loop (loop_driver.c) on the platform over len(road) steps of 1 ms.
+             force_limit=0.0, uri=None, work=None, fmi3=False):
+    """Runs the closed loop (loop_driver.c) on the platform over len(road) steps of 1 ms, through
+    the FMI 2.0 functions or (``fmi3``) the FMI 3.0 ones of the same libraries.
     Returns (info, y): the driver's summary and y (steps, 5) = head1.az, F1..F4."""
     work = pathlib.Path(work or tempfile.mkdtemp(prefix="loop-platforms-"))
     road = np.ascontiguousarray(road, dtype=np.float64)
@@ -154,7 +156,8 @@ def run_loop(platform: str, exe: pathlib.Path, plant: Extracted, ctl: Extracted,
     argv, env, cwd = command(platform, exe)
     args = driver_args(host_path(platform, plant.lib(platform)), plant.guid, host_path(platform, ctl.lib(platform)),
                        ctl.guid, uri or resource_uri(platform, ctl.resources), design, force_limit,
-                       host_path(platform, rin), len(road), host_path(platform, rout), plant.outputs)
+                       host_path(platform, rin), len(road), host_path(platform, rout), plant.outputs,
+                       fmi3=fmi3)
     r = subprocess.run([*argv, *args], capture_output=True, text=True, env=env, cwd=cwd, timeout=1800)
     if r.returncode != 0:
         raise RuntimeError(f"loop_driver on {platform} failed ({r.returncode}): {r.stderr.strip()[-2000:]}")

@@ -10,6 +10,9 @@ functions) and a modelDescription.xml generated from the same variable table. As
   FMU2Slave bit for bit: the same code runs behind both;
 * the plant in Model Exchange through fmpy's CVode equals the FMI 2.0 Model Exchange run bit
   for bit, and the controller's FMI 3.0 Model Exchange events give its FMI 2.0 outputs;
+* every FMI 3.0 function that takes an instance refuses NULL; the capabilities the FMUs do not
+  have (configuration mode, clocks, step mode, per-element dependencies, output derivatives,
+  model partitions) are fmi3Error with a message naming the function, and reset recovers;
 * misuse through ctypes (NULL instance, wrong token, calls in the wrong state, unknown value
   references, wrong types, NaN, functions of capabilities the FMUs do not have, event mode in
   co-simulation): fmi3Error with a logged message naming the function, or NULL from the
@@ -441,3 +444,81 @@ def test_threads_give_the_serial_bits(fmu3):
     for k in range(8):
         assert np.array_equal(serial[k], threaded[k]), k
     assert not np.array_equal(serial[0], serial[1])
+
+
+#: Every FMI 3.0 function that takes an instance, with the number of arguments after it.
+INSTANCE_FUNCTIONS = {
+    "fmi3SetDebugLogging": 3, "fmi3EnterInitializationMode": 5, "fmi3ExitInitializationMode": 0,
+    "fmi3EnterEventMode": 0, "fmi3Terminate": 0, "fmi3Reset": 0,
+    **{f"fmi3{d}{t}": 4 for d in ("Get", "Set") for t in (
+        "Float32", "Float64", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64",
+        "UInt64", "Boolean", "String")},
+    "fmi3GetBinary": 5, "fmi3SetBinary": 5, "fmi3GetClock": 3, "fmi3SetClock": 3,
+    "fmi3GetNumberOfVariableDependencies": 2, "fmi3GetVariableDependencies": 6,
+    "fmi3GetFMUState": 1, "fmi3SetFMUState": 1, "fmi3FreeFMUState": 1,
+    "fmi3SerializedFMUStateSize": 2, "fmi3SerializeFMUState": 3, "fmi3DeserializeFMUState": 3,
+    "fmi3GetDirectionalDerivative": 8, "fmi3GetAdjointDerivative": 8,
+    "fmi3EnterConfigurationMode": 0, "fmi3ExitConfigurationMode": 0,
+    "fmi3GetIntervalDecimal": 4, "fmi3GetIntervalFraction": 5, "fmi3GetShiftDecimal": 3,
+    "fmi3GetShiftFraction": 4, "fmi3SetIntervalDecimal": 3, "fmi3SetIntervalFraction": 4,
+    "fmi3SetShiftDecimal": 3, "fmi3SetShiftFraction": 4, "fmi3EvaluateDiscreteStates": 0,
+    "fmi3UpdateDiscreteStates": 6, "fmi3EnterContinuousTimeMode": 0,
+    "fmi3CompletedIntegratorStep": 3, "fmi3SetTime": 1, "fmi3SetContinuousStates": 2,
+    "fmi3GetContinuousStateDerivatives": 2, "fmi3GetEventIndicators": 2,
+    "fmi3GetContinuousStates": 2, "fmi3GetNominalsOfContinuousStates": 2,
+    "fmi3GetNumberOfEventIndicators": 1, "fmi3GetNumberOfContinuousStates": 1,
+    "fmi3EnterStepMode": 0, "fmi3GetOutputDerivatives": 5, "fmi3DoStep": 7,
+    "fmi3ActivateModelPartition": 2,
+}
+
+
+def test_every_function_refuses_a_null_instance(fmu3):
+    """Each FMI 3.0 function that takes an instance returns fmi3Error for NULL (the other
+    arguments NULL or 0) and leaves the process alive; the table covers every export."""
+    L = Lib(fmu3["VehiclePassenger"])
+    try:
+        # the table is every fmi3 function packaging requires, but those without an instance
+        import re
+        src = (pathlib.Path(__file__).resolve().parents[2] / "packaging" / "src" / "lib.rs").read_text()
+        listed = re.search(r"REQUIRED_SYMBOLS_3: &\[&str\] = &\[(.*?)\];", src, re.S).group(1)
+        required = set(re.findall(r'"(fmi3\w+)"', listed))
+        no_instance = {"fmi3GetVersion", "fmi3InstantiateModelExchange", "fmi3InstantiateCoSimulation",
+                       "fmi3InstantiateScheduledExecution", "fmi3FreeInstance"}
+        assert set(INSTANCE_FUNCTIONS) == required - no_instance
+        for name, n in INSTANCE_FUNCTIONS.items():
+            assert L.f(name, None, *([None] * n)) == ERROR, name
+        L.so.fmi3FreeInstance(None)
+        # a live instance still works after all of that
+        c = L.cs()
+        L.init(c)
+        b = (C.c_bool * 1)()
+        x = f64s(0.0)
+        assert L.f("fmi3DoStep", c, C.c_double(0), C.c_double(1e-3), C.c_bool(True), b, b, b, x) == OK
+        L.so.fmi3FreeInstance(c)
+    finally:
+        L.cleanup()
+
+
+UNSUPPORTED = ["fmi3EnterConfigurationMode", "fmi3ExitConfigurationMode", "fmi3EvaluateDiscreteStates",
+               "fmi3EnterStepMode", "fmi3GetIntervalDecimal", "fmi3SetIntervalDecimal",
+               "fmi3GetShiftDecimal", "fmi3GetNumberOfVariableDependencies", "fmi3GetOutputDerivatives",
+               "fmi3ActivateModelPartition"]
+
+
+@pytest.mark.parametrize("name", UNSUPPORTED)
+def test_capabilities_the_fmus_do_not_have_are_named_errors(fmu3, name):
+    L = Lib(fmu3["VehiclePassenger"])
+    try:
+        c = L.cs()
+        L.init(c)
+        n = INSTANCE_FUNCTIONS[name]
+        args = [C.c_uint32(0) if name in ("fmi3GetNumberOfVariableDependencies", "fmi3ActivateModelPartition")
+                else None] + [None] * (n - 1) if n else []
+        if name == "fmi3ActivateModelPartition":
+            args = [C.c_uint32(0), C.c_double(0.0)]
+        L.expect_error(name, c, *args)
+        assert L.f("fmi3Reset", c) == OK, "reset recovers"
+        L.init(c)
+        L.so.fmi3FreeInstance(c)
+    finally:
+        L.cleanup()

@@ -10,6 +10,10 @@ natively, win64 under Wine, aarch64-linux under qemu-aarch64 (tests/platforms/ru
 * the closed loop (tests/cosim/loop_driver.c compiled for the platform), 10 s of an ISO 8608
   class C road, every design: win64 and aarch64-linux agree with linux64 within
   LOOP_RTOL[platform] (measured differences: see the constant).
+* the FMI 3.0 archives (dist/fmi3/) carry the same bytes for each platform in its FMI 3.0
+  folder (x86_64-linux, x86_64-windows, aarch64-linux), and on each platform the closed loop
+  through the binaries' FMI 3.0 functions (loop_driver.c --fmi3) equals the FMI 2.0 loop bit
+  for bit (2 s, the Passenger and Occupants designs).
 * the controller finds its resources from every URI form an importer may pass: on Windows
   file:///Z:/..., file:/Z:/... and a percent-encoded path with a space; on Linux the same
   forms without the drive.
@@ -214,3 +218,26 @@ def test_resource_uri_forms(platform, plant_fmu, controller_fmu, extracted, road
     with pytest.raises(RuntimeError, match="fmi2Instantiate returned NULL|status"):
         info, _ = plat.run_loop(platform, exe, plant, ctl, road[:n], "Passenger", uri=bad, work=work)
         assert info["status"] == 0, info
+
+
+FMI3_FOLDER = {"linux64": "x86_64-linux", "win64": "x86_64-windows", "aarch64-linux": "aarch64-linux"}
+
+
+@pytest.mark.parametrize("design", ["Passenger", "Occupants"])
+@pytest.mark.parametrize("platform", plat.PLATFORMS)
+def test_fmi3_functions_give_the_fmi2_loop(platform, design, plant_fmu, controller_fmu, extracted, road, work):
+    import zipfile
+    _require((plant_fmu, controller_fmu), platform)
+    for fmu, e in zip((plant_fmu, controller_fmu), extracted):
+        fmi3 = pathlib.Path(fmu).parent / "fmi3" / pathlib.Path(fmu).name
+        with zipfile.ZipFile(fmi3) as z:
+            shipped = z.read(f"binaries/{FMI3_FOLDER[platform]}/{e.id}.{plat.EXT[platform]}")
+        assert shipped == e.lib(platform).read_bytes(), f"{fmi3}: not the FMI 2.0 archive's {platform} binary"
+    short = road[:2001]
+    runs = {}
+    for fmi3 in (False, True):
+        info, y = plat.run_loop(platform, driver(platform, work), *extracted, short, design, work=work, fmi3=fmi3)
+        assert (info["steps"], info["status"], info["nonfinite_ok"]) == (len(short), 0, 0), info
+        runs[fmi3] = y
+    assert np.abs(runs[False][:, 1:]).max() > 10.0, "the controller commands a force"
+    assert np.array_equal(runs[True], runs[False]), np.abs(runs[True] - runs[False]).max()
