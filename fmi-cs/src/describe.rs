@@ -90,7 +90,7 @@ impl<B> std::ops::Deref for Described<B> {
     }
 }
 
-pub(crate) fn causality(c: spec::Causality) -> md::Causality {
+fn causality(c: spec::Causality) -> md::Causality {
     match c {
         spec::Causality::Parameter => md::Causality::Parameter,
         spec::Causality::CalculatedParameter => md::Causality::CalculatedParameter,
@@ -101,7 +101,7 @@ pub(crate) fn causality(c: spec::Causality) -> md::Causality {
     }
 }
 
-pub(crate) fn variability(v: spec::Variability) -> md::Variability {
+fn variability(v: spec::Variability) -> md::Variability {
     match v {
         spec::Variability::Constant => md::Variability::Constant,
         spec::Variability::Fixed => md::Variability::Fixed,
@@ -111,7 +111,7 @@ pub(crate) fn variability(v: spec::Variability) -> md::Variability {
     }
 }
 
-pub(crate) fn initial(i: spec::Initial) -> md::Initial {
+fn initial(i: spec::Initial) -> md::Initial {
     match i {
         spec::Initial::Exact => md::Initial::Exact,
         spec::Initial::Approx => md::Initial::Approx,

@@ -69,11 +69,11 @@ fn variable<B>(out: &mut String, vr: u32, v: &Variable<B>) {
     let _ = write!(
         out,
         " causality=\"{}\" variability=\"{}\"",
-        crate::describe::causality(v.causality).as_str(),
-        crate::describe::variability(v.variability).as_str()
+        v.causality.as_str(),
+        v.variability.as_str()
     );
     if let Some(i) = v.initial {
-        let _ = write!(out, " initial=\"{}\"", crate::describe::initial(i).as_str());
+        let _ = write!(out, " initial=\"{}\"", i.as_str());
     }
     let mut string_start = None;
     match &v.kind {

@@ -20,6 +20,20 @@ pub enum Causality {
     Independent,
 }
 
+impl Causality {
+    /// The attribute value (the same in FMI 2.0 and 3.0).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+            Causality::Independent => "independent",
+        }
+    }
+}
+
 /// `variability` of a ScalarVariable (FMI 2.0 section 2.2.7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variability {
@@ -30,12 +44,36 @@ pub enum Variability {
     Continuous,
 }
 
+impl Variability {
+    /// The attribute value (the same in FMI 2.0 and 3.0).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Constant => "constant",
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
 /// `initial` of a ScalarVariable (FMI 2.0 section 2.2.7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Initial {
     Exact,
     Approx,
     Calculated,
+}
+
+impl Initial {
+    /// The attribute value (the same in FMI 2.0 and 3.0).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Approx => "approx",
+            Initial::Calculated => "calculated",
+        }
+    }
 }
 
 /// The base type of a variable and its type-specific attributes.
