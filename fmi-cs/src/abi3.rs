@@ -303,26 +303,19 @@ pub unsafe fn get_float64<M: FmuModel + Clone>(
     typed::<M>(c, "fmi3GetFloat64", nvr, nv, |i| {
         let vrs = slice(vr, nvr, "valueReferences")?;
         let out = slice_mut(v, nv, "values")?;
-        // the independent variable `time` (after the table's variables)
-        if vrs.contains(&time_vr(M::spec())) {
-            let t = i.time();
-            let others: Vec<(usize, u32)> = vrs
-                .iter()
-                .copied()
-                .enumerate()
-                .filter(|(_, r)| *r != time_vr(M::spec()))
-                .collect();
-            for (k, r) in vrs.iter().enumerate() {
-                if *r == time_vr(M::spec()) {
-                    out[k] = t;
-                }
-            }
-            for (k, r) in others {
-                i.get_real(&[r], &mut out[k..k + 1])?;
-            }
-            return Ok(fmi2Status::fmi2OK);
+        // the independent variable `time` (after the table's variables) is the instance's time
+        let time = time_vr(M::spec());
+        if !vrs.contains(&time) {
+            return i.get_real(vrs, out);
         }
-        i.get_real(vrs, out)
+        for (r, o) in vrs.iter().zip(out.iter_mut()) {
+            if *r == time {
+                *o = i.time();
+            } else {
+                i.get_real(&[*r], std::slice::from_mut(o))?;
+            }
+        }
+        Ok(fmi2Status::fmi2OK)
     })
 }
 

@@ -90,35 +90,6 @@ impl<B> std::ops::Deref for Described<B> {
     }
 }
 
-fn causality(c: spec::Causality) -> md::Causality {
-    match c {
-        spec::Causality::Parameter => md::Causality::Parameter,
-        spec::Causality::CalculatedParameter => md::Causality::CalculatedParameter,
-        spec::Causality::Input => md::Causality::Input,
-        spec::Causality::Output => md::Causality::Output,
-        spec::Causality::Local => md::Causality::Local,
-        spec::Causality::Independent => md::Causality::Independent,
-    }
-}
-
-fn variability(v: spec::Variability) -> md::Variability {
-    match v {
-        spec::Variability::Constant => md::Variability::Constant,
-        spec::Variability::Fixed => md::Variability::Fixed,
-        spec::Variability::Tunable => md::Variability::Tunable,
-        spec::Variability::Discrete => md::Variability::Discrete,
-        spec::Variability::Continuous => md::Variability::Continuous,
-    }
-}
-
-fn initial(i: spec::Initial) -> md::Initial {
-    match i {
-        spec::Initial::Exact => md::Initial::Exact,
-        spec::Initial::Approx => md::Initial::Approx,
-        spec::Initial::Calculated => md::Initial::Calculated,
-    }
-}
-
 /// The XML type element of a variable; `derivative_of` is the value reference of the state a
 /// derivative belongs to (its `derivative` attribute is that state's 1-based index).
 fn kind(k: &Kind, derivative_of: Option<u32>) -> md::VariableKind {
@@ -172,9 +143,9 @@ pub fn model_description<B>(spec: &ModelSpec<B>) -> md::FmiModelDescription {
             name: v.name.clone(),
             value_reference: i as u32,
             description: (!v.description.is_empty()).then(|| v.description.clone()),
-            causality: causality(v.causality),
-            variability: variability(v.variability),
-            initial: v.initial.map(initial),
+            causality: v.causality,
+            variability: v.variability,
+            initial: v.initial,
             can_handle_multiple_set_per_time_instant: None,
             kind: kind(&v.kind, v.derivative_of),
         })

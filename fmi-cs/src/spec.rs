@@ -9,72 +9,9 @@
 //!
 //! The table is plain data: [`crate::describe`] turns it into the XML.
 
-/// `causality` of a ScalarVariable (FMI 2.0 section 2.2.7).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
-
-impl Causality {
-    /// The attribute value (the same in FMI 2.0 and 3.0).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Causality::Parameter => "parameter",
-            Causality::CalculatedParameter => "calculatedParameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-            Causality::Local => "local",
-            Causality::Independent => "independent",
-        }
-    }
-}
-
-/// `variability` of a ScalarVariable (FMI 2.0 section 2.2.7).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-impl Variability {
-    /// The attribute value (the same in FMI 2.0 and 3.0).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Variability::Constant => "constant",
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        }
-    }
-}
-
-/// `initial` of a ScalarVariable (FMI 2.0 section 2.2.7).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
-}
-
-impl Initial {
-    /// The attribute value (the same in FMI 2.0 and 3.0).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Initial::Exact => "exact",
-            Initial::Approx => "approx",
-            Initial::Calculated => "calculated",
-        }
-    }
-}
+/// `causality`, `variability` and `initial` of a variable: the model description's own
+/// enums (their attribute names, `as_str`, are the same in FMI 2.0 and 3.0).
+pub use modeldescription::{Causality, Initial, Variability};
 
 /// The base type of a variable and its type-specific attributes.
 #[derive(Debug, Clone, PartialEq)]

@@ -520,18 +520,18 @@ impl FmuModel for Plant {
         for (k, v) in self.x_start.iter().enumerate() {
             if *v != 0.0 && self.internal(k).is_none() {
                 let name = state_names().get(k).map_or("?", |n| n.as_str());
+                let seat =
+                    (k - vehicle_model::N_VEHICLE_STATES) / vehicle_model::N_PASSENGER_STATES + 1;
                 return Err(ModelError::InvalidParameter {
                     name: format!("state.{name}"),
                     value: *v,
                     reason: format!(
-                        "seat {} is unoccupied, so its passenger has no states (set seat{}.occupied = true, or leave the start value 0)",
-                        (k - vehicle_model::N_VEHICLE_STATES) / vehicle_model::N_PASSENGER_STATES + 1,
-                        (k - vehicle_model::N_VEHICLE_STATES) / vehicle_model::N_PASSENGER_STATES + 1
+                        "seat {seat} is unoccupied, so its passenger has no states (set seat{seat}.occupied = true, or leave the start value 0)"
                     ),
                 });
             }
         }
-        let sim = self.build()?;
+        let sim = self.sim.as_mut().ok_or(NOT_BUILT)?;
         if method == METHOD_RK4 {
             sim.rk4 = Some(Rk4::new(&sim.lin.a, &sim.lin.b, rk4_step).map_err(model_error)?);
         }
