@@ -1,7 +1,8 @@
 //! # fmi-cs: the FMI 2.0 and 3.0 C ABIs, co-simulation and Model Exchange, written once
 //!
 //! A model implements the plain-Rust trait [`FmuModel`] (no pointers, no C types) and lists
-//! its variables in a [`spec::ModelSpec`]; one invocation of [`export_fmi2!`] in the model's
+//! its variables in a [`spec::ModelSpec`], normally declared as a struct with
+//! `#[derive(FmiVariables)]` ([`declare`]); one invocation of [`export_fmi2!`] in the model's
 //! `cdylib` crate then exports every function of `fmi2Functions.h` (FMI 2.0.4, chapters 2,
 //! 3 and 4), plus the non-standard `fmi2csModelDescription()` that returns the generated
 //! modelDescription.xml, so the XML that is packaged is the one the binary was built with.
@@ -23,6 +24,9 @@
 //!   table, FMU state (de)serialization;
 //! - [`model`]: the trait a model implements and its error type [`ModelError`];
 //! - [`spec`]: the variable table (plain data);
+//! - [`declare`]: the table declared as the fields of a struct, `#[derive(FmiVariables)]`
+//!   (the rows, the binding enum, start values and checked typed get/set), and
+//!   `#[derive(Parameters)]` for a model's own parameter structs;
 //! - [`describe`], [`describe3`]: modelDescription.xml generation (FMI 2.0, 3.0) from the
 //!   variable table ([`Described`]: the table with its generated XML, what
 //!   [`FmuModel::spec`] returns).
@@ -39,9 +43,13 @@
 //! little-endian, strings as u64 length + UTF-8. A buffer of another FMU, another GUID (model
 //! version) or another format version, and any truncated or altered buffer, is rejected.
 
+// the derive's generated code names `::fmi_cs`, also inside this crate's own tests
+extern crate self as fmi_cs;
+
 pub mod abi;
 pub mod abi3;
 pub mod bytes;
+pub mod declare;
 pub mod describe;
 pub mod describe3;
 pub mod ffi;
@@ -52,6 +60,7 @@ pub mod spec;
 pub mod uri;
 
 pub use bytes::{ByteReader, ByteWrite, BytesError};
+pub use declare::{FmiVariables, Variables};
 pub use describe::Described;
 pub use log::Log;
 pub use model::{

@@ -187,6 +187,22 @@ impl<B> Variable<B> {
         v
     }
 
+    /// The same row with its binding mapped by `f` (rows a model makes for a field of a
+    /// derived struct, [`crate::declare::Rows`]).
+    pub fn map_binding<C>(self, f: impl FnOnce(B) -> C) -> Variable<C> {
+        Variable {
+            name: self.name,
+            description: self.description,
+            causality: self.causality,
+            variability: self.variability,
+            initial: self.initial,
+            kind: self.kind,
+            dependencies: self.dependencies,
+            derivative_of: self.derivative_of,
+            binding: f(self.binding),
+        }
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn real(
         name: &str,

@@ -7,15 +7,15 @@
 //! at `fmi2EnterEventMode` (at t0: at the end of initialization) are sampled for the next one.
 
 use crate::anti_windup::{for_controller, ModelRecovery};
-use crate::variables::{design_of, spec, Binding, DEFAULT_SAMPLE_PERIOD};
-use fmi_cs::spec::BaseType;
+use crate::variables::{design_of, spec, Binding, Variables};
+use fmi_cs::declare::Variables as _;
 use fmi_cs::{
     ByteReader, ByteWrite, Described, EventUpdate, FmuModel, InstanceContext, Log, ModelError,
     SampleClock, StepError, StepStatus,
 };
 use hinf::io::StateSpaceJson;
 use hinf::realization::is_quasi_triangular;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use serde::Deserialize;
 use std::collections::HashMap;
 use std::path::Path;
@@ -361,14 +361,8 @@ impl Running {
 #[derive(Debug, Clone)]
 pub struct Controller {
     res: Arc<Resources>,
-    design: i32,
-    sample_period: f64,
-    force_limit: f64,
-    anti_windup: bool,
-    /// Loop delay [samples] the controller is for (the parameter `loop_delay`).
-    loop_delay: i32,
-    y: DVector<f64>,
-    f: [f64; 4],
+    /// The values the importer sees: inputs a1..a4, outputs F1..F4 and the parameters.
+    vars: Variables,
     run: Option<Running>,
     /// A communication step of several sample periods has been reported (once per instance).
     warned_coarse_step: bool,
@@ -385,13 +379,7 @@ impl Controller {
     pub fn with_resources(res: Arc<Resources>) -> Self {
         Controller {
             res,
-            design: 1,
-            sample_period: DEFAULT_SAMPLE_PERIOD,
-            force_limit: 0.0,
-            anti_windup: true,
-            loop_delay: DESIGN_DELAY as i32,
-            y: DVector::zeros(4),
-            f: [0.0; 4],
+            vars: Variables::start(),
             run: None,
             warned_coarse_step: false,
             clock: None,
@@ -400,8 +388,10 @@ impl Controller {
         }
     }
 
-    fn check_not_running(&self) -> Result<(), ModelError> {
-        if self.run.is_some() {
+    /// The parameters are fixed from the end of initialization on; the inputs can always be
+    /// set.
+    fn check_settable(&self, b: Binding) -> Result<(), ModelError> {
+        if self.run.is_some() && !matches!(b, Binding::Accel(_)) {
             Err(ModelError::ChangeAfterInitialization)
         } else {
             Ok(())
@@ -410,16 +400,16 @@ impl Controller {
 
     /// The controller matrices for the current parameters: shipped, or synthesized.
     fn matrices(&self, log: &Log) -> Result<Matrices, ModelError> {
-        let d = design_of(self.design).ok_or_else(|| ModelError::InvalidValue {
+        let d = design_of(self.vars.design).ok_or_else(|| ModelError::InvalidValue {
             name: "design".into(),
-            value: self.design.into(),
+            value: self.vars.design.into(),
             requirement: format!("must be one of 1..{}", Design::ALL.len()),
         })?;
         let shipped = self
             .res
             .get(d)
             .ok_or(ModelError::Internal("no shipped controller for the design"))?;
-        let t = self.sample_period;
+        let t = self.vars.sample_period;
         let delay = self.delay();
         if (t - self.res.sample_period).abs() <= 1e-12 * t && delay == DESIGN_DELAY {
             log.info(&format!(
@@ -513,17 +503,21 @@ impl Controller {
 
     /// The loop delay parameter as a number of samples (checked when it is set).
     fn delay(&self) -> usize {
-        usize::try_from(self.loop_delay).unwrap_or(DESIGN_DELAY)
+        usize::try_from(self.vars.loop_delay).unwrap_or(DESIGN_DELAY)
     }
 
     /// The anti-windup's plant model at the sample period and loop delay.
     fn plant_model(&self) -> Result<ModelRecovery, ModelError> {
-        ModelRecovery::with_delay(&PlantParams::default(), self.sample_period, self.delay())
-            .map_err(|e| ModelError::Numerical {
-                reason: format!(
-                    "anti-windup plant model: {e} (set anti_windup = false for plain clipping)"
-                ),
-            })
+        ModelRecovery::with_delay(
+            &PlantParams::default(),
+            self.vars.sample_period,
+            self.delay(),
+        )
+        .map_err(|e| ModelError::Numerical {
+            reason: format!(
+                "anti-windup plant model: {e} (set anti_windup = false for plain clipping)"
+            ),
+        })
     }
 
     /// Runs `k` from the zero state: in the Schur coordinates cached with the resources if it
@@ -534,7 +528,7 @@ impl Controller {
             None => schur_coordinates(&k),
         };
         self.run = Some(Running::new(k, coords));
-        self.f = [0.0; 4];
+        self.vars.force = [0.0; 4];
     }
 }
 
@@ -562,121 +556,43 @@ impl FmuModel for Controller {
     }
 
     fn get_real(&mut self, b: Binding) -> Result<f64, ModelError> {
-        match b {
-            Binding::Input(i) => Ok(self.y[i]),
-            Binding::Output(i) => Ok(self.f[i]),
-            Binding::SamplePeriod => Ok(self.sample_period),
-            Binding::ForceLimit => Ok(self.force_limit),
-            Binding::Design | Binding::AntiWindup | Binding::LoopDelay => {
-                Err(ModelError::WrongType {
-                    expected: BaseType::Real,
-                })
-            }
-        }
+        self.vars.get_real(b)
     }
 
     fn set_real(&mut self, b: Binding, v: f64) -> Result<(), ModelError> {
-        match b {
-            Binding::Input(i) => {
-                self.y[i] = v;
-                Ok(())
-            }
-            Binding::SamplePeriod => {
-                self.check_not_running()?;
-                if v <= 0.0 {
-                    return Err(ModelError::InvalidValue {
-                        name: "sample_period".into(),
-                        value: v,
-                        requirement: "must be > 0".into(),
-                    });
-                }
-                self.sample_period = v;
-                Ok(())
-            }
-            Binding::ForceLimit => {
-                self.check_not_running()?;
-                if v < 0.0 {
-                    return Err(ModelError::InvalidValue {
-                        name: "force_limit".into(),
-                        value: v,
-                        requirement: "must be >= 0 (0 = off)".into(),
-                    });
-                }
-                self.force_limit = v;
-                Ok(())
-            }
-            _ => Err(ModelError::NotSettable),
-        }
+        self.check_settable(b)?;
+        self.vars.set_real(b, v)
     }
 
     fn get_boolean(&mut self, b: Binding) -> Result<bool, ModelError> {
-        match b {
-            Binding::AntiWindup => Ok(self.anti_windup),
-            _ => Err(ModelError::WrongType {
-                expected: BaseType::Boolean,
-            }),
-        }
+        self.vars.get_boolean(b)
     }
 
     fn set_boolean(&mut self, b: Binding, v: bool) -> Result<(), ModelError> {
-        match b {
-            Binding::AntiWindup => {
-                self.check_not_running()?;
-                self.anti_windup = v;
-                Ok(())
-            }
-            _ => Err(ModelError::WrongType {
-                expected: BaseType::Boolean,
-            }),
-        }
+        self.check_settable(b)?;
+        self.vars.set_boolean(b, v)
     }
 
     fn get_integer(&mut self, b: Binding) -> Result<i32, ModelError> {
-        match b {
-            Binding::Design => Ok(self.design),
-            Binding::LoopDelay => Ok(self.loop_delay),
-            _ => Err(ModelError::WrongType {
-                expected: BaseType::Integer,
-            }),
-        }
+        self.vars.get_integer(b)
     }
 
     fn set_integer(&mut self, b: Binding, v: i32) -> Result<(), ModelError> {
-        match b {
-            Binding::Design => {
-                self.check_not_running()?;
-                self.design = v;
-                Ok(())
-            }
-            Binding::LoopDelay => {
-                self.check_not_running()?;
-                if !(0..=MAX_DELAY as i32).contains(&v) {
-                    return Err(ModelError::InvalidValue {
-                        name: "loop_delay".into(),
-                        value: v.into(),
-                        requirement: format!("must be a number of samples from 0 to {MAX_DELAY}"),
-                    });
-                }
-                self.loop_delay = v;
-                Ok(())
-            }
-            _ => Err(ModelError::WrongType {
-                expected: BaseType::Integer,
-            }),
-        }
+        self.check_settable(b)?;
+        self.vars.set_integer(b, v)
     }
 
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
         let k = self.matrices(log)?;
-        let aw = if self.force_limit > 0.0 && self.anti_windup {
-            let aw = for_controller(&k.a, self.sample_period, self.delay()).map_err(|e| {
+        let aw = if self.vars.force_limit > 0.0 && self.vars.anti_windup {
+            let aw = for_controller(&k.a, self.vars.sample_period, self.delay()).map_err(|e| {
                 ModelError::Numerical {
                     reason: format!("{e} (set anti_windup = false for plain clipping)"),
                 }
             })?;
             log.info(&format!(
                 "force_limit {} N, {}",
-                self.force_limit,
+                self.vars.force_limit,
                 if aw.is_some() {
                     "model-recovery anti-windup (open-loop unstable controller)"
                 } else {
@@ -695,7 +611,7 @@ impl FmuModel for Controller {
     }
 
     fn do_step(&mut self, _t: f64, h: f64, log: &Log) -> Result<StepStatus, StepError> {
-        let t = self.sample_period;
+        let t = self.vars.sample_period;
         let n = (h / t).round();
         if n < 1.0 || (n * t - h).abs() > 1e-9 * h {
             return Err(StepError::Error(ModelError::InvalidStepSize {
@@ -724,10 +640,10 @@ impl FmuModel for Controller {
             .ok_or(StepError::Error(ModelError::Internal(
                 "controller not initialized",
             )))?;
-        for (wi, yi) in run.y.iter_mut().zip(self.y.iter()) {
+        for (wi, yi) in run.y.iter_mut().zip(self.vars.accel.iter()) {
             *wi = *yi;
         }
-        let lim = self.force_limit;
+        let lim = self.vars.force_limit;
         for _ in 0..n as u64 {
             // [v; x⁺] = [[C, D], [A, B]] [x; y − ŷ] (input held over the communication step)
             if !run.sample(lim) {
@@ -741,7 +657,7 @@ impl FmuModel for Controller {
                 what: "the controller state",
             }));
         }
-        for (f, v) in self.f.iter_mut().zip(run.v()) {
+        for (f, v) in self.vars.force.iter_mut().zip(run.v()) {
             *f = if lim > 0.0 { v.clamp(-lim, lim) } else { *v };
         }
         Ok(status)
@@ -749,7 +665,7 @@ impl FmuModel for Controller {
 
     fn partial_derivative(&mut self, unknown: Binding, known: Binding) -> Result<f64, ModelError> {
         match (unknown, known) {
-            (Binding::Output(_), Binding::Input(_)) => Ok(0.0),
+            (Binding::Force(_), Binding::Accel(_)) => Ok(0.0),
             _ => Err(ModelError::NoDerivative {
                 reason: "directional derivatives are defined for outputs with respect to inputs",
             }),
@@ -757,14 +673,14 @@ impl FmuModel for Controller {
     }
 
     fn start_model_exchange(&mut self, t: f64, _log: &Log) -> Result<(), ModelError> {
-        self.clock = Some(SampleClock::new(t, self.sample_period));
-        self.left_y = std::array::from_fn(|i| self.y[i]);
-        self.pending = self.f;
+        self.clock = Some(SampleClock::new(t, self.vars.sample_period));
+        self.left_y = self.vars.accel;
+        self.pending = self.vars.force;
         Ok(())
     }
 
     fn enter_event_mode(&mut self, _t: f64) -> Result<(), ModelError> {
-        self.left_y = std::array::from_fn(|i| self.y[i]);
+        self.left_y = self.vars.accel;
         Ok(())
     }
 
@@ -778,9 +694,9 @@ impl FmuModel for Controller {
                 .run
                 .as_mut()
                 .ok_or(ModelError::Internal("controller not initialized"))?;
-            self.f = self.pending;
+            self.vars.force = self.pending;
             run.y = self.left_y;
-            let lim = self.force_limit;
+            let lim = self.vars.force_limit;
             if !run.sample(lim) {
                 return Err(ModelError::Internal(
                     "controller buffers have inconsistent sizes",
@@ -802,13 +718,13 @@ impl FmuModel for Controller {
     }
 
     fn save_state(&self, out: &mut Vec<u8>) {
-        out.put_u32(self.design as u32);
-        out.put_f64(self.sample_period);
-        out.put_f64(self.force_limit);
-        out.put_u8(self.anti_windup as u8);
-        out.put_u32(self.loop_delay as u32);
-        out.put_f64s(self.y.as_slice());
-        out.put_f64s(&self.f);
+        out.put_u32(self.vars.design as u32);
+        out.put_f64(self.vars.sample_period);
+        out.put_f64(self.vars.force_limit);
+        out.put_u8(self.vars.anti_windup as u8);
+        out.put_u32(self.vars.loop_delay as u32);
+        out.put_f64s(&self.vars.accel);
+        out.put_f64s(&self.vars.force);
         match &self.run {
             None => out.put_u8(0),
             Some(r) => {
@@ -839,24 +755,24 @@ impl FmuModel for Controller {
 
     fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), ModelError> {
         let mut c = Controller::with_resources(self.res.clone());
-        c.design = r.u32()? as i32;
+        c.vars.design = r.u32()? as i32;
         let invalid = |reason: &str| ModelError::InvalidState {
             reason: format!("state: {reason}"),
         };
-        design_of(c.design).ok_or_else(|| invalid("invalid design"))?;
-        c.sample_period = r.f64()?;
-        c.force_limit = r.f64()?;
-        c.anti_windup = match r.u8()? {
+        design_of(c.vars.design).ok_or_else(|| invalid("invalid design"))?;
+        c.vars.sample_period = r.f64()?;
+        c.vars.force_limit = r.f64()?;
+        c.vars.anti_windup = match r.u8()? {
             0 => false,
             1 => true,
             _ => return Err(invalid("invalid anti_windup flag")),
         };
-        c.loop_delay = i32::try_from(r.u32()?)
+        c.vars.loop_delay = i32::try_from(r.u32()?)
             .ok()
             .filter(|d| (0..=MAX_DELAY as i32).contains(d))
             .ok_or_else(|| invalid("invalid loop_delay"))?;
-        r.f64s_into(c.y.as_mut_slice())?;
-        r.f64s_into(&mut c.f)?;
+        r.f64s_into(&mut c.vars.accel)?;
+        r.f64s_into(&mut c.vars.force)?;
         if r.u8()? == 1 {
             let n = r.u32()? as usize;
             if n > 10_000 {
@@ -877,15 +793,15 @@ impl FmuModel for Controller {
             // model are reused (they are computed from the matrices deterministically)
             let own = self.run.as_ref().filter(|run| {
                 run.k == k
-                    && self.sample_period == c.sample_period
-                    && self.loop_delay == c.loop_delay
+                    && self.vars.sample_period == c.vars.sample_period
+                    && self.vars.loop_delay == c.vars.loop_delay
             });
-            let f = c.f;
+            let f = c.vars.force;
             match own {
                 Some(run) => c.run = Some(run.clone()),
                 None => c.start(k),
             }
-            c.f = f;
+            c.vars.force = f;
             let own_model = own.and_then(|run| run.aw.clone());
             if let Some(run) = c.run.as_mut() {
                 r.f64s_into(run.x_mut())?;
@@ -925,6 +841,7 @@ impl FmuModel for Controller {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DVector;
 
     /// A 3-state controller with an unstable pole at 1.5 (or stable, scaled to 0.5).
     fn matrices(unstable: bool) -> Matrices {

@@ -1,95 +1,85 @@
 //! The variable table of `HinfController`.
 
-use fmi_cs::spec::{Causality, Initial, Kind, Variability};
-use fmi_cs::{Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable};
+use fmi_cs::declare::Variables as _;
+use fmi_cs::{
+    Capabilities, DefaultExperiment, Described, EnumType, FmiVariables, ModelSpec, UnitDef,
+};
 use std::sync::OnceLock;
 use suspension_designs::{Design, Weights, DESIGN_DELAY, MAX_DELAY};
-
-/// What a value reference means to the controller.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Binding {
-    /// Measured body acceleration a{i+1}.
-    Input(usize),
-    /// Commanded force F{i+1}.
-    Output(usize),
-    Design,
-    SamplePeriod,
-    ForceLimit,
-    AntiWindup,
-    LoopDelay,
-}
 
 /// Default sample period of the shipped controllers [s].
 pub const DEFAULT_SAMPLE_PERIOD: f64 = 1e-3;
 
+/// The variables of `HinfController`, in value-reference order: the one declaration from
+/// which its FMI 2.0 and 3.0 model descriptions and its value-reference dispatch come.
+/// Appended, never reordered: value references stay those of earlier versions.
+#[derive(Debug, Clone, FmiVariables)]
+#[fmi(binding = Binding)]
+pub struct Variables {
+    /// Measured vertical body acceleration at wheel {n} (connect to the plant's sensor.a{n})
+    #[variable(name = "a{n}", causality = input, unit = "m/s2", start = 0.0)]
+    pub accel: [f64; 4],
+    /// Commanded actuator force at wheel {n} (held until the next sample; no direct
+    /// feedthrough)
+    #[variable(name = "F{n}", causality = output, unit = "N", depends_on = [])]
+    pub force: [f64; 4],
+    /// Which H-infinity design runs: Passenger (head acceleration of passenger 1),
+    /// SeatPosition (seat 1), VehicleCoG (body CoG), Occupants (the heads of both front
+    /// passengers)
+    #[variable(causality = parameter, enumeration = "ControllerDesign", start = 1)]
+    pub design: i32,
+    /// Sample period of the discrete controller; communication steps must be whole
+    /// multiples. Another value than the shipped 0.001 s makes the FMU synthesize its
+    /// controller at initialization
+    #[variable(causality = parameter, unit = "s", start = DEFAULT_SAMPLE_PERIOD, check = positive)]
+    pub sample_period: f64,
+    /// Saturation of each commanded force to +-force_limit; 0 = no limit
+    #[variable(causality = parameter, unit = "N", start = 0.0, check = limit_or_off)]
+    pub force_limit: f64,
+    /// With force_limit > 0 and an open-loop unstable controller (the Passenger design):
+    /// model-recovery anti-windup, the controller reads its measurements minus the response
+    /// of a plant model (the vehicle at its default parameters) to the clipping error F - v,
+    /// v the unlimited command, and so runs the unconstrained loop; stable controllers are
+    /// clipped as they are. false = plain clipping for every design (the saturated Passenger
+    /// loop then falls into a limit cycle)
+    #[variable(causality = parameter, start = true)]
+    pub anti_windup: bool,
+    #[variable(
+        causality = parameter,
+        start = DESIGN_DELAY as i32,
+        min = 0,
+        max = MAX_DELAY as i32,
+        check = delay_in_range,
+        description = format!("Samples between the controller's reading of its inputs and the first sample period its new forces act on, in the loop the master closes: 1 for a Jacobi master (every output read, every input set, then each FMU stepped; the shipped robust controllers, which also tolerate 0 and 2), 0 for a sequential master (plant first with its new outputs handed to the controller, or controller first), 2 or more with a rig's latency. Another value than {DESIGN_DELAY} (up to {MAX_DELAY}) makes the FMU synthesize a controller for that loop at initialization")
+    )]
+    pub loop_delay: i32,
+}
+
+fn positive(v: f64) -> Result<(), String> {
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err("must be > 0".into())
+    }
+}
+
+fn limit_or_off(v: f64) -> Result<(), String> {
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err("must be >= 0 (0 = off)".into())
+    }
+}
+
+fn delay_in_range(v: i32) -> Result<(), String> {
+    if (0..=MAX_DELAY as i32).contains(&v) {
+        Ok(())
+    } else {
+        Err(format!("must be a number of samples from 0 to {MAX_DELAY}"))
+    }
+}
+
 fn build() -> ModelSpec<Binding> {
-    let mut v: Vec<Variable<Binding>> = Vec::new();
-    for i in 0..4 {
-        v.push(Variable::real_input(
-            &format!("a{}", i + 1),
-            "m/s2",
-            0.0,
-            &format!("Measured vertical body acceleration at wheel {} (connect to the plant's sensor.a{})", i + 1, i + 1),
-            Binding::Input(i),
-        ));
-    }
-    for i in 0..4 {
-        v.push(Variable::real_output(
-            &format!("F{}", i + 1),
-            "N",
-            &format!("Commanded actuator force at wheel {} (held until the next sample; no direct feedthrough)", i + 1),
-            vec![],
-            Binding::Output(i),
-        ));
-    }
-    v.push(Variable {
-        name: "design".into(),
-        description: "Which H-infinity design runs: Passenger (head acceleration of passenger 1), SeatPosition (seat 1), VehicleCoG (body CoG), Occupants (the heads of both front passengers)".into(),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        kind: Kind::Enumeration { type_name: "ControllerDesign".into(), start: Some(1) },
-        dependencies: None,
-        derivative_of: None,
-        binding: Binding::Design,
-    });
-    v.push(Variable::real_parameter(
-        "sample_period",
-        "s",
-        DEFAULT_SAMPLE_PERIOD,
-        "Sample period of the discrete controller; communication steps must be whole multiples. Another value than the shipped 0.001 s makes the FMU synthesize its controller at initialization",
-        Binding::SamplePeriod,
-    ));
-    v.push(Variable::real_parameter(
-        "force_limit",
-        "N",
-        0.0,
-        "Saturation of each commanded force to +-force_limit; 0 = no limit",
-        Binding::ForceLimit,
-    ));
-    v.push(Variable {
-        name: "anti_windup".into(),
-        description: "With force_limit > 0 and an open-loop unstable controller (the Passenger design): model-recovery anti-windup, the controller reads its measurements minus the response of a plant model (the vehicle at its default parameters) to the clipping error F - v, v the unlimited command, and so runs the unconstrained loop; stable controllers are clipped as they are. false = plain clipping for every design (the saturated Passenger loop then falls into a limit cycle)".into(),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        kind: Kind::Boolean { start: Some(true) },
-        dependencies: None,
-        derivative_of: None,
-        binding: Binding::AntiWindup,
-    });
-    // appended after the older variables: value references stay those of earlier versions
-    v.push(Variable {
-        name: "loop_delay".into(),
-        description: format!("Samples between the controller's reading of its inputs and the first sample period its new forces act on, in the loop the master closes: 1 for a Jacobi master (every output read, every input set, then each FMU stepped; the shipped robust controllers, which also tolerate 0 and 2), 0 for a sequential master (plant first with its new outputs handed to the controller, or controller first), 2 or more with a rig's latency. Another value than {DESIGN_DELAY} (up to {MAX_DELAY}) makes the FMU synthesize a controller for that loop at initialization"),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        kind: Kind::Integer { start: Some(DESIGN_DELAY as i32), min: Some(0), max: Some(MAX_DELAY as i32) },
-        dependencies: None,
-        derivative_of: None,
-        binding: Binding::LoopDelay,
-    });
     ModelSpec::new(
         "HinfController",
         "HinfController",
@@ -108,7 +98,7 @@ fn build() -> ModelSpec<Binding> {
             name: "ControllerDesign".into(),
             items: Design::ALL.iter().map(|d| (d.fmu_name().to_string(), format!("z1 = {}", d.z1_label(&Weights::default())))).collect(),
         }],
-        v,
+        Variables::declare(),
     )
 }
 

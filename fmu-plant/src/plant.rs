@@ -10,10 +10,10 @@
 //! step), and the stroke and lift-off flags are evaluated at the same events.
 
 use crate::variables::{
-    internal_state, param_mut, spec, state_names, Binding, DEFAULT_SENSOR_SAMPLE_PERIOD,
-    DEFAULT_STROKE_LIMITS, METHOD_EXACT, METHOD_RK4, N_STATES, STROKE_LIMIT_NAMES, WHEEL_NAMES,
+    internal_state, param_mut, sample_period_ok, spec, state_names, stroke_limit_ok, Binding,
+    ParamRow, Variables, METHOD_EXACT, METHOD_RK4, N_STATES, STROKE_LIMIT_NAMES, WHEEL_NAMES,
 };
-use fmi_cs::spec::BaseType;
+use fmi_cs::declare::Variables as _;
 use fmi_cs::{
     ByteReader, ByteWrite, Described, EventUpdate, FmuModel, InstanceContext, Log, ModelError,
     SampleClock, StepError, StepStatus,
@@ -21,8 +21,6 @@ use fmi_cs::{
 use nalgebra::{DMatrix, DVector};
 use vehicle_model::{LinearPlant, PlantParams, Rk4, ZohDiscretization, INPUT_F, N_INPUTS};
 
-/// Smallest accepted `rk4_step` [s].
-const MIN_RK4_STEP: f64 = 1e-9;
 /// Most rk4 sub-steps one communication step may take (a bound on the time of a doStep).
 const MAX_RK4_SUBSTEPS: f64 = 1e7;
 
@@ -71,30 +69,22 @@ pub fn lifted_off(zt: f64, static_deflection: f64) -> bool {
     static_deflection + zt < 0.0
 }
 
-/// Checks a stroke limit value: finite and >= 0 (0 disables the check).
-fn check_stroke_limit(k: usize, v: f64) -> Result<(), ModelError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(ModelError::InvalidValue {
-            name: STROKE_LIMIT_NAMES[k.min(1)].into(),
-            value: v,
-            requirement: "must be finite and >= 0 m (0 disables the check)".into(),
-        })
-    }
+/// Checks a stroke limit (restored from an FMU state) as setting it does.
+fn check_stroke_limit(name: &str, v: f64) -> Result<(), ModelError> {
+    stroke_limit_ok(v).map_err(|requirement| ModelError::InvalidValue {
+        name: name.into(),
+        value: v,
+        requirement,
+    })
 }
 
-/// Checks `sensor_sample_period`: finite and >= 0 (0 disables the sampling events).
+/// Checks `sensor_sample_period` (restored from an FMU state) as setting it does.
 fn check_sample_period(v: f64) -> Result<(), ModelError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(ModelError::InvalidValue {
-            name: "sensor_sample_period".into(),
-            value: v,
-            requirement: "must be finite and >= 0 s (0: no sampling events)".into(),
-        })
-    }
+    sample_period_ok(v).map_err(|requirement| ModelError::InvalidValue {
+        name: "sensor_sample_period".into(),
+        value: v,
+        requirement,
+    })
 }
 
 /// One output row `y_j = C_j x + D_j u` as its non-zero entries: the strokes and tyre
@@ -133,14 +123,6 @@ impl SparseRow {
     }
 }
 
-/// The range-of-validity flags of one wheel at the end of the last step.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-struct WheelFlags {
-    /// -1 / 0 / +1, see [`stroke_state`].
-    stroke: i8,
-    liftoff: bool,
-}
-
 /// Simulation data built from the parameters at `fmi2ExitInitializationMode`.
 #[derive(Debug, Clone)]
 struct Sim {
@@ -173,22 +155,19 @@ struct Sim {
 #[derive(Debug, Clone)]
 pub struct Plant {
     params: PlantParams,
-    method: i32,
-    rk4_step: f64,
+    /// The values the importer sees that are not the vehicle model's: the inputs, the
+    /// sampled sensors, the flags per wheel (evaluated at the end of every step), the
+    /// integration and range-of-validity parameters.
+    vars: Variables,
+    /// The inputs as the model uses them, u = [zr1..zr4, F1..F4]: written with
+    /// `vars.zr` and `vars.force` (set_real and load_state are their only writers).
     u: DVector<f64>,
     x: DVector<f64>,
-    sensors: [f64; 4],
-    /// Stroke limits [m]: compression, extension (0 = no check).
-    stroke_limits: [f64; 2],
-    /// Stroke and lift-off flags per wheel, evaluated at the end of every step.
-    flags: [WheelFlags; 4],
     /// Built lazily for outputs read in initialization mode, and at its exit.
     sim: Option<Sim>,
     initialized: bool,
     /// Start values of the full-occupancy states (`state.*`), applied when the plant is built.
     x_start: Vec<f64>,
-    /// Model Exchange: period of the sensor sampling events [s] (0: none).
-    sensor_sample_period: f64,
     /// Model Exchange: the sampling clock (set when Event Mode is first entered, if
     /// `sensor_sample_period` > 0).
     clock: Option<SampleClock>,
@@ -201,17 +180,12 @@ impl Plant {
     pub fn new() -> Self {
         Plant {
             params: PlantParams::default(),
-            method: METHOD_EXACT,
-            rk4_step: 1e-3,
+            vars: Variables::start(),
             u: DVector::zeros(N_INPUTS),
             x: DVector::zeros(0),
-            sensors: [0.0; 4],
-            stroke_limits: DEFAULT_STROKE_LIMITS,
-            flags: [WheelFlags::default(); 4],
             sim: None,
             initialized: false,
             x_start: vec![0.0; N_STATES],
-            sensor_sample_period: DEFAULT_SENSOR_SAMPLE_PERIOD,
             clock: None,
             left_sensors: [0.0; 4],
         }
@@ -248,6 +222,8 @@ impl Plant {
             let d_a = DMatrix::from_fn(4, lin.d.ncols(), |i, j| lin.d[(a_rows[i], j)]);
             let zs = zs_rows.map(|j| SparseRow::new(&lin, j));
             let zt = zt_rows.map(|j| SparseRow::new(&lin, j));
+            let static_deflection = self.params.vehicle.static_tyre_deflections();
+            self.vars.static_tyre_deflection = static_deflection;
             self.sim = Some(Sim {
                 ct: lin.c.transpose(),
                 dt: lin.d.transpose(),
@@ -260,7 +236,7 @@ impl Plant {
                 d_a,
                 zs,
                 zt,
-                static_deflection: self.params.vehicle.static_tyre_deflections(),
+                static_deflection,
                 full_to_internal,
                 dx: DVector::zeros(n),
             });
@@ -285,7 +261,7 @@ impl Plant {
     }
 
     fn update_sensors(&mut self) -> Result<(), ModelError> {
-        self.sensors = self.body_accelerations()?;
+        self.vars.sensor = self.body_accelerations()?;
         Ok(())
     }
 
@@ -296,15 +272,15 @@ impl Plant {
     fn check_limits(&mut self, t_end: f64, log: &Log) -> Result<StepStatus, ModelError> {
         let sim = self.sim.as_ref().ok_or(NOT_BUILT)?;
         let delta = sim.static_deflection;
-        let [compression, extension] = self.stroke_limits;
+        let [compression, extension] = self.vars.stroke_limit;
         let mut status = StepStatus::Ok;
         for i in 0..4 {
             let zs = sim.zs[i].eval(&self.x, &self.u);
             let zt = sim.zt[i].eval(&self.x, &self.u);
-            let stroke = stroke_state(zs, compression, extension) as i8;
+            let stroke = stroke_state(zs, compression, extension);
             let liftoff = lifted_off(zt, delta[i]);
             let n = i + 1;
-            if stroke != 0 && stroke != self.flags[i].stroke {
+            if stroke != 0 && stroke != self.vars.stroke_stop[i] {
                 status = StepStatus::Warning;
                 let (stop, limit, name) = if stroke < 0 {
                     ("compression (bump)", -compression, STROKE_LIMIT_NAMES[0])
@@ -316,14 +292,15 @@ impl Plant {
                     WHEEL_NAMES[i]
                 ));
             }
-            if liftoff && !self.flags[i].liftoff {
+            if liftoff && !self.vars.liftoff[i] {
                 status = StepStatus::Warning;
                 log.warning(&format!(
                     "wheel {n} ({}) tyre lifted off at t = {t_end:.6} s: tyre deformation zt{n} = {zt:.6} m is below -wheel{n}.static_tyre_deflection = -{:.6} m; the linear model goes on with a tyre that pulls the wheel down, its results are outside its range of validity while wheel{n}.liftoff = true",
                     WHEEL_NAMES[i], delta[i]
                 ));
             }
-            self.flags[i] = WheelFlags { stroke, liftoff };
+            self.vars.stroke_stop[i] = stroke;
+            self.vars.liftoff[i] = liftoff;
         }
         Ok(status)
     }
@@ -374,17 +351,17 @@ impl FmuModel for Plant {
 
     fn get_real(&mut self, b: Binding) -> Result<f64, ModelError> {
         match b {
-            Binding::Input(i) => Ok(self.u[i]),
             Binding::Output(j) => {
                 self.build()?;
                 self.output(j)
             }
-            Binding::Sensor(i) => Ok(self.sensors[i]),
-            Binding::Real(p) => param_mut(&mut self.params, p).map(|x| *x).ok_or(BAD_PARAM),
-            Binding::Rk4Step => Ok(self.rk4_step),
-            Binding::StrokeLimit(k) => Ok(self.stroke_limits[k]),
-            Binding::StaticTyreDeflection(i) => Ok(self.build()?.static_deflection[i]),
-            Binding::SensorSamplePeriod => Ok(self.sensor_sample_period),
+            Binding::Param(ParamRow::Real(p)) => {
+                param_mut(&mut self.params, p).map(|x| *x).ok_or(BAD_PARAM)
+            }
+            Binding::StaticTyreDeflection(_) => {
+                self.build()?;
+                self.vars.get_real(b)
+            }
             Binding::State(k) => {
                 self.build()?;
                 Ok(self.internal(k).map_or(0.0, |j| self.x[j]))
@@ -399,49 +376,32 @@ impl FmuModel for Plant {
                 let bu: f64 = (0..lin.b.ncols()).map(|j| lin.b[(i, j)] * self.u[j]).sum();
                 Ok(ax + bu)
             }
-            Binding::Occupied(_)
-            | Binding::Method
-            | Binding::Liftoff(_)
-            | Binding::StrokeStop(_) => Err(ModelError::WrongType {
-                expected: BaseType::Real,
-            }),
+            _ => self.vars.get_real(b),
         }
     }
 
     fn set_real(&mut self, b: Binding, v: f64) -> Result<(), ModelError> {
         match b {
-            Binding::Input(i) => {
-                self.u[i] = v;
+            Binding::Zr(i) | Binding::Force(i) => {
+                self.vars.set_real(b, v)?;
+                let k = if matches!(b, Binding::Zr(_)) {
+                    i
+                } else {
+                    INPUT_F[0] + i
+                };
+                *self.u.get_mut(k).ok_or(fmi_cs::declare::OUT_OF_RANGE)? = v;
                 Ok(())
             }
-            Binding::Real(p) => {
+            Binding::Param(ParamRow::Real(p)) => {
                 self.invalidate()?;
                 *param_mut(&mut self.params, p).ok_or(BAD_PARAM)? = v;
                 Ok(())
             }
-            Binding::Rk4Step => {
-                if !(MIN_RK4_STEP..=1.0).contains(&v) {
-                    return Err(ModelError::InvalidValue {
-                        name: "rk4_step".into(),
-                        value: v,
-                        requirement: format!("must lie in [{MIN_RK4_STEP:e}, 1] s"),
-                    });
-                }
+            // tunable: no effect on the dynamics, checked from the next step on
+            Binding::StrokeLimit(_) => self.vars.set_real(b, v),
+            Binding::Rk4Step | Binding::SensorSamplePeriod => {
                 self.invalidate()?;
-                self.rk4_step = v;
-                Ok(())
-            }
-            Binding::StrokeLimit(k) => {
-                // tunable: no effect on the dynamics, checked from the next step on
-                check_stroke_limit(k, v)?;
-                self.stroke_limits[k] = v;
-                Ok(())
-            }
-            Binding::SensorSamplePeriod => {
-                check_sample_period(v)?;
-                self.invalidate()?;
-                self.sensor_sample_period = v;
-                Ok(())
+                self.vars.set_real(b, v)
             }
             Binding::State(k) => {
                 // a start value (the layer allows it before the end of initialization)
@@ -463,58 +423,44 @@ impl FmuModel for Plant {
     }
 
     fn get_integer(&mut self, b: Binding) -> Result<i32, ModelError> {
-        match b {
-            Binding::Method => Ok(self.method),
-            Binding::StrokeStop(i) => Ok(self.flags[i].stroke as i32),
-            _ => Err(ModelError::WrongType {
-                expected: BaseType::Integer,
-            }),
-        }
+        self.vars.get_integer(b)
     }
 
     fn set_integer(&mut self, b: Binding, v: i32) -> Result<(), ModelError> {
-        match b {
-            Binding::Method => {
-                self.invalidate()?;
-                self.method = v;
-                Ok(())
-            }
-            _ => Err(ModelError::WrongType {
-                expected: BaseType::Integer,
-            }),
-        }
+        self.invalidate()?;
+        self.vars.set_integer(b, v)
     }
 
     fn get_boolean(&mut self, b: Binding) -> Result<bool, ModelError> {
         match b {
-            Binding::Occupied(k) => Ok(self.params.seats[k].occupied),
-            Binding::Liftoff(i) => Ok(self.flags[i].liftoff),
-            _ => Err(ModelError::WrongType {
-                expected: BaseType::Boolean,
-            }),
+            Binding::Param(ParamRow::Occupied(k)) => self
+                .params
+                .seats
+                .get(k)
+                .map(|s| s.occupied)
+                .ok_or(BAD_PARAM),
+            _ => self.vars.get_boolean(b),
         }
     }
 
     fn set_boolean(&mut self, b: Binding, v: bool) -> Result<(), ModelError> {
         match b {
-            Binding::Occupied(k) => {
+            Binding::Param(ParamRow::Occupied(k)) => {
                 self.invalidate()?;
-                self.params.seats[k].occupied = v;
+                self.params.seats.get_mut(k).ok_or(BAD_PARAM)?.occupied = v;
                 Ok(())
             }
-            _ => Err(ModelError::WrongType {
-                expected: BaseType::Boolean,
-            }),
+            _ => self.vars.set_boolean(b, v),
         }
     }
 
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
-        let rk4_step = self.rk4_step;
-        let method = self.method;
-        for (k, v) in self.stroke_limits.iter().enumerate() {
-            check_stroke_limit(k, *v)?;
+        let rk4_step = self.vars.rk4_step;
+        let method = self.vars.method;
+        for (name, v) in STROKE_LIMIT_NAMES.iter().zip(self.vars.stroke_limit) {
+            check_stroke_limit(name, v)?;
         }
-        check_sample_period(self.sensor_sample_period)?;
+        check_sample_period(self.vars.sensor_sample_period)?;
         self.build()?;
         // a start value given to a state that does not exist would be lost silently
         for (k, v) in self.x_start.iter().enumerate() {
@@ -547,15 +493,15 @@ impl FmuModel for Plant {
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<StepStatus, StepError> {
-        let method = self.method;
+        let method = self.vars.method;
         let sim = self.sim.as_mut().ok_or(StepError::Error(NOT_BUILT))?;
         if method == METHOD_RK4 {
-            if h / self.rk4_step > MAX_RK4_SUBSTEPS {
+            if h / self.vars.rk4_step > MAX_RK4_SUBSTEPS {
                 return Err(StepError::Error(ModelError::InvalidStepSize {
                     h,
                     reason: format!(
                         "needs more than {MAX_RK4_SUBSTEPS:e} rk4 sub-steps of rk4_step = {} s",
-                        self.rk4_step
+                        self.vars.rk4_step
                     ),
                 }));
             }
@@ -603,9 +549,9 @@ impl FmuModel for Plant {
                     what: "the state",
                 }));
             }
-            self.sensors = sensors;
+            self.vars.sensor = sensors;
         }
-        if self.sensors.iter().any(|v| !v.is_finite()) {
+        if self.vars.sensor.iter().any(|v| !v.is_finite()) {
             return Err(StepError::Discard(ModelError::NotFinite {
                 what: "a sensor output",
             }));
@@ -619,7 +565,8 @@ impl FmuModel for Plant {
         self.build()?;
         // the column: a state (None for one of an unoccupied seat) or an input
         let col = match known {
-            Binding::Input(i) => Ok(i),
+            Binding::Zr(i) => Ok(i),
+            Binding::Force(i) => Ok(INPUT_F[0] + i),
             Binding::State(k) => Err(self.internal(k)),
             _ => {
                 return Err(ModelError::NoDerivative {
@@ -692,8 +639,8 @@ impl FmuModel for Plant {
 
     fn start_model_exchange(&mut self, t: f64, _log: &Log) -> Result<(), ModelError> {
         // the sample at t0 is the one of exit_initialization (sensors = a(t0))
-        self.left_sensors = self.sensors;
-        let period = self.sensor_sample_period;
+        self.left_sensors = self.vars.sensor;
+        let period = self.vars.sensor_sample_period;
         self.clock = (period > 0.0).then(|| {
             let mut c = SampleClock::new(t, period);
             c.take_due(t);
@@ -716,7 +663,7 @@ impl FmuModel for Plant {
             });
         };
         if clock.take_due(t) {
-            self.sensors = self.left_sensors;
+            self.vars.sensor = self.left_sensors;
             self.check_limits(t, log)?;
         }
         Ok(EventUpdate {
@@ -729,7 +676,7 @@ impl FmuModel for Plant {
         let mut p = self.params;
         let mut reals = Vec::new();
         for v in &spec().variables {
-            if let Binding::Real(which) = v.binding {
+            if let Binding::Param(ParamRow::Real(which)) = v.binding {
                 reals.push(param_mut(&mut p, which).map_or(f64::NAN, |x| *x));
             }
         }
@@ -737,19 +684,19 @@ impl FmuModel for Plant {
         for s in &self.params.seats {
             out.put_u8(s.occupied as u8);
         }
-        out.put_u32(self.method as u32);
-        out.put_f64(self.rk4_step);
+        out.put_u32(self.vars.method as u32);
+        out.put_f64(self.vars.rk4_step);
         out.put_u8(self.initialized as u8);
         out.put_f64s(self.u.as_slice());
         out.put_f64s(self.x.as_slice());
-        out.put_f64s(&self.sensors);
-        out.put_f64s(&self.stroke_limits);
-        for f in &self.flags {
-            out.put_u8((f.stroke + 1) as u8);
-            out.put_u8(f.liftoff as u8);
+        out.put_f64s(&self.vars.sensor);
+        out.put_f64s(&self.vars.stroke_limit);
+        for (stroke, liftoff) in self.vars.stroke_stop.iter().zip(self.vars.liftoff) {
+            out.put_u8((stroke + 1) as u8);
+            out.put_u8(liftoff as u8);
         }
         out.put_f64s(&self.x_start);
-        out.put_f64(self.sensor_sample_period);
+        out.put_f64(self.vars.sensor_sample_period);
         SampleClock::write_optional(self.clock.as_ref(), out);
         out.put_f64s(&self.left_sensors);
     }
@@ -761,7 +708,7 @@ impl FmuModel for Plant {
             .variables
             .iter()
             .filter_map(|v| {
-                if let Binding::Real(w) = v.binding {
+                if let Binding::Param(ParamRow::Real(w)) = v.binding {
                     Some(w)
                 } else {
                     None
@@ -793,30 +740,35 @@ impl FmuModel for Plant {
         let initialized = r.u8()? != 0;
         let mut fresh = Plant {
             params: p,
-            method,
-            rk4_step,
             ..Plant::new()
         };
+        fresh.vars.method = method;
+        fresh.vars.rk4_step = rk4_step;
         r.f64s_into(fresh.u.as_mut_slice())?;
+        fresh
+            .vars
+            .zr
+            .copy_from_slice(&fresh.u.as_slice()[..INPUT_F[0]]);
+        fresh
+            .vars
+            .force
+            .copy_from_slice(&fresh.u.as_slice()[INPUT_F[0]..]);
         let x = r.f64s()?;
         let mut sensors = [0.0; 4];
         r.f64s_into(&mut sensors)?;
-        r.f64s_into(&mut fresh.stroke_limits)?;
-        for (k, v) in fresh.stroke_limits.iter().enumerate() {
-            check_stroke_limit(k, *v)?;
+        r.f64s_into(&mut fresh.vars.stroke_limit)?;
+        for (name, v) in STROKE_LIMIT_NAMES.iter().zip(fresh.vars.stroke_limit) {
+            check_stroke_limit(name, v)?;
         }
-        let mut flags = [WheelFlags::default(); 4];
-        for f in flags.iter_mut() {
-            let (stroke, liftoff) = (r.u8()?, r.u8()?);
-            if stroke > 2 || liftoff > 1 {
+        let (mut stroke_stop, mut liftoff) = ([0i32; 4], [false; 4]);
+        for (s, l) in stroke_stop.iter_mut().zip(liftoff.iter_mut()) {
+            let (stroke, lifted) = (r.u8()?, r.u8()?);
+            if stroke > 2 || lifted > 1 {
                 return Err(ModelError::InvalidState {
-                    reason: format!("state has invalid wheel flags {stroke}, {liftoff}"),
+                    reason: format!("state has invalid wheel flags {stroke}, {lifted}"),
                 });
             }
-            *f = WheelFlags {
-                stroke: stroke as i8 - 1,
-                liftoff: liftoff == 1,
-            };
+            (*s, *l) = (i32::from(stroke) - 1, lifted == 1);
         }
         let x_start = r.f64s()?;
         if x_start.len() != N_STATES || x_start.iter().any(|v| !v.is_finite()) {
@@ -828,8 +780,8 @@ impl FmuModel for Plant {
             });
         }
         fresh.x_start = x_start;
-        fresh.sensor_sample_period = r.f64()?;
-        check_sample_period(fresh.sensor_sample_period)?;
+        fresh.vars.sensor_sample_period = r.f64()?;
+        check_sample_period(fresh.vars.sensor_sample_period)?;
         let clock = SampleClock::read_optional(r)?;
         let mut left_sensors = [0.0; 4];
         r.f64s_into(&mut left_sensors)?;
@@ -849,8 +801,9 @@ impl FmuModel for Plant {
         if initialized {
             fresh.exit_initialization(&Log::silent())?;
         }
-        fresh.sensors = sensors;
-        fresh.flags = flags;
+        fresh.vars.sensor = sensors;
+        fresh.vars.stroke_stop = stroke_stop;
+        fresh.vars.liftoff = liftoff;
         fresh.clock = clock;
         fresh.left_sensors = left_sensors;
         *self = fresh;
@@ -919,9 +872,9 @@ mod tests {
         assert!(lifted_off(-0.0206, 0.0205));
         assert!(!lifted_off(-0.0205, 0.0205), "zero load is contact");
         assert!(!lifted_off(0.01, 0.0205));
-        assert!(check_stroke_limit(0, 0.0).is_ok());
+        assert!(check_stroke_limit(STROKE_LIMIT_NAMES[0], 0.0).is_ok());
         for v in [-1e-9, f64::NAN, f64::INFINITY] {
-            let e = check_stroke_limit(1, v).unwrap_err();
+            let e = check_stroke_limit(STROKE_LIMIT_NAMES[1], v).unwrap_err();
             assert!(e
                 .to_string()
                 .starts_with("stroke_limit_extension must be finite and >= 0 m"));
@@ -933,7 +886,7 @@ mod tests {
         let log = Log::silent();
         let mut p = Plant::new();
         // a value that bypassed set_real (as a restored state could carry) fails at exit
-        p.stroke_limits[0] = -0.1;
+        p.vars.stroke_limit[0] = -0.1;
         assert!(matches!(
             p.exit_initialization(&log),
             Err(ModelError::InvalidValue { value, .. }) if value == -0.1

@@ -1,45 +1,157 @@
 //! The variable table of `VehiclePassenger`: the one source of truth for its
 //! modelDescription.xml, its value-reference dispatch, units and ModelStructure.
 
+use fmi_cs::declare::{Rows, Variables as _};
 use fmi_cs::spec::{Causality, Initial, Kind, Variability};
-use fmi_cs::{Capabilities, DefaultExperiment, Described, EnumType, ModelSpec, UnitDef, Variable};
-use std::sync::OnceLock;
-use vehicle_model::{LinearPlant, PlantParams, N_INPUTS, N_PASSENGER_STATES, N_VEHICLE_STATES};
-// the parameter names, units and descriptions, shared with the analytic loop statistics
-pub use vehicle_model::names::{
-    param_mut, Param, PassengerField, VehicleField, PASSENGER_FIELDS, VEHICLE_PARAMS,
+use fmi_cs::{
+    Capabilities, DefaultExperiment, Described, EnumType, FmiVariables, ModelSpec, UnitDef,
+    Variable,
 };
+use std::sync::OnceLock;
+use vehicle_model::{LinearPlant, PlantParams, N_PASSENGER_STATES, N_VEHICLE_STATES};
+// the parameter names, units and descriptions, shared with the analytic loop statistics
+pub use vehicle_model::names::{param_mut, Param, PASSENGER_PARAMS, SEAT_PARAMS, VEHICLE_PARAMS};
 
-/// What a value reference means to the plant.
+/// A parameter row of the plant: a real parameter of [`PlantParams`] or a seat's occupancy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Binding {
-    /// Input `i` of u = [zr1..zr4, F1..F4].
-    Input(usize),
-    /// Output `j` of the linear plant's y (see vehicle-model's output table).
-    Output(usize),
-    /// `sensor.a{i+1}`: body acceleration at wheel i sampled at the end of the last step.
-    Sensor(usize),
+pub enum ParamRow {
     Real(Param),
     Occupied(usize),
-    /// Integration method (enumeration `IntegrationMethod`).
-    Method,
-    /// Internal step of the rk4 method [s].
-    Rk4Step,
-    /// Suspension stroke limit: 0 compression (bump stop), 1 extension (rebound stop) [m].
-    StrokeLimit(usize),
-    /// Static tyre deflection of wheel i [m] (calculated parameter).
-    StaticTyreDeflection(usize),
-    /// Stroke state of wheel i at the end of the last step: -1, 0, +1 (Integer output).
-    StrokeStop(usize),
-    /// Tyre lift-off of wheel i at the end of the last step (Boolean output).
-    Liftoff(usize),
-    /// Continuous state `k` of the full-occupancy state vector ([`STATE_NAMES`]).
-    State(usize),
-    /// The derivative of state `k`.
-    Derivative(usize),
-    /// Model Exchange: period of the time events at which `sensor.a*` are sampled [s].
-    SensorSamplePeriod,
 }
+
+/// The variables of `VehiclePassenger`, in value-reference order: the one declaration from
+/// which its FMI 2.0 and 3.0 model descriptions and its value-reference dispatch come. The
+/// rows whose number and names come from the vehicle model (its outputs, its parameters, its
+/// states) are made by the functions named in `#[variables(rows = ...)]`, from the model's
+/// own tables; the plant serves their values. Appended, never reordered: value references
+/// stay those of earlier versions.
+#[derive(Debug, Clone, FmiVariables)]
+#[fmi(binding = Binding, finish = structure)]
+pub struct Variables {
+    /// Road displacement under wheel {n} ({label})
+    #[variable(name = "zr{n}", causality = input, unit = "m", start = 0.0, labels = WHEEL_NAMES)]
+    pub zr: [f64; 4],
+    /// Actuator force at wheel {n} ({label}), between body and wheel, positive pushing them
+    /// apart
+    #[variable(name = "F{n}", causality = input, unit = "N", start = 0.0, labels = WHEEL_NAMES)]
+    pub force: [f64; 4],
+    /// Output `j` of the linear plant's y (see vehicle-model's output table).
+    #[variables(rows = output_rows)]
+    pub output: Rows<usize>,
+    /// Sampled measurement for a digital controller: a{n} at the end of the last step
+    /// (co-simulation) or at the last sampling event (Model Exchange, every
+    /// sensor_sample_period), with the force held over it (no direct feedthrough)
+    #[variable(
+        name = "sensor.a{n}",
+        causality = output,
+        variability = discrete,
+        unit = "m/s2",
+        depends_on = []
+    )]
+    pub sensor: [f64; 4],
+    /// The vehicle's, the seats' and the passengers' parameters.
+    #[variables(rows = parameter_rows)]
+    pub param: Rows<ParamRow>,
+    /// Integration over a communication step: exact (zero-order-hold discretization,
+    /// default) or rk4
+    #[variable(causality = parameter, enumeration = "IntegrationMethod", start = METHOD_EXACT)]
+    pub method: i32,
+    /// Internal step of the rk4 method (sub-steps any communication step)
+    #[variable(causality = parameter, unit = "s", start = 1e-3, check = rk4_step_ok)]
+    pub rk4_step: f64,
+    /// Suspension stroke limits: compression (bump), extension (rebound). The range of
+    /// validity of the linear model (MODEL.md, *Limits of the linear model*).
+    #[variable(
+        name = STROKE_LIMIT_NAMES,
+        description = STROKE_LIMIT_DESCRIPTIONS,
+        causality = parameter,
+        variability = tunable,
+        unit = "m",
+        start = DEFAULT_STROKE_LIMITS,
+        min = 0.0,
+        check = stroke_limit_ok
+    )]
+    pub stroke_limit: [f64; 2],
+    /// Static tyre deflection of wheel {n} ({label}): static wheel load (Mb g split by Lf,
+    /// Lr, plus Mt g) / Kt. The tyre lifts off where zt{n} < -wheel{n}.static_tyre_deflection
+    #[variable(
+        name = "wheel{n}.static_tyre_deflection",
+        causality = calculated_parameter,
+        unit = "m",
+        labels = WHEEL_NAMES
+    )]
+    pub static_tyre_deflection: [f64; 4],
+    /// Wheel {n} ({label}) at the end of the last step: -1 beyond the compression limit, +1
+    /// beyond the extension limit, 0 within (the linear model does not model the stops)
+    #[variable(
+        name = "wheel{n}.stroke_stop",
+        causality = output,
+        min = -1,
+        max = 1,
+        depends_on = [],
+        labels = WHEEL_NAMES
+    )]
+    pub stroke_stop: [i32; 4],
+    /// Tyre of wheel {n} ({label}) lifted off at the end of the last step: zt{n} <
+    /// -wheel{n}.static_tyre_deflection (the linear tyre would pull the wheel down)
+    #[variable(
+        name = "wheel{n}.liftoff",
+        causality = output,
+        depends_on = [],
+        labels = WHEEL_NAMES
+    )]
+    pub liftoff: [bool; 4],
+    /// Model Exchange only: period of the time events at which sensor.a* take the value a*
+    /// had at fmi2EnterEventMode (the left limit, force held); 0: no events, sensor.a* keep
+    /// their value at initialization. Co-simulation samples at every communication point and
+    /// ignores it
+    #[variable(
+        causality = parameter,
+        unit = "s",
+        start = DEFAULT_SENSOR_SAMPLE_PERIOD,
+        min = 0.0,
+        check = sample_period_ok
+    )]
+    pub sensor_sample_period: f64,
+    /// Continuous state `k` of the full-occupancy state vector ([`state_names`]): Model
+    /// Exchange's state vector; readable, and their start values settable, in co-simulation
+    /// too.
+    #[variables(rows = state_rows)]
+    pub state: Rows<usize>,
+    /// The derivative of state `k`.
+    #[variables(rows = derivative_rows)]
+    pub derivative: Rows<usize>,
+}
+
+/// Checks `rk4_step`: within [1e-9, 1] s.
+pub fn rk4_step_ok(v: f64) -> Result<(), String> {
+    if (MIN_RK4_STEP..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(format!("must lie in [{MIN_RK4_STEP:e}, 1] s"))
+    }
+}
+
+/// Checks a stroke limit: finite and >= 0 (0 disables the check).
+pub fn stroke_limit_ok(v: f64) -> Result<(), String> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err("must be finite and >= 0 m (0 disables the check)".into())
+    }
+}
+
+/// Checks `sensor_sample_period`: finite and >= 0 (0 disables the sampling events).
+pub fn sample_period_ok(v: f64) -> Result<(), String> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err("must be finite and >= 0 s (0: no sampling events)".into())
+    }
+}
+
+/// Smallest `rk4_step` [s].
+pub const MIN_RK4_STEP: f64 = 1e-9;
 
 /// Number of continuous states of the Model Exchange interface: the plant with every seat
 /// occupied (14 vehicle states, 12 per passenger). The states of an unoccupied seat are 0
@@ -77,8 +189,8 @@ fn full_plant(perturb: bool) -> Option<LinearPlant> {
                     scale(x);
                 }
             }
-            for (_, _, _, f) in PASSENGER_FIELDS.iter() {
-                if let Some(x) = param_mut(&mut p, Param::Passenger(k, *f)) {
+            for i in 0..PASSENGER_PARAMS.len() {
+                if let Some(x) = param_mut(&mut p, Param::Passenger(k, i)) {
                     scale(x);
                 }
             }
@@ -162,6 +274,12 @@ fn pattern() -> Pattern {
 /// Names of the stroke-limit parameters, in the order of [`Binding::StrokeLimit`].
 pub const STROKE_LIMIT_NAMES: [&str; 2] = ["stroke_limit_compression", "stroke_limit_extension"];
 
+/// Descriptions of the stroke-limit parameters.
+const STROKE_LIMIT_DESCRIPTIONS: [&str; 2] = [
+    "Suspension compression (bump) travel from the static position: the stroke zs_i below -stroke_limit_compression puts wheel i on its bump stop (wheeli.stroke_stop = -1, a logged warning). 0 disables the check. Default 0.08 m: a typical passenger-car value, not from the paper",
+    "Suspension extension (rebound) travel from the static position: the stroke zs_i above stroke_limit_extension puts wheel i on its rebound stop (wheeli.stroke_stop = +1, a logged warning). 0 disables the check. Default 0.08 m: a typical passenger-car value, not from the paper",
+];
+
 /// Default stroke limits [m] (compression, extension): a typical passenger-car value (about
 /// 0.16 m total wheel travel split evenly between bump and rebound); the paper gives none.
 pub const DEFAULT_STROKE_LIMITS: [f64; 2] = [0.08, 0.08];
@@ -237,290 +355,157 @@ fn output_description(name: &str) -> String {
     }
 }
 
-fn build_spec() -> ModelSpec<Binding> {
-    let defaults = PlantParams::default();
-    // The structural direct feedthrough comes from the model itself; with the default
-    // parameters the plant is always buildable.
-    let lin = defaults.build().ok();
-    let mut vars: Vec<Variable<Binding>> = Vec::new();
-    let wheel = ["front-left", "front-right", "rear-left", "rear-right"];
-    for (i, w) in wheel.iter().enumerate() {
-        vars.push(Variable::real_input(
-            &format!("zr{}", i + 1),
-            "m",
-            0.0,
-            &format!("Road displacement under wheel {} ({w})", i + 1),
-            Binding::Input(i),
-        ));
-    }
-    for (i, w) in wheel.iter().enumerate() {
-        vars.push(Variable::real_input(
-            &format!("F{}", i + 1),
-            "N",
-            0.0,
-            &format!("Actuator force at wheel {} ({w}), between body and wheel, positive pushing them apart", i + 1),
-            Binding::Input(N_INPUTS / 2 + i),
-        ));
-    }
-    // Inputs occupy value references 0..8 in the order of u. An output depends on the
-    // inputs of its direct feedthrough here, and on the states of its row of C once the
-    // states have their value references (below).
-    if let Some(lin) = &lin {
-        for (j, name) in lin.output_names.iter().enumerate() {
-            let deps: Vec<u32> = lin.direct_feedthrough[j]
+/// The outputs of the linear plant (full occupancy: an empty seat's outputs are 0), each
+/// depending directly on the inputs of its row of D (the inputs have value references 0..8
+/// in the order of u); [`structure`] adds the states of its row of C.
+fn output_rows(_first_vr: u32) -> Vec<Variable<usize>> {
+    // with the default parameters the plant is always buildable
+    let Ok(lin) = PlantParams::default().build() else {
+        return Vec::new();
+    };
+    lin.output_names
+        .iter()
+        .enumerate()
+        .map(|(j, name)| {
+            let deps = lin.direct_feedthrough[j]
                 .iter()
                 .map(|&i| i as u32)
                 .collect();
-            vars.push(Variable::real_output(
-                name,
-                output_unit(name),
-                &output_description(name),
-                deps,
-                Binding::Output(j),
-            ));
-        }
-    }
-    for i in 0..4 {
-        let mut v = Variable::real_output(
-            &format!("sensor.a{}", i + 1),
-            "m/s2",
-            &format!(
-                "Sampled measurement for a digital controller: a{} at the end of the last step (co-simulation) or at the last sampling event (Model Exchange, every sensor_sample_period), with the force held over it (no direct feedthrough)",
-                i + 1
-            ),
-            vec![],
-            Binding::Sensor(i),
-        );
-        // it changes only at communication points and sampling events
-        v.variability = Variability::Discrete;
-        vars.push(v);
-    }
-    let mut p = defaults;
+            Variable::real_output(name, output_unit(name), &output_description(name), deps, j)
+        })
+        .collect()
+}
+
+/// The parameters of [`PlantParams`] from the vehicle model's tables: the vehicle's, then per
+/// seat its position and occupancy, then per seat its passenger's.
+fn parameter_rows(_first_vr: u32) -> Vec<Variable<ParamRow>> {
+    let mut p = PlantParams::default();
+    // every binding of the tables is in range (vehicle-model's names tests)
+    let mut real = |which: Param, name: &str, unit: &str, desc: &str| {
+        param_mut(&mut p, which)
+            .map(|x| Variable::real_parameter(name, unit, *x, desc, ParamRow::Real(which)))
+    };
+    let mut rows = Vec::new();
     for (i, (name, unit, desc, _)) in VEHICLE_PARAMS.iter().enumerate() {
-        // every binding of the table is in range (checked by the test below)
-        let Some(start) = param_mut(&mut p, Param::Vehicle(i)).map(|x| *x) else {
-            continue;
-        };
-        vars.push(Variable::real_parameter(
-            name,
-            unit,
-            start,
-            desc,
-            Binding::Real(Param::Vehicle(i)),
-        ));
+        rows.extend(real(Param::Vehicle(i), name, unit, desc));
     }
-    let seat_names = ["front-left", "front-right", "rear-left", "rear-right"];
-    for (k, seat_name) in seat_names.iter().enumerate() {
+    for (k, seat) in WHEEL_NAMES.iter().enumerate() {
         let n = k + 1;
-        for (a, axis) in ["px", "py", "pz"].iter().enumerate() {
-            // every binding of the table is in range (checked by the test below)
-            let Some(start) = param_mut(&mut p, Param::SeatPos(k, a)).map(|x| *x) else {
-                continue;
-            };
-            let what = [
-                "longitudinal (forward)",
-                "lateral (to the left)",
-                "vertical (up)",
-            ][a];
-            vars.push(Variable::real_parameter(
-                &format!("seat{n}.{axis}"),
-                "m",
-                start,
-                &format!(
-                    "Seat {n} ({}) {what} position relative to the CoG",
-                    seat_names[k]
-                ),
-                Binding::Real(Param::SeatPos(k, a)),
-            ));
+        for (a, (axis, unit, desc, _)) in SEAT_PARAMS.iter().enumerate() {
+            let (name, desc) = (
+                format!("seat{n}.{axis}"),
+                format!("Seat {n} ({seat}) {desc}"),
+            );
+            rows.extend(real(Param::SeatPos(k, a), &name, unit, &desc));
         }
-        vars.push(Variable {
+        rows.push(Variable {
             name: format!("seat{n}.occupied"),
-            description: format!("A passenger sits in seat {n} ({seat_name})"),
+            description: format!("A passenger sits in seat {n} ({seat})"),
             causality: Causality::Parameter,
             variability: Variability::Fixed,
             initial: Some(Initial::Exact),
             kind: Kind::Boolean {
-                start: Some(p.seats[k].occupied),
+                start: Some(PlantParams::default().seats[k].occupied),
             },
             dependencies: None,
             derivative_of: None,
-            binding: Binding::Occupied(k),
+            binding: ParamRow::Occupied(k),
         });
     }
     for k in 0..4 {
         let n = k + 1;
-        for (suffix, unit, desc, f) in PASSENGER_FIELDS.iter() {
-            // every binding of the table is in range (checked by the test below)
-            let Some(start) = param_mut(&mut p, Param::Passenger(k, *f)).map(|x| *x) else {
-                continue;
+        for (i, (suffix, unit, desc, _)) in PASSENGER_PARAMS.iter().enumerate() {
+            let name = format!("passenger{n}.{suffix}");
+            let desc = format!("{desc} of passenger {n} (Table 2)");
+            rows.extend(real(Param::Passenger(k, i), &name, unit, &desc));
+        }
+    }
+    rows
+}
+
+/// The continuous states (`state.*`, full occupancy), with units and nominal magnitudes.
+fn state_rows(_first_vr: u32) -> Vec<Variable<usize>> {
+    state_names()
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let (unit, _, nominal) = state_units(name);
+            let seat = if k < N_VEHICLE_STATES {
+                String::new()
+            } else {
+                format!(
+                    "; 0 while seat {} is unoccupied",
+                    (k - N_VEHICLE_STATES) / N_PASSENGER_STATES + 1
+                )
             };
-            vars.push(Variable::real_parameter(
-                &format!("passenger{n}.{suffix}"),
+            Variable::real_state(
+                &format!("state.{name}"),
                 unit,
-                start,
-                &format!("{desc} of passenger {n} (Table 2)"),
-                Binding::Real(Param::Passenger(k, *f)),
-            ));
-        }
-    }
-    vars.push(Variable {
-        name: "method".into(),
-        description: "Integration over a communication step: exact (zero-order-hold discretization, default) or rk4".into(),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        kind: Kind::Enumeration { type_name: "IntegrationMethod".into(), start: Some(METHOD_EXACT) },
-        dependencies: None,
-        derivative_of: None,
-        binding: Binding::Method,
-    });
-    vars.push(Variable::real_parameter(
-        "rk4_step",
-        "s",
-        1e-3,
-        "Internal step of the rk4 method (sub-steps any communication step)",
-        Binding::Rk4Step,
-    ));
-    // The range of validity of the linear model (MODEL.md, *Limits of the linear model*):
-    // appended after every other variable so that the value references above stay as they are.
-    let stroke_desc = [
-        "Suspension compression (bump) travel from the static position: the stroke zs_i below -stroke_limit_compression puts wheel i on its bump stop (wheeli.stroke_stop = -1, a logged warning). 0 disables the check. Default 0.08 m: a typical passenger-car value, not from the paper",
-        "Suspension extension (rebound) travel from the static position: the stroke zs_i above stroke_limit_extension puts wheel i on its rebound stop (wheeli.stroke_stop = +1, a logged warning). 0 disables the check. Default 0.08 m: a typical passenger-car value, not from the paper",
-    ];
-    for (k, name) in STROKE_LIMIT_NAMES.iter().enumerate() {
-        let mut v = Variable::real_parameter(
-            name,
-            "m",
-            DEFAULT_STROKE_LIMITS[k],
-            stroke_desc[k],
-            Binding::StrokeLimit(k),
-        );
-        v.variability = Variability::Tunable;
-        if let Kind::Real { min, .. } = &mut v.kind {
-            *min = Some(0.0);
-        }
-        vars.push(v);
-    }
-    for (i, w) in wheel.iter().enumerate() {
-        let n = i + 1;
-        vars.push(Variable {
-            name: format!("wheel{n}.static_tyre_deflection"),
-            description: format!(
-                "Static tyre deflection of wheel {n} ({w}): static wheel load (Mb g split by Lf, Lr, plus Mt g) / Kt. The tyre lifts off where zt{n} < -wheel{n}.static_tyre_deflection"
-            ),
-            causality: Causality::CalculatedParameter,
-            variability: Variability::Fixed,
-            initial: Some(Initial::Calculated),
-            kind: Kind::Real {
-                unit: Some("m".into()),
-                start: None,
-                min: None,
-                max: None,
-                nominal: None,
-            },
-            dependencies: None,
-            derivative_of: None,
-            binding: Binding::StaticTyreDeflection(i),
-        });
-    }
-    for (i, w) in wheel.iter().enumerate() {
-        let n = i + 1;
-        vars.push(Variable {
-            name: format!("wheel{n}.stroke_stop"),
-            description: format!(
-                "Wheel {n} ({w}) at the end of the last step: -1 beyond the compression limit, +1 beyond the extension limit, 0 within (the linear model does not model the stops)"
-            ),
-            causality: Causality::Output,
-            variability: Variability::Discrete,
-            initial: Some(Initial::Calculated),
-            kind: Kind::Integer {
-                start: None,
-                min: Some(-1),
-                max: Some(1),
-            },
-            dependencies: Some(vec![]),
-            derivative_of: None,
-            binding: Binding::StrokeStop(i),
-        });
-    }
-    for (i, w) in wheel.iter().enumerate() {
-        let n = i + 1;
-        vars.push(Variable {
-            name: format!("wheel{n}.liftoff"),
-            description: format!(
-                "Tyre of wheel {n} ({w}) lifted off at the end of the last step: zt{n} < -wheel{n}.static_tyre_deflection (the linear tyre would pull the wheel down)"
-            ),
-            causality: Causality::Output,
-            variability: Variability::Discrete,
-            initial: Some(Initial::Calculated),
-            kind: Kind::Boolean { start: None },
-            dependencies: Some(vec![]),
-            derivative_of: None,
-            binding: Binding::Liftoff(i),
-        });
-    }
-    {
-        let mut v = Variable::real_parameter(
-            "sensor_sample_period",
-            "s",
-            DEFAULT_SENSOR_SAMPLE_PERIOD,
-            "Model Exchange only: period of the time events at which sensor.a* take the value a* had at fmi2EnterEventMode (the left limit, force held); 0: no events, sensor.a* keep their value at initialization. Co-simulation samples at every communication point and ignores it",
-            Binding::SensorSamplePeriod,
-        );
-        if let Kind::Real { min, .. } = &mut v.kind {
-            *min = Some(0.0);
-        }
-        vars.push(v);
-    }
-    // The continuous states and their derivatives (Model Exchange's state vector; readable,
-    // and their start values settable, in co-simulation too), after every other variable.
-    let pat = pattern();
-    let first_state = vars.len() as u32;
-    for v in vars.iter_mut() {
-        if let (Binding::Output(j), Some(deps)) = (v.binding, v.dependencies.as_mut()) {
-            if let Some(row) = pat.c.get(j) {
-                deps.extend(row.iter().map(|&k| first_state + k as u32));
-            }
-        }
-    }
-    let names = state_names();
-    for (k, name) in names.iter().enumerate() {
-        let (unit, _, nominal) = state_units(name);
-        let seat = if k < N_VEHICLE_STATES {
-            String::new()
-        } else {
-            format!(
-                "; 0 while seat {} is unoccupied",
-                (k - N_VEHICLE_STATES) / N_PASSENGER_STATES + 1
+                nominal,
+                &format!("Continuous state {name} (deviation from the static equilibrium){seat}"),
+                k,
             )
-        };
-        vars.push(Variable::real_state(
-            &format!("state.{name}"),
-            unit,
-            nominal,
-            &format!("Continuous state {name} (deviation from the static equilibrium){seat}"),
-            Binding::State(k),
-        ));
-    }
-    for (k, name) in names.iter().enumerate() {
-        let (_, unit, _) = state_units(name);
-        let mut deps: Vec<u32> = pat
-            .b
-            .get(k)
-            .map(|r| r.iter().map(|&i| i as u32).collect())
-            .unwrap_or_default();
-        if let Some(row) = pat.a.get(k) {
-            deps.extend(row.iter().map(|&j| first_state + j as u32));
+        })
+        .collect()
+}
+
+/// The state derivatives `der(state.*)`; [`structure`] names their states and dependencies.
+fn derivative_rows(_first_vr: u32) -> Vec<Variable<usize>> {
+    state_names()
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let (_, unit, _) = state_units(name);
+            Variable::real_derivative(
+                &format!("der(state.{name})"),
+                unit,
+                &format!("Time derivative of state.{name}"),
+                0,
+                Vec::new(),
+                k,
+            )
+        })
+        .collect()
+}
+
+/// The ModelStructure once every row has its value reference: each output also depends on
+/// the states of its row of C, each derivative `der(state.k)` belongs to `state.k` and
+/// depends on the inputs of its row of B and the states of its row of A (the structural
+/// sparsity of the full-occupancy plant, [`pattern`]).
+fn structure(vars: &mut [Variable<Binding>]) {
+    let Some(first_state) = vars
+        .iter()
+        .position(|v| matches!(v.binding, Binding::State(_)))
+    else {
+        return;
+    };
+    let first_state = first_state as u32;
+    let pat = pattern();
+    for v in vars.iter_mut() {
+        match v.binding {
+            Binding::Output(j) => {
+                if let (Some(deps), Some(row)) = (v.dependencies.as_mut(), pat.c.get(j)) {
+                    deps.extend(row.iter().map(|&k| first_state + k as u32));
+                }
+            }
+            Binding::Derivative(k) => {
+                let mut deps: Vec<u32> = pat
+                    .b
+                    .get(k)
+                    .map(|r| r.iter().map(|&i| i as u32).collect())
+                    .unwrap_or_default();
+                if let Some(row) = pat.a.get(k) {
+                    deps.extend(row.iter().map(|&j| first_state + j as u32));
+                }
+                v.dependencies = Some(deps);
+                v.derivative_of = Some(first_state + k as u32);
+            }
+            _ => {}
         }
-        vars.push(Variable::real_derivative(
-            &format!("der(state.{name})"),
-            unit,
-            &format!("Time derivative of state.{name}"),
-            first_state + k as u32,
-            deps,
-            Binding::Derivative(k),
-        ));
     }
+}
+
+fn build_spec() -> ModelSpec<Binding> {
     ModelSpec::new(
         "VehiclePassenger",
         "VehiclePassenger",
@@ -542,7 +527,7 @@ fn build_spec() -> ModelSpec<Binding> {
                 ("rk4".into(), "Classical Runge-Kutta with internal step rk4_step".into()),
             ],
         }],
-        vars,
+        Variables::declare(),
     )
 }
 
@@ -563,7 +548,7 @@ mod tests {
     fn every_real_parameter_name_parses_to_its_binding() {
         let mut n = 0;
         for v in &spec().spec().variables {
-            if let Binding::Real(p) = v.binding {
+            if let Binding::Param(ParamRow::Real(p)) = v.binding {
                 assert_eq!(Param::parse(&v.name), Some(p), "{}", v.name);
                 let mut q = PlantParams::default();
                 assert!(param_mut(&mut q, p).is_some(), "{} is in range", v.name);

@@ -1,208 +1,58 @@
 //! The names of the plant's scalar parameters, as the plant FMU (`VehiclePassenger`) declares
 //! them: the vehicle's (`Mb`, `Kf`, ...), the seat positions (`seat2.py`) and the passengers'
 //! (`passenger1.kp3`), with units and descriptions, and the field of [`PlantParams`] each one
-//! is. The FMU's variable table and the analytic loop statistics of design studies
-//! (`fmu-controller`'s `loop-statistics`) both read them here.
+//! is. The tables are the `#[derive(Parameters)]` constants of the parameter structs
+//! ([`VehicleParams`], [`Seat`], [`PassengerParams`]), declared on their fields. The FMU's
+//! variable table and the analytic loop statistics of design studies (`fmu-controller`'s
+//! `loop-statistics`) both read them here.
 
-use crate::PlantParams;
+use crate::{PassengerParams, PlantParams, Seat, VehicleParams};
 
 /// A scalar parameter of [`PlantParams`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Param {
     /// Vehicle parameter by position in [`VEHICLE_PARAMS`].
     Vehicle(usize),
-    /// Seat `k` (0-based) position: 0 px, 1 py, 2 pz.
+    /// Seat `k` (0-based) position by position in [`SEAT_PARAMS`]: 0 px, 1 py, 2 pz.
     SeatPos(usize, usize),
-    /// Passenger of seat `k`: a field of [`PASSENGER_FIELDS`].
-    Passenger(usize, PassengerField),
+    /// Passenger of seat `k` (0-based): the field by position in [`PASSENGER_PARAMS`].
+    Passenger(usize, usize),
 }
 
-/// The scalar fields of a passenger.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PassengerField {
-    Mb,
-    Mh,
-    Kp(usize),
-    Cp(usize),
-    R(usize),
-    Ihr,
-    Ihp,
-}
-
-/// Vehicle parameters: (name, unit, description, accessor).
-pub type VehicleField = (
+/// A real parameter of a `T` as `#[derive(Parameters)]` declares it: (name, unit,
+/// description, accessor).
+pub type Field<T> = (
     &'static str,
     &'static str,
     &'static str,
-    fn(&mut PlantParams) -> &mut f64,
+    fn(&mut T) -> &mut f64,
 );
 
-pub const VEHICLE_PARAMS: [VehicleField; 16] = [
-    ("Mb", "kg", "Sprung (body) mass (Table 1)", |p| {
-        &mut p.vehicle.mb
-    }),
-    ("Ir", "kg.m2", "Body roll inertia (Table 1)", |p| {
-        &mut p.vehicle.ir
-    }),
-    ("Ip", "kg.m2", "Body pitch inertia (Table 1)", |p| {
-        &mut p.vehicle.ip
-    }),
-    ("Mt", "kg", "Unsprung mass of each wheel (Table 1)", |p| {
-        &mut p.vehicle.mt
-    }),
-    ("Kf", "N/m", "Front suspension spring (Table 1)", |p| {
-        &mut p.vehicle.kf
-    }),
-    ("Kr", "N/m", "Rear suspension spring (Table 1)", |p| {
-        &mut p.vehicle.kr
-    }),
-    ("Kt", "N/m", "Tire stiffness (Table 1)", |p| {
-        &mut p.vehicle.kt
-    }),
-    (
-        "Cf",
-        "N.s/m",
-        "Front passive damper (not in the paper; see MODEL.md)",
-        |p| &mut p.vehicle.cf,
-    ),
-    (
-        "Cr",
-        "N.s/m",
-        "Rear passive damper (not in the paper; see MODEL.md)",
-        |p| &mut p.vehicle.cr,
-    ),
-    ("Lf", "m", "Distance CoG to front axle (Table 1)", |p| {
-        &mut p.vehicle.lf
-    }),
-    ("Lr", "m", "Distance CoG to rear axle (Table 1)", |p| {
-        &mut p.vehicle.lr
-    }),
-    ("Tf", "m", "Front track (Table 1)", |p| &mut p.vehicle.tf),
-    ("Tr", "m", "Rear track (Table 1)", |p| &mut p.vehicle.tr),
-    ("Hr", "m", "Roll centre to CoG distance (Table 1)", |p| {
-        &mut p.vehicle.hr
-    }),
-    ("Hp", "m", "Pitch centre to CoG distance (Table 1)", |p| {
-        &mut p.vehicle.hp
-    }),
-    ("g", "m/s2", "Gravitational acceleration (eqs 2, 3)", |p| {
-        &mut p.vehicle.g
-    }),
-];
+/// The vehicle's parameters (`Mb`, `Kf`, ...), in the order of the FMU's value references.
+pub const VEHICLE_PARAMS: &[Field<VehicleParams>] = &VehicleParams::PARAMETERS;
 
-/// Passenger fields: (suffix, unit, description, field).
-pub const PASSENGER_FIELDS: [(&str, &str, &str, PassengerField); 22] = [
-    ("mb", "kg", "Trunk (body) mass", PassengerField::Mb),
-    ("mh", "kg", "Head mass", PassengerField::Mh),
-    (
-        "kp1",
-        "N/m",
-        "Trunk-head vertical spring",
-        PassengerField::Kp(0),
-    ),
-    ("kp2", "N.m/rad", "Head pitch spring", PassengerField::Kp(1)),
-    (
-        "kp3",
-        "N/m",
-        "Seat-trunk vertical spring",
-        PassengerField::Kp(2),
-    ),
-    (
-        "kp4",
-        "N/m",
-        "Seat-trunk longitudinal spring (each of two)",
-        PassengerField::Kp(3),
-    ),
-    (
-        "kp5",
-        "N/m",
-        "Seat-trunk lateral spring (each of two)",
-        PassengerField::Kp(4),
-    ),
-    ("kp6", "N.m/rad", "Head roll spring", PassengerField::Kp(5)),
-    (
-        "cp1",
-        "N.s/m",
-        "Trunk-head vertical damper",
-        PassengerField::Cp(0),
-    ),
-    (
-        "cp2",
-        "N.m.s/rad",
-        "Head pitch damper",
-        PassengerField::Cp(1),
-    ),
-    (
-        "cp3",
-        "N.s/m",
-        "Seat-trunk vertical damper",
-        PassengerField::Cp(2),
-    ),
-    (
-        "cp4",
-        "N.s/m",
-        "Seat-trunk longitudinal damper (each of two)",
-        PassengerField::Cp(3),
-    ),
-    (
-        "cp5",
-        "N.s/m",
-        "Seat-trunk lateral damper (each of two)",
-        PassengerField::Cp(4),
-    ),
-    (
-        "cp6",
-        "N.m.s/rad",
-        "Head roll damper",
-        PassengerField::Cp(5),
-    ),
-    ("r1", "m", "Lever arm r1 (head roll)", PassengerField::R(0)),
-    ("r2", "m", "Lever arm r2 (head pitch)", PassengerField::R(1)),
-    ("r3", "m", "Lever arm r3", PassengerField::R(2)),
-    ("r4", "m", "Lever arm r4", PassengerField::R(3)),
-    ("r5", "m", "Lever arm r5", PassengerField::R(4)),
-    (
-        "r6",
-        "m",
-        "Lever arm r6 (not used by eqs 7-12)",
-        PassengerField::R(5),
-    ),
-    ("Ihr", "kg.m2", "Head roll inertia", PassengerField::Ihr),
-    ("Ihp", "kg.m2", "Head pitch inertia", PassengerField::Ihp),
-];
+/// A seat's positions (`px`, `py`, `pz`; the FMU's `seatN.px`), in that order.
+pub const SEAT_PARAMS: &[Field<Seat>] = &Seat::PARAMETERS;
+
+/// A passenger's parameters (`mb`, ..., `kp1`, ...; the FMU's `passengerN.kp1`), in order.
+pub const PASSENGER_PARAMS: &[Field<PassengerParams>] = &PassengerParams::PARAMETERS;
 
 /// The f64 a parameter binding refers to; `None` for an index out of range (a vehicle
-/// parameter beyond [`VEHICLE_PARAMS`], a seat beyond 4, an axis beyond 3, a passenger
-/// spring, damper or lever beyond 6): every index is checked, none is clamped.
+/// parameter beyond [`VEHICLE_PARAMS`], a seat beyond 4, an axis beyond 3, a passenger field
+/// beyond [`PASSENGER_PARAMS`]): every index is checked, none is clamped.
 pub fn param_mut(p: &mut PlantParams, which: Param) -> Option<&mut f64> {
     match which {
-        Param::Vehicle(i) => VEHICLE_PARAMS.get(i).map(|v| (v.3)(p)),
+        Param::Vehicle(i) => VEHICLE_PARAMS.get(i).map(|f| (f.3)(&mut p.vehicle)),
         Param::SeatPos(k, a) => {
             let s = p.seats.get_mut(k)?;
-            match a {
-                0 => Some(&mut s.px),
-                1 => Some(&mut s.py),
-                2 => Some(&mut s.pz),
-                _ => None,
-            }
+            SEAT_PARAMS.get(a).map(|f| (f.3)(s))
         }
-        Param::Passenger(k, f) => {
+        Param::Passenger(k, i) => {
             let q = &mut p.seats.get_mut(k)?.passenger;
-            match f {
-                PassengerField::Mb => Some(&mut q.mb),
-                PassengerField::Mh => Some(&mut q.mh),
-                PassengerField::Kp(i) => q.kp.get_mut(i),
-                PassengerField::Cp(i) => q.cp.get_mut(i),
-                PassengerField::R(i) => q.r.get_mut(i),
-                PassengerField::Ihr => Some(&mut q.ihr),
-                PassengerField::Ihp => Some(&mut q.ihp),
-            }
+            PASSENGER_PARAMS.get(i).map(|f| (f.3)(q))
         }
     }
 }
-
-/// The seat-position axes in their order (`seatN.px`, `.py`, `.pz`).
-pub const SEAT_AXES: [&str; 3] = ["px", "py", "pz"];
 
 impl Param {
     /// The parameter named `name` as the plant FMU names it (`Mb`, `seat2.py`,
@@ -217,12 +67,12 @@ impl Param {
             (1..=4).contains(&k).then(|| k - 1)
         };
         if let Some(k) = seat("seat") {
-            let a = SEAT_AXES.iter().position(|x| *x == field)?;
+            let a = SEAT_PARAMS.iter().position(|x| x.0 == field)?;
             return Some(Param::SeatPos(k, a));
         }
         let k = seat("passenger")?;
-        let f = PASSENGER_FIELDS.iter().find(|p| p.0 == field)?;
-        Some(Param::Passenger(k, f.3))
+        let i = PASSENGER_PARAMS.iter().position(|p| p.0 == field)?;
+        Some(Param::Passenger(k, i))
     }
 
     /// The name of the parameter (the inverse of [`Param::parse`]).
@@ -232,13 +82,10 @@ impl Param {
                 .get(i)
                 .map_or_else(|| format!("vehicle{i}"), |v| v.0.to_string()),
             Param::SeatPos(k, a) => {
-                format!("seat{}.{}", k + 1, SEAT_AXES.get(a).copied().unwrap_or("?"))
+                format!("seat{}.{}", k + 1, SEAT_PARAMS.get(a).map_or("?", |f| f.0))
             }
-            Param::Passenger(k, f) => {
-                let suffix = PASSENGER_FIELDS
-                    .iter()
-                    .find(|p| p.3 == f)
-                    .map_or("?", |p| p.0);
+            Param::Passenger(k, i) => {
+                let suffix = PASSENGER_PARAMS.get(i).map_or("?", |p| p.0);
                 format!("passenger{}.{suffix}", k + 1)
             }
         }
@@ -262,7 +109,7 @@ mod tests {
         let mut all: Vec<Param> = (0..VEHICLE_PARAMS.len()).map(Param::Vehicle).collect();
         for k in 0..4 {
             all.extend((0..3).map(|a| Param::SeatPos(k, a)));
-            all.extend(PASSENGER_FIELDS.iter().map(|f| Param::Passenger(k, f.3)));
+            all.extend((0..PASSENGER_PARAMS.len()).map(|i| Param::Passenger(k, i)));
         }
         assert_eq!(all.len(), 16 + 4 * (3 + 22));
         let mut q = PlantParams::default();
@@ -274,9 +121,9 @@ mod tests {
             Param::Vehicle(16),
             Param::SeatPos(4, 0),
             Param::SeatPos(0, 3),
-            Param::Passenger(4, PassengerField::Mb),
-            Param::Passenger(0, PassengerField::Kp(6)),
-            Param::Passenger(0, PassengerField::R(99)),
+            Param::Passenger(4, 0),
+            Param::Passenger(0, 22),
+            Param::Passenger(0, 99),
         ] {
             assert!(param_mut(&mut q, p).is_none(), "{p:?}");
         }
@@ -294,6 +141,36 @@ mod tests {
         ] {
             assert_eq!(Param::parse(bad), None, "{bad}");
         }
+    }
+
+    /// The FMU's value references follow these tables: their order is fixed.
+    #[test]
+    fn the_tables_keep_their_order() {
+        let names = |t: &[&str]| t.join(" ");
+        let v: Vec<&str> = VEHICLE_PARAMS.iter().map(|f| f.0).collect();
+        assert_eq!(names(&v), "Mb Ir Ip Mt Kf Kr Kt Cf Cr Lf Lr Tf Tr Hr Hp g");
+        let s: Vec<&str> = SEAT_PARAMS.iter().map(|f| f.0).collect();
+        assert_eq!(names(&s), "px py pz");
+        let p: Vec<&str> = PASSENGER_PARAMS.iter().map(|f| f.0).collect();
+        assert_eq!(
+            names(&p),
+            "mb mh kp1 kp2 kp3 kp4 kp5 kp6 cp1 cp2 cp3 cp4 cp5 cp6 r1 r2 r3 r4 r5 r6 Ihr Ihp"
+        );
+        // each accessor is its own field: writing through one changes only that field
+        let base = PlantParams::default();
+        for (i, f) in PASSENGER_PARAMS.iter().enumerate() {
+            let mut q = base;
+            *(f.3)(&mut q.seats[0].passenger) = -1.0;
+            let changed = (0..PASSENGER_PARAMS.len())
+                .filter(|&j| {
+                    param_mut(&mut q, Param::Passenger(0, j)).map(|x| *x)
+                        != param_mut(&mut base.clone(), Param::Passenger(0, j)).map(|x| *x)
+                })
+                .collect::<Vec<_>>();
+            assert_eq!(changed, [i], "{}", f.0);
+        }
+        assert_eq!(PASSENGER_PARAMS[3].1, "N.m/rad"); // kp2
+        assert_eq!(PASSENGER_PARAMS[9].2, "Head pitch damper"); // cp2
     }
 
     #[test]

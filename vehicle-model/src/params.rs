@@ -1,43 +1,111 @@
 //! Parameters of the vehicle–passenger plant (paper Tables 1, 2 and 4, corrected as MODEL.md says).
 
 use crate::error::ModelError;
+use fmi_derive::Parameters;
 
 /// Vehicle parameters (paper Table 1 plus the passive dampers `Cf`, `Cr` and `g`).
 ///
 /// FMU-style names in brackets are the names used in validation errors.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// The fields are in the order of the FMU's parameters (`#[param]`: their FMU names, units
+/// and descriptions, [`VehicleParams::PARAMETERS`]).
+#[derive(Debug, Clone, Copy, PartialEq, Parameters)]
 pub struct VehicleParams {
     /// Sprung (body) mass [kg] (`Mb`).
+    #[param(name = "Mb", unit = "kg", description = "Sprung (body) mass (Table 1)")]
     pub mb: f64,
-    /// Unsprung mass of each wheel [kg] (`Mt`).
-    pub mt: f64,
     /// Body roll inertia [kg m²] (`Ir`).
+    #[param(
+        name = "Ir",
+        unit = "kg.m2",
+        description = "Body roll inertia (Table 1)"
+    )]
     pub ir: f64,
     /// Body pitch inertia [kg m²] (`Ip`).
+    #[param(
+        name = "Ip",
+        unit = "kg.m2",
+        description = "Body pitch inertia (Table 1)"
+    )]
     pub ip: f64,
+    /// Unsprung mass of each wheel [kg] (`Mt`).
+    #[param(
+        name = "Mt",
+        unit = "kg",
+        description = "Unsprung mass of each wheel (Table 1)"
+    )]
+    pub mt: f64,
     /// Front suspension spring [N/m] (`Kf`).
+    #[param(
+        name = "Kf",
+        unit = "N/m",
+        description = "Front suspension spring (Table 1)"
+    )]
     pub kf: f64,
     /// Rear suspension spring [N/m] (`Kr`).
+    #[param(
+        name = "Kr",
+        unit = "N/m",
+        description = "Rear suspension spring (Table 1)"
+    )]
     pub kr: f64,
     /// Tire stiffness [N/m] (`Kt`).
+    #[param(name = "Kt", unit = "N/m", description = "Tire stiffness (Table 1)")]
     pub kt: f64,
     /// Front passive damper [N s/m] (`Cf`); not in the paper, default 2000 (MODEL.md).
+    #[param(
+        name = "Cf",
+        unit = "N.s/m",
+        description = "Front passive damper (not in the paper; see MODEL.md)"
+    )]
     pub cf: f64,
     /// Rear passive damper [N s/m] (`Cr`); not in the paper, default 2000 (MODEL.md).
+    #[param(
+        name = "Cr",
+        unit = "N.s/m",
+        description = "Rear passive damper (not in the paper; see MODEL.md)"
+    )]
     pub cr: f64,
     /// Distance CoG – front axle [m] (`Lf`).
+    #[param(
+        name = "Lf",
+        unit = "m",
+        description = "Distance CoG to front axle (Table 1)"
+    )]
     pub lf: f64,
     /// Distance CoG – rear axle [m] (`Lr`).
+    #[param(
+        name = "Lr",
+        unit = "m",
+        description = "Distance CoG to rear axle (Table 1)"
+    )]
     pub lr: f64,
     /// Front track [m] (`Tf`).
+    #[param(name = "Tf", unit = "m", description = "Front track (Table 1)")]
     pub tf: f64,
     /// Rear track [m] (`Tr`).
+    #[param(name = "Tr", unit = "m", description = "Rear track (Table 1)")]
     pub tr: f64,
     /// Roll centre – CoG distance [m] (`Hr`).
+    #[param(
+        name = "Hr",
+        unit = "m",
+        description = "Roll centre to CoG distance (Table 1)"
+    )]
     pub hr: f64,
     /// Pitch centre – CoG distance [m] (`Hp`).
+    #[param(
+        name = "Hp",
+        unit = "m",
+        description = "Pitch centre to CoG distance (Table 1)"
+    )]
     pub hp: f64,
     /// Gravitational acceleration [m/s²] (`g`); only enters the roll/pitch terms of eqs (2), (3).
+    #[param(
+        name = "g",
+        unit = "m/s2",
+        description = "Gravitational acceleration (eqs 2, 3)"
+    )]
     pub g: f64,
 }
 
@@ -70,21 +138,64 @@ impl Default for VehicleParams {
 /// Units: `kp[1]`, `kp[5]` in N m/rad, the others in N/m; `cp[1]`, `cp[5]` in N m s/rad,
 /// the others in N s/m; `r` in m. `r[5]` (r6) appears in Table 2 but in none of the
 /// equations (7)–(13); it is kept (and validated) for completeness.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// `#[param]`: the FMU's names (`passengerN.` + name), units and descriptions of the fields,
+/// [`PassengerParams::PARAMETERS`].
+#[derive(Debug, Clone, Copy, PartialEq, Parameters)]
 pub struct PassengerParams {
     /// Trunk ("body") mass [kg] (`passengerN.mb`).
+    #[param(unit = "kg", description = "Trunk (body) mass")]
     pub mb: f64,
     /// Head mass [kg] (`passengerN.mh`).
+    #[param(unit = "kg", description = "Head mass")]
     pub mh: f64,
     /// Springs kp1..kp6 (`passengerN.kp1` ..).
+    #[param(
+        name = "kp{n}",
+        units = ["N/m", "N.m/rad", "N/m", "N/m", "N/m", "N.m/rad"],
+        descriptions = [
+            "Trunk-head vertical spring",
+            "Head pitch spring",
+            "Seat-trunk vertical spring",
+            "Seat-trunk longitudinal spring (each of two)",
+            "Seat-trunk lateral spring (each of two)",
+            "Head roll spring",
+        ]
+    )]
     pub kp: [f64; 6],
     /// Dampers cp1..cp6 (`passengerN.cp1` ..).
+    #[param(
+        name = "cp{n}",
+        units = ["N.s/m", "N.m.s/rad", "N.s/m", "N.s/m", "N.s/m", "N.m.s/rad"],
+        descriptions = [
+            "Trunk-head vertical damper",
+            "Head pitch damper",
+            "Seat-trunk vertical damper",
+            "Seat-trunk longitudinal damper (each of two)",
+            "Seat-trunk lateral damper (each of two)",
+            "Head roll damper",
+        ]
+    )]
     pub cp: [f64; 6],
     /// Lever arms r1..r6 [m] (`passengerN.r1` ..).
+    #[param(
+        name = "r{n}",
+        unit = "m",
+        descriptions = [
+            "Lever arm r1 (head roll)",
+            "Lever arm r2 (head pitch)",
+            "Lever arm r3",
+            "Lever arm r4",
+            "Lever arm r5",
+            "Lever arm r6 (not used by eqs 7-12)",
+        ]
+    )]
     pub r: [f64; 6],
     /// Head roll inertia [kg m²] (`passengerN.Ihr`).
+    #[param(name = "Ihr", unit = "kg.m2", description = "Head roll inertia")]
     pub ihr: f64,
     /// Head pitch inertia [kg m²] (`passengerN.Ihp`).
+    #[param(name = "Ihp", unit = "kg.m2", description = "Head pitch inertia")]
     pub ihp: f64,
 }
 
@@ -152,13 +263,25 @@ impl Subject {
 /// Positions [m]: `px` forward, `py` to the left, `pz` up (Table 1: front seats
 /// px = 0.04, py = ±0.4, pz = −0.045). Seat motion, eq (14):
 /// `x_p = (Hp + pz) θ`, `y_p = −(Hr + pz) φ`, `z_p = zcg + py φ − px θ`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// `#[param]`: the FMU's names (`seatN.` + name), units and descriptions (after "Seat N
+/// (front-left)") of the positions, [`Seat::PARAMETERS`].
+#[derive(Debug, Clone, Copy, PartialEq, Parameters)]
 pub struct Seat {
     /// Longitudinal position [m] (`seatN.px`).
+    #[param(
+        unit = "m",
+        description = "longitudinal (forward) position relative to the CoG"
+    )]
     pub px: f64,
     /// Lateral position [m] (`seatN.py`), positive to the left (seat 1 is front-left).
+    #[param(
+        unit = "m",
+        description = "lateral (to the left) position relative to the CoG"
+    )]
     pub py: f64,
     /// Vertical position [m] (`seatN.pz`).
+    #[param(unit = "m", description = "vertical (up) position relative to the CoG")]
     pub pz: f64,
     /// Whether a passenger sits there (`seatN.occupied`). Only occupied seats get states.
     pub occupied: bool,
