@@ -14,7 +14,7 @@
 #![allow(clippy::missing_safety_doc)] // one contract for all: see the module docs
 
 use crate::ffi::*;
-use crate::instance::{Failure, Instance, Interface};
+use crate::instance::{Failure, Instance, Interface, Standard};
 use crate::log::Log;
 use crate::model::{FmuModel, InstanceContext};
 use std::ffi::{c_char, c_int, CStr};
@@ -200,7 +200,14 @@ pub unsafe fn instantiate<M: FmuModel + Clone>(
             visible: visible != 0,
         };
         let report = || Log::new(fns.logger, fns.componentEnvironment, name, true);
-        create::<M>("fmi2Instantiate", ctx, log, interface, report)
+        create::<M>(
+            "fmi2Instantiate",
+            ctx,
+            log,
+            interface,
+            Standard::Fmi2,
+            report,
+        )
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
@@ -214,13 +221,15 @@ pub(crate) fn create<M: FmuModel + Clone>(
     ctx: InstanceContext,
     log: Log,
     interface: Interface,
+    standard: Standard,
     report: impl FnOnce() -> Log,
 ) -> fmi2Component {
     if let Err(e) = &ctx.resource_dir {
         log.info(&format!("{fname}: {e}"));
     }
     match Instance::<M>::new(ctx, log, interface) {
-        Ok(inst) => {
+        Ok(mut inst) => {
+            inst.set_standard(standard);
             let b = Box::new(Component {
                 magic: magic::<M>(),
                 inner: Mutex::new(inst),

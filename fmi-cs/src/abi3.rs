@@ -23,7 +23,7 @@
 use crate::abi::{self, opt_str, run, slice, slice_mut};
 use crate::describe3::time_vr;
 use crate::ffi::*;
-use crate::instance::{Failure, Interface};
+use crate::instance::{Failure, Interface, Standard};
 use crate::log::Log;
 use crate::model::{FmuModel, InstanceContext};
 use crate::spec::Kind;
@@ -109,7 +109,7 @@ unsafe fn instantiate<M: FmuModel + Clone>(
             visible: visible != 0,
         };
         let report = || Log::new_fmi3(callback, env, name, true);
-        abi::create::<M>(fname, ctx, log, interface, report)
+        abi::create::<M>(fname, ctx, log, interface, Standard::Fmi3, report)
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
@@ -777,11 +777,11 @@ pub unsafe fn get_number_of<M: FmuModel + Clone>(
     states: bool,
     n: *mut usize,
 ) -> fmi3Status {
-    st(run::<M>(c, fname, |_| {
+    st(run::<M>(c, fname, |i| {
         if n.is_null() {
             return Err(Failure::Error("the output pointer is NULL".into()));
         }
-        *n = if states { M::spec().states().len() } else { 0 };
+        *n = i.number_of(states)?;
         Ok(fmi2Status::fmi2OK)
     }))
 }

@@ -90,6 +90,70 @@
 //!
 //! Value references are positions in the table, so fields are appended, never reordered, to
 //! keep the references of earlier versions.
+//!
+//! ## Declarations the derive refuses (at compile time)
+//!
+//! A variable without causality:
+//! ```compile_fail
+//! #[derive(fmi_cs::FmiVariables)]
+//! struct V {
+//!     #[variable(unit = "m", start = 0.0)]
+//!     x: f64,
+//! }
+//! ```
+//! A start value on a calculated variable (FMI 2.0 section 2.2.7), or none on an input:
+//! ```compile_fail
+//! #[derive(fmi_cs::FmiVariables)]
+//! struct V {
+//!     #[variable(causality = output, start = 1.0)]
+//!     y: f64,
+//! }
+//! ```
+//! ```compile_fail
+//! #[derive(fmi_cs::FmiVariables)]
+//! struct V {
+//!     #[variable(causality = input)]
+//!     u: f64,
+//! }
+//! ```
+//! A field type that is no FMI type, a field that is not declared, an unknown key, a unit
+//! on an integer, `depends_on` naming no field:
+//! ```compile_fail
+//! #[derive(fmi_cs::FmiVariables)]
+//! struct V {
+//!     #[variable(causality = parameter, start = 1)]
+//!     n: u64,
+//! }
+//! ```
+//! ```compile_fail
+//! #[derive(fmi_cs::FmiVariables)]
+//! struct V {
+//!     #[variable(causality = parameter, start = 1.0)]
+//!     k: f64,
+//!     scratch: f64,
+//! }
+//! ```
+//! ```compile_fail
+//! #[derive(fmi_cs::FmiVariables)]
+//! struct V {
+//!     #[variable(causality = parameter, start = 1.0, units = "m")]
+//!     k: f64,
+//! }
+//! ```
+//! ```compile_fail
+//! #[derive(fmi_cs::FmiVariables)]
+//! struct V {
+//!     #[variable(causality = parameter, start = 1, unit = "m")]
+//!     n: i32,
+//! }
+//! ```
+//! ```compile_fail
+//! #[derive(fmi_cs::FmiVariables)]
+//! struct V {
+//!     #[variable(causality = output, depends_on = [nothing])]
+//!     y: f64,
+//! }
+//! ```
 
 use crate::model::ModelError;
 use crate::spec::Variable;

@@ -217,7 +217,8 @@ pub fn generate_xml3<B>(spec: &ModelSpec<B>, token: &str) -> String {
             x,
             "    <Category name=\"{}\" description=\"{}\"/>",
             esc(n),
-            esc(d)
+            // the status names of the FMI 3.0 API (fmi3Error, ...)
+            esc(&d.replace("fmi2", "fmi3"))
         );
     }
     let _ = writeln!(x, "  </LogCategories>");

@@ -42,6 +42,14 @@ impl Interface {
     }
 }
 
+/// The standard whose C API an instance was created through: the state machines of FMI 2.0
+/// and 3.0 differ in a few functions (see [`Instance::set_standard`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
 /// The states of the FMI 2.0 state machines: a synchronous co-simulation slave's
 /// (section 4.2.4) and a Model Exchange FMU's (section 3.2.3, *eventMode* and
 /// *continuousTimeMode*).
@@ -70,6 +78,23 @@ impl State {
             State::Fatal => "fatal",
             State::EventMode => "eventMode",
             State::ContinuousTimeMode => "continuousTimeMode",
+        }
+    }
+
+    /// The state's name in FMI 3.0 (sections 2.3, 3.2, 4.2): *Step Mode* for FMI 2.0's
+    /// stepComplete and stepFailed, *Terminated* for its error state (2.3.1: after `fmi3Error`
+    /// the FMU is in Terminated, from which an FMU state can be restored).
+    fn name3(self) -> &'static str {
+        match self {
+            State::Instantiated => "Instantiated",
+            State::InitializationMode => "Initialization Mode",
+            State::StepComplete => "Step Mode",
+            State::StepFailed => "Step Mode",
+            State::Terminated => "Terminated",
+            State::Error => "Terminated",
+            State::Fatal => "fatal",
+            State::EventMode => "Event Mode",
+            State::ContinuousTimeMode => "Continuous-Time Mode",
         }
     }
 
@@ -140,6 +165,20 @@ const ME_STATES_GET: &[State] = &[
 ];
 /// Model Exchange: where the derivatives may be read (`fmi2GetDerivatives`).
 const ME_DERIVATIVES_GET: &[State] = &[EventMode, ContinuousTimeMode, Terminated, Error];
+/// FMI 3.0 Model Exchange: where the states, derivatives, nominals and event indicators may
+/// be read (sections 2.3.3 to 2.3.8, 3.2.1: Initialization, Event, Continuous-Time Mode,
+/// Terminated).
+const ME3_GET: &[State] = &[
+    InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+    Error,
+];
+/// FMI 3.0: where `fmi3GetNumberOfContinuousStates`/`…EventIndicators` may be called
+/// (sections 2.3.2 and 2.3.5: Instantiated and Event Mode, where a structural change could
+/// have changed them).
+const ME3_NUMBER_OF: &[State] = &[Instantiated, EventMode];
 /// Model Exchange: where the nominals may be read.
 const ME_NOMINALS_GET: &[State] = &[
     Instantiated,
@@ -183,6 +222,7 @@ pub struct Instance<M: FmuModel + Clone> {
     ctx: InstanceContext,
     model: M,
     interface: Interface,
+    standard: Standard,
     state: State,
     time: f64,
     experiment: Experiment,
@@ -198,6 +238,7 @@ impl<M: FmuModel + Clone> Instance<M> {
             ctx,
             model,
             interface,
+            standard: Standard::Fmi2,
             state: Instantiated,
             time: 0.0,
             experiment: Experiment {
@@ -215,6 +256,24 @@ impl<M: FmuModel + Clone> Instance<M> {
 
     pub fn interface(&self) -> Interface {
         self.interface
+    }
+
+    /// Makes this an instance of the FMI 3.0 API (created by `fmi3Instantiate…`). The
+    /// differences from FMI 2.0's state machines (FMI 3.0.1 sections 2.3, 3.2.1): values with
+    /// a start value may be read in Instantiated; Model Exchange enters Event Mode only from
+    /// Continuous-Time Mode, sets the time only there and not before the start time, reads
+    /// derivatives and nominals from Initialization Mode on (nominals not in Instantiated),
+    /// and the numbers of states and event indicators are Model Exchange functions of
+    /// Instantiated and Event Mode; messages use FMI 3.0's state names.
+    pub fn set_standard(&mut self, standard: Standard) {
+        self.standard = standard;
+    }
+
+    fn state_name(&self, s: State) -> &'static str {
+        match self.standard {
+            Standard::Fmi2 => s.name(),
+            Standard::Fmi3 => s.name3(),
+        }
     }
 
     /// Fails unless this instance was created for `interface` (the interface of the function
@@ -276,10 +335,11 @@ impl<M: FmuModel + Clone> Instance<M> {
         if allowed.contains(&self.state) {
             Ok(())
         } else {
-            let names: Vec<&str> = allowed.iter().map(|s| s.name()).collect();
+            let mut names: Vec<&str> = allowed.iter().map(|s| self.state_name(*s)).collect();
+            names.dedup();
             err(format!(
                 "not allowed in state '{}' (allowed in: {})",
-                self.state.name(),
+                self.state_name(self.state),
                 names.join(", ")
             ))
         }
@@ -332,7 +392,7 @@ impl<M: FmuModel + Clone> Instance<M> {
                 v.name,
                 v.causality,
                 v.variability,
-                self.state.name()
+                self.state_name(self.state)
             ))
         }
     }
@@ -430,9 +490,23 @@ impl<M: FmuModel + Clone> Instance<M> {
         ty: BaseType,
         get: fn(&mut M, M::Binding) -> Result<T, ModelError>,
     ) -> Res<fmi2Status> {
-        self.require(GET_STATES)?;
+        // FMI 3.0 section 2.3.2: in Instantiated the variables with a start value can be read
+        let start_values = self.standard == Standard::Fmi3 && self.state == Instantiated;
+        if !start_values {
+            self.require(GET_STATES)?;
+        }
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
             let v = self.var(*vr, ty)?;
+            if start_values
+                && !(matches!(v.initial, Some(Initial::Exact) | Some(Initial::Approx))
+                    || v.causality == Causality::Input)
+            {
+                return err(format!(
+                    "variable '{}' has no start value, so it cannot be read in state '{}'",
+                    v.name,
+                    self.state_name(self.state)
+                ));
+            }
             *o = get(&mut self.model, v.binding).map_err(|m| named(v, m))?;
         }
         Ok(fmi2Status::fmi2OK)
@@ -788,8 +862,16 @@ impl<M: FmuModel + Clone> Instance<M> {
 
     /// `fmi2EnterEventMode`.
     pub fn enter_event_mode(&mut self) -> Res<fmi2Status> {
+        if self.standard == Standard::Fmi3 && self.interface == Interface::CoSimulation {
+            return err(
+                "co-simulation without event mode (eventModeUsed = false; the FMUs declare hasEventMode = false) has no Event Mode",
+            );
+        }
         self.require_interface(Interface::ModelExchange)?;
-        self.require(&[EventMode, ContinuousTimeMode])?;
+        match self.standard {
+            Standard::Fmi2 => self.require(&[EventMode, ContinuousTimeMode])?,
+            Standard::Fmi3 => self.require(&[ContinuousTimeMode])?,
+        }
         self.model.enter_event_mode(self.time)?;
         self.state = EventMode;
         Ok(fmi2Status::fmi2OK)
@@ -830,9 +912,19 @@ impl<M: FmuModel + Clone> Instance<M> {
     /// `fmi2SetTime`.
     pub fn set_time(&mut self, t: f64) -> Res<fmi2Status> {
         self.require_interface(Interface::ModelExchange)?;
-        self.require(&[EventMode, ContinuousTimeMode])?;
+        match self.standard {
+            Standard::Fmi2 => self.require(&[EventMode, ContinuousTimeMode])?,
+            Standard::Fmi3 => self.require(&[ContinuousTimeMode])?,
+        }
         if !t.is_finite() {
             return err(format!("time {t} is not finite"));
+        }
+        // FMI 3.0 section 3.2.1: time >= startTime
+        if self.standard == Standard::Fmi3 && t < self.experiment.start_time {
+            return err(format!(
+                "time {t} is before startTime {}",
+                self.experiment.start_time
+            ));
         }
         self.time = t;
         self.model.set_time(t);
@@ -871,7 +963,10 @@ impl<M: FmuModel + Clone> Instance<M> {
     /// retry with a smaller step).
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Res<fmi2Status> {
         self.require_interface(Interface::ModelExchange)?;
-        self.require(ME_DERIVATIVES_GET)?;
+        self.require(match self.standard {
+            Standard::Fmi2 => ME_DERIVATIVES_GET,
+            Standard::Fmi3 => ME3_GET,
+        })?;
         self.require_states_len(dx.len(), "derivatives")?;
         if !dx.is_empty() {
             self.model.derivatives(dx)?;
@@ -887,7 +982,10 @@ impl<M: FmuModel + Clone> Instance<M> {
     /// `fmi2GetNominalsOfContinuousStates`.
     pub fn get_nominals(&mut self, out: &mut [f64]) -> Res<fmi2Status> {
         self.require_interface(Interface::ModelExchange)?;
-        self.require(ME_NOMINALS_GET)?;
+        self.require(match self.standard {
+            Standard::Fmi2 => ME_NOMINALS_GET,
+            Standard::Fmi3 => ME3_GET,
+        })?;
         self.require_states_len(out.len(), "x_nominal")?;
         if !out.is_empty() {
             self.model.nominals(out)?;
@@ -905,5 +1003,13 @@ impl<M: FmuModel + Clone> Instance<M> {
             ));
         }
         Ok(fmi2Status::fmi2OK)
+    }
+
+    /// `fmi3GetNumberOfContinuousStates` (`states`) and `fmi3GetNumberOfEventIndicators`
+    /// (this layer's models have none).
+    pub fn number_of(&mut self, states: bool) -> Res<usize> {
+        self.require_interface(Interface::ModelExchange)?;
+        self.require(ME3_NUMBER_OF)?;
+        Ok(if states { M::spec().states().len() } else { 0 })
     }
 }

@@ -228,56 +228,26 @@ fn parse_var_attr(attr: &syn::Attribute, out: &mut VarAttr) -> syn::Result<()> {
     })
 }
 
-fn causality_variant(id: &Ident) -> syn::Result<Ident> {
-    let v = match id.to_string().as_str() {
-        "parameter" | "Parameter" => "Parameter",
-        "calculated_parameter" | "calculatedParameter" | "CalculatedParameter" => {
-            "CalculatedParameter"
-        }
-        "input" | "Input" => "Input",
-        "output" | "Output" => "Output",
-        "local" | "Local" => "Local",
-        _ => {
-            return Err(Error::new(
-                id.span(),
-                "causality: parameter, calculated_parameter, input, output or local",
-            ))
-        }
-    };
-    Ok(Ident::new(v, id.span()))
+/// The variant of `Causality`, `Variability` or `Initial` an attribute value names, in
+/// snake_case (`calculated_parameter`), the XML's camelCase or as the variant itself.
+fn variant(id: &Ident, what: &str, variants: &[&str]) -> syn::Result<Ident> {
+    let flat = id.to_string().replace('_', "").to_lowercase();
+    variants
+        .iter()
+        .find(|v| v.to_lowercase() == flat)
+        .map(|v| Ident::new(v, id.span()))
+        .ok_or_else(|| Error::new(id.span(), format!("{what}: one of {}", variants.join(", "))))
 }
 
-fn variability_variant(id: &Ident) -> syn::Result<Ident> {
-    let v = match id.to_string().as_str() {
-        "constant" | "Constant" => "Constant",
-        "fixed" | "Fixed" => "Fixed",
-        "tunable" | "Tunable" => "Tunable",
-        "discrete" | "Discrete" => "Discrete",
-        "continuous" | "Continuous" => "Continuous",
-        _ => {
-            return Err(Error::new(
-                id.span(),
-                "variability: constant, fixed, tunable, discrete or continuous",
-            ))
-        }
-    };
-    Ok(Ident::new(v, id.span()))
-}
-
-fn initial_variant(id: &Ident) -> syn::Result<Ident> {
-    let v = match id.to_string().as_str() {
-        "exact" | "Exact" => "Exact",
-        "approx" | "Approx" => "Approx",
-        "calculated" | "Calculated" => "Calculated",
-        _ => {
-            return Err(Error::new(
-                id.span(),
-                "initial: exact, approx or calculated",
-            ))
-        }
-    };
-    Ok(Ident::new(v, id.span()))
-}
+const CAUSALITIES: [&str; 5] = [
+    "Parameter",
+    "CalculatedParameter",
+    "Input",
+    "Output",
+    "Local",
+];
+const VARIABILITIES: [&str; 5] = ["Constant", "Fixed", "Tunable", "Discrete", "Continuous"];
+const INITIALS: [&str; 3] = ["Exact", "Approx", "Calculated"];
 
 /// What a field's causality implies when the attribute does not say otherwise: its
 /// variability, its `initial`, and whether it can be set.
@@ -296,7 +266,7 @@ fn resolve(f: &Field, base: Base) -> syn::Result<Resolved> {
             "#[variable] needs causality = parameter | calculated_parameter | input | output | local",
         ));
     };
-    let causality = causality_variant(c)?;
+    let causality = variant(c, "causality", &CAUSALITIES)?;
     let cs = causality.to_string();
     let default_variability = match cs.as_str() {
         "Parameter" | "CalculatedParameter" => "Fixed",
@@ -304,7 +274,7 @@ fn resolve(f: &Field, base: Base) -> syn::Result<Resolved> {
         _ => "Continuous",
     };
     let variability = match &a.variability {
-        Some(v) => variability_variant(v)?,
+        Some(v) => variant(v, "variability", &VARIABILITIES)?,
         None => Ident::new(default_variability, f.ident.span()),
     };
     let default_initial = match cs.as_str() {
@@ -315,7 +285,7 @@ fn resolve(f: &Field, base: Base) -> syn::Result<Resolved> {
         _ => None,
     };
     let initial = match &a.initial {
-        Some(i) => Some(initial_variant(i)?),
+        Some(i) => Some(variant(i, "initial", &INITIALS)?),
         None => default_initial.map(|s| Ident::new(s, f.ident.span())),
     };
     let init = initial.as_ref().map(|i| i.to_string());

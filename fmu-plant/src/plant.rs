@@ -427,7 +427,9 @@ impl FmuModel for Plant {
     }
 
     fn set_integer(&mut self, b: Binding, v: i32) -> Result<(), ModelError> {
-        self.invalidate()?;
+        if b == Binding::Method {
+            self.invalidate()?;
+        }
         self.vars.set_integer(b, v)
     }
 
@@ -620,6 +622,8 @@ impl FmuModel for Plant {
     }
 
     fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), ModelError> {
+        // FMI 3.0 reads them in Initialization Mode already, where the plant may not be built
+        self.build()?;
         let sim = self.sim.as_mut().ok_or(NOT_BUILT)?;
         sim.lin
             .derivatives(&self.x, &self.u, &mut sim.dx)

@@ -16,7 +16,8 @@ functions) and a modelDescription.xml generated from the same variable table. As
 * misuse through ctypes (NULL instance, wrong token, calls in the wrong state, unknown value
   references, wrong types, NaN, functions of capabilities the FMUs do not have, event mode in
   co-simulation): fmi3Error with a logged message naming the function, or NULL from the
-  instantiation, never a crash; reset recovers;
+  instantiation, never a crash; reset recovers (the full state x function matrix of both
+  interfaces, from the standard's tables, is test_fmi3_misuse.py);
 * FMU state round trip and adjoint = transposed directional derivatives;
 * 8 instances on 8 threads give the bits of the same runs done serially.
 """
