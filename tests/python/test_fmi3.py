@@ -364,10 +364,11 @@ def test_misuse(fmu3, name):
         L.expect_error("fmi3EnterEventMode", m)
         assert L.f("fmi3Reset", m) == OK
         L.init(m)
-        L.expect_error("fmi3SetContinuousStates", m, x, C.c_size_t(0))
+        # in Event Mode (FMI 3.0 section 2.3.5; not after the error below, in Terminated)
         n = C.c_size_t(7)
         assert L.f("fmi3GetNumberOfContinuousStates", m, C.byref(n)) == OK
         assert n.value == len(L.md.derivatives)
+        L.expect_error("fmi3SetContinuousStates", m, x, C.c_size_t(0))
         L.expect_error("fmi3DoStep", m, C.c_double(0), C.c_double(1e-3), C.c_bool(True),
                        b, b, b, x)
         L.so.fmi3FreeInstance(m)
