@@ -8,28 +8,12 @@
 //! `CARGO_TARGET_DIR=/work/target-perf cargo bench -p hinf --bench paper_plants`
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use std::path::PathBuf;
 use std::time::Duration;
 
-fn plants() -> Result<Vec<(String, hinf::StateSpace, usize, usize)>, String> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../dist/designs");
-    let mut out = Vec::new();
-    for design in ["passenger", "seat", "cog"] {
-        let path = dir.join(format!("{design}.json"));
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        let nmeas = v["nmeas"].as_u64().unwrap_or(4) as usize;
-        let ncon = v["ncon"].as_u64().unwrap_or(4) as usize;
-        for kind in ["continuous", "discrete"] {
-            let p = hinf::io::plant_from_json(&v[kind]["generalized_plant"])
-                .map_err(|e| format!("{}: {kind}: {e}", path.display()))?;
-            out.push((format!("{design}_{kind}"), p, nmeas, ncon));
-        }
-    }
-    Ok(out)
-}
+#[allow(dead_code)]
+#[path = "../examples/paper_timing.rs"]
+mod paper_timing;
+use paper_timing::plants;
 
 fn bench(c: &mut Criterion) {
     let plants = match plants() {

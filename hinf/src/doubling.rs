@@ -58,7 +58,8 @@ fn all_finite(m: &Mat<f64>) -> bool {
 /// `W = A_τ' + H A_τ⁻¹ G`: `E₀ = I + 2τ W⁻ᵀ`, `G₀ = 2τ A_τ⁻¹ G W⁻¹`, `H₀ = 2τ W⁻¹ H A_τ⁻¹`,
 /// then the doubling steps
 /// `E ← E (I + GH)⁻¹ E`, `G ← G + E (I + GH)⁻¹ G Eᵀ`, `H ← H + Eᵀ (I + HG)⁻¹ H E`
-/// ((I + HG)⁻¹ = (I + GH)⁻ᵀ from the same LU factors). H_k converges quadratically to
+/// (`(I + HG)⁻¹ H E = H (I + GH)⁻¹ E`, one product with the solve already made for E).
+/// H_k converges quadratically to
 /// X, with error O(ρ^(2^k)), ρ = max |(λ + τ)/(λ − τ)| over the stable eigenvalues λ of
 /// the Hamiltonian. Stops when ‖H_{k+1} − H_k‖_F ≤ 4·eps·‖H_{k+1}‖_F.
 ///
@@ -126,8 +127,7 @@ pub fn sda_care(
         let lu = m.partial_piv_lu();
         let z1 = lu.solve(&e); // (I + GH)⁻¹ E
         let z2 = lu.solve(&gk); // (I + GH)⁻¹ G
-        let he = &hk * &e;
-        let z3 = lu.solve_transpose(&he); // (I + HG)⁻¹ H E
+        let z3 = &hk * &z1; // (I + HG)⁻¹ H E = H (I + GH)⁻¹ E
         let e_new = &e * &z1;
         let g_new = sym(&(&gk + &e * &z2 * e.transpose()));
         let h_new = sym(&(&hk + e.transpose() * &z3));

@@ -66,65 +66,112 @@ impl FreqResponse {
         if n == 0 {
             return Ok(g);
         }
-        // M = xI − H (upper Hessenberg), X = B̃, column-major work arrays
-        let mut mm: Vec<C64> = self.h.iter().map(|v| C64::new(-v, 0.0)).collect();
+        let zero = C64::new(0.0, 0.0);
+        let singular = || HinfError::Singular("xI - A (x is a pole) is singular".into());
+        // M = xI − H (upper Hessenberg) and X = B̃, stored by rows with the real and
+        // imaginary parts apart, so that the row operations and the back substitution run
+        // along contiguous memory and vectorize; every entry gets the operations of the
+        // complex arithmetic (a·b = (ar br − ai bi, ar bi + ai br)), in the same order as
+        // the textbook column-by-column loops. Entries below the subdiagonal are never read.
+        let mut mr = vec![0.0f64; n * n];
+        let mut mi = vec![0.0f64; n * n];
         for i in 0..n {
-            mm[i + i * n] += x;
+            for j in i.saturating_sub(1)..n {
+                mr[i * n + j] = -self.h[(i, j)];
+            }
+            mr[i * n + i] += x.re;
+            mi[i * n + i] += x.im;
         }
-        let mut xs: Vec<C64> = self.b.iter().map(|v| C64::new(*v, 0.0)).collect();
-        let at = |i: usize, j: usize| i + j * n;
+        let mut xr = vec![0.0f64; n * m];
+        let mut xi = vec![0.0f64; n * m];
+        for i in 0..n {
+            for j in 0..m {
+                xr[i * m + j] = self.b[(i, j)];
+            }
+        }
+        // t ← t − l·v on rows stored apart
+        fn axpy(tr: &mut [f64], ti: &mut [f64], vr: &[f64], vi: &[f64], l: C64) {
+            for (((tr, ti), &vr), &vi) in tr.iter_mut().zip(ti.iter_mut()).zip(vr).zip(vi) {
+                *tr -= l.re * vr - l.im * vi;
+                *ti -= l.re * vi + l.im * vr;
+            }
+        }
         for k in 0..n - 1 {
-            let (r0, r1) = (at(k, k), at(k + 1, k));
-            if mm[r1].norm_sqr() > mm[r0].norm_sqr() {
+            let (r0, r1) = (k * n, (k + 1) * n);
+            let at = |v: &[f64], w: &[f64], q: usize| C64::new(v[q], w[q]);
+            if at(&mr, &mi, r1 + k).norm_sqr() > at(&mr, &mi, r0 + k).norm_sqr() {
                 for j in k..n {
-                    mm.swap(at(k, j), at(k + 1, j));
+                    mr.swap(r0 + j, r1 + j);
+                    mi.swap(r0 + j, r1 + j);
                 }
                 for j in 0..m {
-                    xs.swap(at(k, j), at(k + 1, j));
+                    xr.swap(k * m + j, (k + 1) * m + j);
+                    xi.swap(k * m + j, (k + 1) * m + j);
                 }
             }
-            let piv = mm[at(k, k)];
-            let sub = mm[at(k + 1, k)];
-            if sub == C64::new(0.0, 0.0) {
+            let piv = at(&mr, &mi, r0 + k);
+            let sub = at(&mr, &mi, r1 + k);
+            if sub == zero {
                 continue;
             }
-            if piv == C64::new(0.0, 0.0) {
-                return Err(HinfError::Singular(
-                    "xI - A (x is a pole) is singular".into(),
-                ));
+            if piv == zero {
+                return Err(singular());
             }
             let l = sub / piv;
-            mm[at(k + 1, k)] = C64::new(0.0, 0.0);
-            for j in k + 1..n {
-                let v = mm[at(k, j)];
-                mm[at(k + 1, j)] -= l * v;
+            mr[r1 + k] = 0.0;
+            mi[r1 + k] = 0.0;
+            {
+                let (tr, br) = mr.split_at_mut(r1);
+                let (ti, bi) = mi.split_at_mut(r1);
+                axpy(
+                    &mut br[k + 1..n],
+                    &mut bi[k + 1..n],
+                    &tr[r0 + k + 1..r0 + n],
+                    &ti[r0 + k + 1..r0 + n],
+                    l,
+                );
+            }
+            let (tr, br) = xr.split_at_mut((k + 1) * m);
+            let (ti, bi) = xi.split_at_mut((k + 1) * m);
+            axpy(
+                &mut br[..m],
+                &mut bi[..m],
+                &tr[k * m..(k + 1) * m],
+                &ti[k * m..(k + 1) * m],
+                l,
+            );
+        }
+        // back substitution, all columns at once
+        let mut sr = vec![0.0f64; m];
+        let mut si = vec![0.0f64; m];
+        for i in (0..n).rev() {
+            sr.copy_from_slice(&xr[i * m..(i + 1) * m]);
+            si.copy_from_slice(&xi[i * m..(i + 1) * m]);
+            for k in i + 1..n {
+                let mik = C64::new(mr[i * n + k], mi[i * n + k]);
+                axpy(
+                    &mut sr,
+                    &mut si,
+                    &xr[k * m..(k + 1) * m],
+                    &xi[k * m..(k + 1) * m],
+                    mik,
+                );
+            }
+            let piv = C64::new(mr[i * n + i], mi[i * n + i]);
+            if piv == zero {
+                return Err(singular());
             }
             for j in 0..m {
-                let v = xs[at(k, j)];
-                xs[at(k + 1, j)] -= l * v;
-            }
-        }
-        // back substitution, column by column
-        for j in 0..m {
-            for i in (0..n).rev() {
-                let mut s = xs[at(i, j)];
-                for k in i + 1..n {
-                    s -= mm[at(i, k)] * xs[at(k, j)];
-                }
-                let piv = mm[at(i, i)];
-                if piv == C64::new(0.0, 0.0) {
-                    return Err(HinfError::Singular(
-                        "xI - A (x is a pole) is singular".into(),
-                    ));
-                }
-                xs[at(i, j)] = s / piv;
+                let v = C64::new(sr[j], si[j]) / piv;
+                xr[i * m + j] = v.re;
+                xi[i * m + j] = v.im;
             }
         }
         for j in 0..m {
             for i in 0..p {
-                let mut s = C64::new(0.0, 0.0);
+                let mut s = zero;
                 for k in 0..n {
-                    s += self.c[(i, k)] * xs[at(k, j)];
+                    s += self.c[(i, k)] * C64::new(xr[k * m + j], xi[k * m + j]);
                 }
                 g[(i, j)] += s;
             }

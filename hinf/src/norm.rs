@@ -21,7 +21,9 @@ use nalgebra::DMatrix;
 /// # Method
 /// Bruinsma & Steinbuch (1990) two-step level-set algorithm (quadratically convergent
 /// Boyd–Balakrishnan variant): start with the lower bound from ω = 0, ∞, the poles'
-/// natural frequencies and a coarse log grid; at `γ = (1+2tol)·γ_lb` compute the
+/// natural frequencies and a coarse log grid, the best of them refined to the local
+/// maximum between its neighbouring candidates (golden-section search in ln ω; when that
+/// is the peak, the first level-set test below confirms it); at `γ = (1+2tol)·γ_lb` compute the
 /// eigenvalues of
 /// `H(γ) = [A + B R⁻¹D'C, B R⁻¹B'; −C'(I + D R⁻¹D')C, −(A + B R⁻¹D'C)']`,
 /// `R = γ²I − D'D`, whose imaginary eigenvalues jω are exactly the frequencies where γ is a
@@ -81,23 +83,56 @@ fn sv_at(fr: &FreqResponse, w: f64) -> Result<f64, HinfError> {
     sigma_max_c(&fr.freqresp(w)?)
 }
 
-fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
-    let n = sys.nstates();
-    let sd = sigma_max(&sys.d)?;
-    if n == 0 || sys.ninputs() == 0 || sys.noutputs() == 0 {
-        return Ok((sd, if n == 0 { 0.0 } else { f64::INFINITY }));
+/// Local maximum of `f(ω)` for ω in (`a`, `c`), `b` inside with value `fb` (the best
+/// value known): golden-section search in ln ω (Kiefer 1953; Press et al., *Numerical
+/// Recipes*, §10.2, `golden`), keeping the best point found. Stops when the bracket is
+/// below 1e-7 in ln ω, or when both ends are within 1e-11·fb of the best value, or after
+/// 60 evaluations. Returns the best (f, ω) evaluated (at least `(fb, b)`); `f` returns
+/// −∞ where it cannot be evaluated (the refinement only ever raises the bound).
+fn golden_max(f: impl Fn(f64) -> f64, a: f64, b: f64, c: f64, fb: f64) -> (f64, f64) {
+    const R: f64 = 0.381_966_011_250_105_1; // 2 − golden ratio
+    let (mut xa, mut xb, mut xc) = (a.ln(), b.ln(), c.ln());
+    if !(xa < xb && xb < xc) {
+        return (fb, b);
     }
-    let poles = sys.poles()?;
-    let amax = poles.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
-    if amax >= 0.0 {
-        return Err(HinfError::Unstable(format!(
-            "hinf_norm: continuous system has a pole with Re = {amax:.3e} >= 0"
-        )));
+    let mut fvb = fb;
+    let (mut fa, mut fc) = (f(a), f(c));
+    for _ in 0..60 {
+        if xc - xa <= 1e-7 || fvb - fa.min(fc) <= 1e-11 * fvb {
+            break;
+        }
+        // new point in the larger of the two intervals
+        let x = if xc - xb > xb - xa {
+            xb + R * (xc - xb)
+        } else {
+            xb - R * (xb - xa)
+        };
+        let fx = f(x.exp());
+        if fx > fvb {
+            if x > xb {
+                xa = xb;
+                fa = fvb;
+            } else {
+                xc = xb;
+                fc = fvb;
+            }
+            xb = x;
+            fvb = fx;
+        } else if x > xb {
+            xc = x;
+            fc = fx;
+        } else {
+            xa = x;
+            fa = fx;
+        }
     }
-    let fr = FreqResponse::new(sys)?;
-    // --- initial lower bound
-    let mut lb = sd;
-    let mut wpk = f64::INFINITY;
+    (fvb, xb.exp())
+}
+
+/// Candidate peak frequencies of a transfer function with the given poles: 0, the
+/// natural frequencies of the 12 least damped poles, the imaginary parts of 12 poles and
+/// a 16-point log grid from a tenth of the smallest to ten times the largest |λ|.
+fn candidate_frequencies(poles: &[crate::linalg::C64]) -> Vec<f64> {
     let mut cands: Vec<f64> = vec![0.0];
     let mut pm: Vec<(f64, f64)> = poles
         .iter()
@@ -132,6 +167,141 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
     for k in 0..ng {
         cands.push((l0 + (l1 - l0) * k as f64 / (ng - 1) as f64).exp());
     }
+    cands
+}
+
+/// The neighbours of `w` among `cands` (`w/2` and `2w` if there are none on a side).
+fn neighbours(cands: &[f64], w: f64) -> (f64, f64) {
+    let left = cands
+        .iter()
+        .copied()
+        .filter(|&v| v > 0.0 && v < w)
+        .fold(w / 2.0, f64::max);
+    let right = cands
+        .iter()
+        .copied()
+        .filter(|&v| v > w)
+        .fold(w * 2.0, f64::min);
+    (left, right)
+}
+
+/// Lower bound on the optimal H∞ level of a generalized plant (Parrott's theorem, frequency
+/// by frequency).
+///
+/// # Purpose
+/// For `P = [P11 P12; P21 P22]` (first `p1` outputs z, first `m1` inputs w) every
+/// controller gives `T_zw(jω) = P11 + P12 M P21` with `M = K(I − P22 K)⁻¹` at jω, so
+/// `σ̄(T_zw(jω)) ≥ max(σ̄(Π₁₂ P11), σ̄(P11 Π₂₁))` with `Π₁₂` the orthogonal projector onto the
+/// complement of the range of P12(jω) and `Π₂₁` that onto the complement of the row space
+/// of P21(jω) (`Π₁₂ P12 = 0`, `P21 Π₂₁ = 0`); the maximum over ω bounds γ_opt from below.
+///
+/// # Method
+/// The projectors from thin QR factorizations of P12 and P21ᴴ (their Q spans a space that
+/// contains the range even if the factor is rank deficient, so the bound stays valid);
+/// the frequency responses through the Hessenberg form ([`FreqResponse`]) at the
+/// candidates of [`hinf_norm`] (poles' natural frequencies) and a log grid of 8 points per
+/// decade, the three best local maxima refined by golden-section search between their
+/// neighbours. Frequencies that cannot be
+/// evaluated (poles on the axis) are skipped.
+///
+/// # References
+/// S. Parrott, "On a quotient norm and the Sz.-Nagy–Foiaş lifting theorem", J. Funct.
+/// Anal. 30 (1978) 311–328; Zhou, Doyle & Glover, *Robust and Optimal Control* (1996),
+/// §2.11 and §17.
+///
+/// Returns 0 if nothing can be evaluated (no information), never an error.
+pub(crate) fn parrott_lower_bound(sys: &StateSpace, p1: usize, m1: usize) -> f64 {
+    let (p, m) = (sys.noutputs(), sys.ninputs());
+    if p1 == 0 || m1 == 0 || p1 > p || m1 > m || sys.nstates() == 0 {
+        return 0.0;
+    }
+    let (Ok(fr), Ok(poles)) = (FreqResponse::new(sys), sys.poles()) else {
+        return 0.0;
+    };
+    let bound_at = |w: f64| -> f64 {
+        let Ok(g) = fr.freqresp(w) else {
+            return f64::NEG_INFINITY;
+        };
+        let p11 = g.view((0, 0), (p1, m1)).into_owned();
+        let mut b = 0.0f64;
+        if p1 > m - m1 {
+            let q = g.view((0, m1), (p1, m - m1)).into_owned().qr().q();
+            let r = &p11 - &q * (q.adjoint() * &p11);
+            b = b.max(sigma_max_c(&r).unwrap_or(0.0));
+        }
+        if m1 > p - p1 {
+            let q = g.view((p1, 0), (p - p1, m1)).adjoint().qr().q();
+            let r = &p11 - (&p11 * &q) * q.adjoint();
+            b = b.max(sigma_max_c(&r).unwrap_or(0.0));
+        }
+        if b.is_finite() {
+            b
+        } else {
+            f64::NEG_INFINITY
+        }
+    };
+    // the candidates of `hinf_norm` and a log grid of 8 points per decade over the same
+    // range; the three best local maxima of the sampled bound refined
+    let mut cands = candidate_frequencies(&poles);
+    // the last 16 candidates are the log grid, ascending
+    let grid = cands.len().checked_sub(16).and_then(|i| cands.get(i));
+    let (Some(&lo), Some(&hi)) = (grid, cands.last()) else {
+        return 0.0;
+    };
+    let ng = ((hi / lo).log10() * 8.0).ceil().clamp(1.0, 200.0) as usize;
+    for k in 0..=ng {
+        cands.push(lo * (hi / lo).powf(k as f64 / ng as f64));
+    }
+    cands.retain(|w| w.is_finite() && *w >= 0.0);
+    cands.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+    cands.dedup();
+    let vals: Vec<f64> = cands.iter().map(|&w| bound_at(w)).collect();
+    let mut peaks: Vec<usize> = (0..vals.len())
+        .filter(|&i| {
+            vals[i] > 0.0
+                && (i == 0 || vals[i] >= vals[i - 1])
+                && (i + 1 == vals.len() || vals[i] >= vals[i + 1])
+        })
+        .collect();
+    peaks.sort_by(|&a, &b| {
+        vals[b]
+            .partial_cmp(&vals[a])
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let mut best = vals.iter().copied().fold(0.0f64, f64::max);
+    for &i in peaks.iter().take(3) {
+        if cands[i] == 0.0 {
+            continue; // the value at ω = 0 is the local maximum on the axis' end
+        }
+        let l = if i > 0 && cands[i - 1] > 0.0 {
+            cands[i - 1]
+        } else {
+            cands[i] / 2.0
+        };
+        let r = cands.get(i + 1).copied().unwrap_or(cands[i] * 2.0);
+        best = best.max(golden_max(bound_at, l, cands[i], r, vals[i]).0);
+    }
+    best
+}
+
+fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
+    let n = sys.nstates();
+    let sd = sigma_max(&sys.d)?;
+    if n == 0 || sys.ninputs() == 0 || sys.noutputs() == 0 {
+        return Ok((sd, if n == 0 { 0.0 } else { f64::INFINITY }));
+    }
+    let poles = sys.poles()?;
+    let amax = poles.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+    if amax >= 0.0 {
+        return Err(HinfError::Unstable(format!(
+            "hinf_norm: continuous system has a pole with Re = {amax:.3e} >= 0"
+        )));
+    }
+    let fr = FreqResponse::new(sys)?;
+    // --- initial lower bound
+    let mut lb = sd;
+    let mut wpk = f64::INFINITY;
+    let cands = candidate_frequencies(&poles);
     for &w in &cands {
         let s = sv_at(&fr, w)?;
         if s > lb {
@@ -141,6 +311,18 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
     }
     if lb == 0.0 {
         return Ok((0.0, 0.0));
+    }
+    // refine the best candidate to the local maximum between its neighbouring candidates:
+    // when that is the global peak (the common case, a resonance near a pole's natural
+    // frequency), the first level-set test below already finds no crossing
+    if wpk.is_finite() && wpk > 0.0 {
+        let (left, right) = neighbours(&cands, wpk);
+        let sv = |w: f64| sv_at(&fr, w).unwrap_or(f64::NEG_INFINITY);
+        let (s, w) = golden_max(sv, left, wpk, right, lb);
+        if s > lb {
+            lb = s;
+            wpk = w;
+        }
     }
     let (m, p) = (sys.ninputs(), sys.noutputs());
     let dt_ = sys.d.transpose();
@@ -190,6 +372,33 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// P11 = [a/(s+1); b], P12 = [0; 1], P21 = 1: z₁ = a/(s+1)·w is out of the
+    /// controller's reach, so the bound is max_ω |a/(jω+1)| = a (at ω = 0); with z₂ alone
+    /// (P12 and P21 square, everything reachable) there is no bound.
+    #[test]
+    fn parrott_bound_of_an_unreachable_output() {
+        let (a, b) = (3.0, 0.5);
+        let p = StateSpace::new(
+            DMatrix::from_element(1, 1, -1.0),
+            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            DMatrix::from_row_slice(3, 1, &[a, 0.0, 0.0]),
+            DMatrix::from_row_slice(3, 2, &[0.0, 0.0, b, 1.0, 1.0, 0.0]),
+            None,
+        )
+        .unwrap();
+        let lb = parrott_lower_bound(&p, 2, 1);
+        assert!((lb - a).abs() <= 1e-12 * a, "{lb}");
+        let sq = StateSpace::new(
+            p.a.clone(),
+            p.b.clone(),
+            p.c.rows(1, 2).into_owned(),
+            p.d.rows(1, 2).into_owned(),
+            None,
+        )
+        .unwrap();
+        assert_eq!(parrott_lower_bound(&sq, 1, 1), 0.0);
+    }
 
     #[test]
     fn second_order_peak() {

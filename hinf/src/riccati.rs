@@ -12,7 +12,7 @@ use crate::linalg::{norm1, norm1_c, C64, EPS};
 use crate::schur::{
     lyapunov_quasi_triangular, real_schur, reorder_real_schur, schur_eigenvalues, RealSchur,
 };
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 
 /// Default cap on the doubling steps: with the Cayley parameter chosen from the
 /// Hamiltonian's stable eigenvalues, 40 steps reach eps for contraction factors up to
@@ -362,7 +362,7 @@ pub fn care(
     diag.residual_rel_schur = nr.rel0;
     diag.newton_steps = nr.steps;
     diag.residual_rel = rel;
-    let ev = SymmetricEigen::new(x.clone()).eigenvalues;
+    let ev = x.symmetric_eigenvalues(); // (no eigenvectors)
     diag.min_eig = ev.iter().copied().fold(f64::INFINITY, f64::min);
     diag.max_eig = ev.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let ev = match acl_schur {
@@ -463,7 +463,7 @@ fn care_doubling(
             -worst.0, worst.1
         ));
     }
-    let sev = SymmetricEigen::new(x.clone()).eigenvalues;
+    let sev = x.symmetric_eigenvalues(); // (no eigenvectors)
     diag.min_eig = sev.iter().copied().fold(f64::INFINITY, f64::min);
     diag.max_eig = sev.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     // the orthonormal basis [I; X̃](I + X̃²)^(-1/2) has U1 = (I + X̃²)^(-1/2)

@@ -348,6 +348,28 @@ fn normalize(p: &Parts) -> Result<Normalized, HinfError> {
     })
 }
 
+/// The frequency-wise lower bound of [`crate::norm::parrott_lower_bound`] on γ_opt of the
+/// normalised plant (D22 removed, so P = [A, [B1 B2]; [C1; C2], [D11 D12; D21 0]] with
+/// D12 = [0; I], D21 = [0 I]); 0 if the plant cannot be formed.
+fn parrott_bound(nz: &Normalized) -> f64 {
+    let mut d = DMatrix::<f64>::zeros(nz.p1 + nz.p2, nz.m1 + nz.m2);
+    d.view_mut((0, 0), (nz.p1, nz.m1)).copy_from(&nz.d11);
+    for i in 0..nz.m2 {
+        d[(nz.p1 - nz.m2 + i, nz.m1 + i)] = 1.0;
+    }
+    for i in 0..nz.p2 {
+        d[(nz.p1 + i, nz.m1 - nz.p2 + i)] = 1.0;
+    }
+    let sys = match (hstack(&[&nz.b1, &nz.b2]), vstack(&[&nz.c1, &nz.c2])) {
+        (Ok(b), Ok(c)) => StateSpace::new(nz.a.clone(), b, c, d, None),
+        _ => return 0.0,
+    };
+    match sys {
+        Ok(sys) => crate::norm::parrott_lower_bound(&sys, nz.p1, nz.m1),
+        Err(_) => 0.0,
+    }
+}
+
 /// D11 lower bound γ₀ = max(σ̄[D1111 D1112], σ̄[D1111; D1121]) in normalised coordinates.
 fn d11_bound(nz: &Normalized) -> Result<f64, HinfError> {
     let (r0, c0) = (nz.p1 - nz.m2, nz.m1 - nz.p2);
@@ -408,11 +430,15 @@ fn feasible_at(
     gamma: f64,
     opts: &Options,
     cayley: &Cell<[Option<(f64, usize)>; 2]>,
+    expect_feasible: bool,
 ) -> Result<Feasible, String> {
     // a nearby γ's parameter, and a step cap a few steps above its count (a γ beyond the
-    // feasibility boundary does not converge; the eigenvalue test then decides)
-    let care_opts = |k: usize| match (opts.care.cayley, cayley.get()[k]) {
-        (None, Some((tau, steps))) => CareOptions {
+    // feasibility boundary does not converge; the eigenvalue test then decides). A test
+    // expected to be infeasible starts with the Hamiltonian's eigenvalues instead: their
+    // imaginary-axis test is the usual outcome there, and it costs less than running the
+    // doubling algorithm to its step cap first.
+    let care_opts = |k: usize| match (opts.care.cayley, cayley.get()[k], expect_feasible) {
+        (None, Some((tau, steps)), true) => CareOptions {
             cayley: Some(tau),
             doubling_steps: steps + 6,
             ..opts.care.clone()
@@ -529,8 +555,8 @@ fn margins(fe: &Feasible, g: f64) -> [f64; 5] {
 /// (quadratic, Newton form; linear through two when only two are known or the quadratic
 /// has no root below them) and extrapolated to its zero; the largest of those zeros (the
 /// first condition to fail as γ decreases) if it lies inside (lo, hi), with the smallest
-/// feasible γ it was extrapolated from.
-fn boundary_estimate(points: &[(f64, [f64; 5])], lo: f64, hi: f64) -> Option<(f64, f64)> {
+/// feasible γ it was extrapolated from and the index of that margin in [`margins`].
+fn boundary_estimate(points: &[(f64, [f64; 5])], lo: f64, hi: f64) -> Option<(f64, f64, usize)> {
     let mut p: Vec<&(f64, [f64; 5])> = points.iter().collect();
     p.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
     let (b, a) = (p.first()?, p.get(1)?); // γ_b < γ_a < γ_c
@@ -539,7 +565,7 @@ fn boundary_estimate(points: &[(f64, [f64; 5])], lo: f64, hi: f64) -> Option<(f6
     if ga.is_nan() || gb.is_nan() || ga <= gb {
         return None;
     }
-    let mut best: Option<f64> = None;
+    let mut best: Option<(f64, usize)> = None;
     for i in 0..5 {
         let (mb, ma) = (b.1[i], a.1[i]);
         // decreasing towards smaller γ, still positive at γ_b
@@ -568,11 +594,12 @@ fn boundary_estimate(points: &[(f64, [f64; 5])], lo: f64, hi: f64) -> Option<(f6
                 .map(|x| gb + x)
         });
         let z = quadratic.unwrap_or(linear);
-        if z.is_finite() && z < gb {
-            best = Some(best.map_or(z, |v: f64| v.max(z)));
+        if z.is_finite() && z < gb && best.is_none_or(|(v, _)| z > v) {
+            best = Some((z, i));
         }
     }
-    best.filter(|&z| z > lo && z < hi).map(|z| (z, gb))
+    best.filter(|&(z, _)| z > lo && z < hi)
+        .map(|(z, i)| (z, gb, i))
 }
 
 /// Central controller for the normalised plant (Zhou, Doyle & Glover 1996, Thm 17.?/
@@ -675,7 +702,7 @@ pub fn hinf_feasible(
     opts: &Options,
 ) -> Result<Result<(), String>, HinfError> {
     let pr = prepare(plant, nmeas, ncon, opts)?;
-    Ok(feasible_at(&pr.nz, gamma, opts, &Cell::new([None; 2])).map(|_| ()))
+    Ok(feasible_at(&pr.nz, gamma, opts, &Cell::new([None; 2]), true).map(|_| ()))
 }
 
 fn controller_at(
@@ -685,7 +712,7 @@ fn controller_at(
     dt: Option<f64>,
     cayley: &Cell<[Option<(f64, usize)>; 2]>,
 ) -> Result<StateSpace, HinfError> {
-    let fe = feasible_at(&pr.nz, gamma, opts, cayley).map_err(HinfError::Infeasible)?;
+    let fe = feasible_at(&pr.nz, gamma, opts, cayley, true).map_err(HinfError::Infeasible)?;
     let k0 = central_controller(&pr.nz, gamma, &fe)?;
     let kc = finish_controller(&k0, &pr.nz, &pr.d22)?;
     let kc = balance_states(&kc)?.0;
@@ -757,13 +784,25 @@ pub fn synthesize_at(
 ///    γ > max(σ̄[D1111 D1112], σ̄[D1111' D1121']); X∞ = Ric(H∞) and Y∞ = Ric(J∞)
 ///    exist (no jω Hamiltonian eigenvalues, relative test) and are stabilising, X ≥ 0,
 ///    Y ≥ 0 (relative PSD test), ρ(XY) < γ². Riccati equations by [`care`].
-/// 5. Bracket: start at max(2γ₀, 1) (γ₀ the D11 bound), multiply up / divide down by 10
-///    to get an infeasible/feasible pair (or start at `opts.gamma_hint` and widen by 1.01,
-///    1.01², 1.01⁴, …). Then, until `(γ_hi − γ_lo) ≤ tol·γ_hi`: tests just above the
+/// 5. Bracket: the frequency-wise Parrott lower bound γ_P of the normalised plant
+///    ([`crate::norm::parrott_lower_bound`]: every controller has
+///    σ̄(T_zw(jω)) ≥ max(σ̄(Π₁₂P11), σ̄(P11Π₂₁)), the projectors onto the complements of the
+///    range of P12 and the row space of P21); if it is above max(2γ₀, 1) (γ₀ the D11
+///    bound) and, with `opts.gamma_hint`, at least half the hint: test γ_P(1 + tol/2), then
+///    γ_P(1 − tol/2) (on the paper's plants the bound is attained within 1e-5 and these
+///    two tests end the search); if the first is infeasible, test the hint next and widen
+///    from it by 1.01, 1.01², 1.01⁴, … (without a hint by 2, 2², 2⁴, …). Without a usable
+///    bound, start at max(2γ₀, 1) and multiply up / divide down by 10 to get an
+///    infeasible/feasible pair (or start at the hint and widen by 1.01, 1.01², 1.01⁴, …).
+///    The bound only places tests; every bracket end is a tested γ.
+///    Then, until `(γ_hi − γ_lo) ≤ tol·γ_hi`: tests just above the
 ///    boundary estimated by extrapolating the margins of the feasible tests closest to it
 ///    (γ − √ρ(XY), 1/λmax(X)², 1/λmax(Y)², and the squared distances of the Hamiltonians'
-///    eigenvalues from the axis, each nearly linear in γ at the boundary),
-///    then just below the new γ_hi; after any test that proves the estimate wrong, one
+///    eigenvalues from the axis, each nearly linear in γ at the boundary) by a fraction
+///    of the extrapolation distance (3 % close in, up to a half far out),
+///    then just below the new γ_hi (that test, expected infeasible, starts with the
+///    Hamiltonians' eigenvalues rather than the doubling algorithm); after any test that
+///    proves the estimate wrong, one
 ///    bisection step (geometric while γ_hi > 2γ_lo).
 /// 6. Central controller (D11 ≠ 0 formulas, SB10RD) at `margin·γ_opt`, un-normalised,
 ///    `K = K0 (I + D22 K0)⁻¹`.
@@ -801,8 +840,8 @@ pub fn synthesize(
     let cayley = Cell::new([None; 2]);
     // the margins of the feasible tests, for the boundary estimate
     let feasible_points = std::cell::RefCell::new(Vec::<(f64, [f64; 5])>::new());
-    let test = |g: f64, iters: &mut Vec<IterRecord>| -> bool {
-        let r = feasible_at(&pr.nz, g, opts, &cayley);
+    let test_expecting = |g: f64, expect_feasible: bool, iters: &mut Vec<IterRecord>| -> bool {
+        let r = feasible_at(&pr.nz, g, opts, &cayley, expect_feasible);
         let ok = r.is_ok();
         if let Ok(fe) = &r {
             feasible_points.borrow_mut().push((g, margins(fe, g)));
@@ -832,6 +871,7 @@ pub fn synthesize(
         });
         ok
     };
+    let test = |g: f64, iters: &mut Vec<IterRecord>| -> bool { test_expecting(g, true, iters) };
     // bracket
     let infeasible_up_to_max = |iters: &Vec<IterRecord>| {
         HinfError::Infeasible(format!(
@@ -846,7 +886,22 @@ pub fn synthesize(
     // from the start, divide (feasible) or multiply (infeasible) by f until the feasibility
     // changes: without a hint from max(2γ₀, 1) by 2, with one from the hint by 1.01, 1.01²,
     // 1.01⁴, ... (f squared after every step)
+    // without a hint, from the frequency-wise (Parrott) lower bound γ_P when that is above
+    // max(2γ₀, 1): first γ_P(1 + tol/2), then (if feasible) γ_P(1 − tol/2) — on the paper's
+    // plants the bound is attained within 1e-5 and these two tests end the search —
+    // otherwise on by 2, 2², 2⁴, ... (on random plants the bound was 0.03–0.5 of γ_opt).
+    // The bound only chooses the test points (a test decides every step), so an
+    // inaccurate bound costs tests, not accuracy.
+    // With a hint the bound is used as well when it is at least half the hint (a bound
+    // that far below would be loose; a tight one ends the search in two tests, as without
+    // a hint); if the test at the bound is infeasible, the hint is tested next.
+    let parrott = parrott_bound(&pr.nz);
+    let from_bound = parrott.is_finite()
+        && parrott * (1.0 + 0.5 * opts.tol) > (2.0 * g0).max(1.0)
+        && parrott * (1.0 + 0.5 * opts.tol) <= opts.gamma_max
+        && hint.is_none_or(|h| parrott >= 0.5 * h);
     let (start, mut f, square) = match hint {
+        _ if from_bound => (parrott * (1.0 + 0.5 * opts.tol), 2.0, true),
         Some(h) => (h, 1.01_f64, true),
         None => ((2.0 * g0).max(1.0), 10.0, false),
     };
@@ -854,16 +909,19 @@ pub fn synthesize(
     if test(start, &mut iters) {
         hi = start;
         lo = g0;
-        for _ in 0..200 {
+        for step in 0..200 {
             // down by f, or, once two feasible tests estimate the boundary, to just below it
+            // (from the Parrott bound: first just below the bound)
             let gn = match boundary_estimate(&feasible_points.borrow(), g0, hi) {
-                Some((e, _)) => e * (1.0 - 0.4 * opts.tol),
+                _ if from_bound && step == 0 => parrott * (1.0 - 0.5 * opts.tol),
+                Some((e, _, _)) => e * (1.0 - 0.4 * opts.tol),
                 None => hi / f,
             };
             if gn <= g0 * (1.0 + opts.tol) || gn < 1e-12 {
                 break;
             }
-            if !test(gn, &mut iters) {
+            // (just below the Parrott bound the test is expected to be infeasible)
+            if !test_expecting(gn, !(from_bound && step == 0), &mut iters) {
                 lo = gn;
                 break;
             }
@@ -874,8 +932,16 @@ pub fn synthesize(
         }
     } else {
         lo = start;
+        // infeasible at the bound: the hint next (then widening from it as from a hint)
+        let mut hint_next = hint.filter(|&h| from_bound && h > lo * (1.0 + opts.tol));
         loop {
-            let gn = (lo * f).min(opts.gamma_max);
+            let gn = match hint_next.take() {
+                Some(h) => {
+                    f = 1.01;
+                    h
+                }
+                None => (lo * f).min(opts.gamma_max),
+            };
             if gn <= lo {
                 return Err(infeasible_up_to_max(&iters));
             }
@@ -905,19 +971,35 @@ pub fn synthesize(
             None
         };
         match est {
-            Some((e, from)) => {
-                // above the estimate by a tenth of the extrapolation distance (an
-                // extrapolation errs low more often than not: a feasible test there makes
-                // the next estimate nearly exact), at least by 0.4·tol; when hi is there
-                // already, just below hi
-                let above = (e * (1.0 + 0.4 * opts.tol)).max(e + 0.1 * (from - e));
+            Some((e, from, which)) => {
+                // above the estimate by a fraction of the extrapolation distance
+                // d = from − e (an extrapolation errs low more often than not: a feasible
+                // test there makes the next estimate nearly exact), at least by 0.4·tol;
+                // when hi is there already, just below hi (a test expected to be
+                // infeasible). The fraction follows the errors of the estimates measured
+                // on the paper's six plants, where the X Hamiltonian sets the boundary:
+                // over d = 20 % of e they fell short of the boundary by 11–31 % of d,
+                // over 5 % by 2–7 %, below 1 % by at most 1.6 %; so 2·d/e within
+                // [0.1, 0.5] above d = 1 % of e for the Hamiltonian margins (concave far
+                // from the boundary), a tenth for γ − √ρ(XY) (nearly linear over a wide
+                // range: on random plants set by ρ(XY) a half cost two extra tests), and
+                // 0.03 below d = 1 % of e.
+                let d_rel = (from - e) / e;
+                let frac = if d_rel <= 1e-2 {
+                    0.03
+                } else if which == 0 {
+                    0.1
+                } else {
+                    (2.0 * d_rel).clamp(0.1, 0.5)
+                };
+                let above = (e * (1.0 + 0.4 * opts.tol)).max(e + frac * (from - e));
                 let t = if above < hi * (1.0 - 0.5 * opts.tol) {
                     above
                 } else {
                     hi * (1.0 - 0.9 * opts.tol)
                 };
                 let t = if t > lo { t } else { 0.5 * (lo + hi) };
-                let ok = test(t, &mut iters);
+                let ok = test_expecting(t, t == above, &mut iters);
                 if ok {
                     hi = t;
                 } else {
