@@ -801,8 +801,9 @@ pub fn synthesize_at(
 ///    eigenvalues from the axis, each nearly linear in γ at the boundary) by a fraction
 ///    of the extrapolation distance (3 % close in, up to a half far out),
 ///    then just below the new γ_hi (that test, expected infeasible, starts with the
-///    Hamiltonians' eigenvalues rather than the doubling algorithm); after any test that
-///    proves the estimate wrong, one
+///    Hamiltonians' eigenvalues rather than the doubling algorithm); an estimate at or
+///    below γ_lo makes the next tests creep up from γ_lo by tol, 4·tol, 16·tol, … of γ_lo;
+///    after any test that proves the estimate wrong, one
 ///    bisection step (geometric while γ_hi > 2γ_lo).
 /// 6. Central controller (D11 ≠ 0 formulas, SB10RD) at `margin·γ_opt`, un-normalised,
 ///    `K = K0 (I + D22 K0)⁻¹`.
@@ -962,16 +963,35 @@ pub fn synthesize(
     // the number of feasible points behind the last estimate that proved wrong: the same
     // points give the same estimate, so a new feasible point is needed first
     let mut wrong_with: Option<usize> = None;
+    // consecutive tests creeping up from lo (see below)
+    let mut creep = 0i32;
     while hi - lo > opts.tol * hi && guard < 200 {
         guard += 1;
         let npts = feasible_points.borrow().len();
         let est = if wrong_with != Some(npts) {
-            boundary_estimate(&feasible_points.borrow(), lo, hi)
+            boundary_estimate(&feasible_points.borrow(), g0, hi)
         } else {
             None
         };
         match est {
-            Some((e, from, which)) => {
+            // The extrapolation puts the boundary at or below lo, which is infeasible: it
+            // errs low, and the boundary is just above lo (a bound or a hint that fell just
+            // short). Creep up from lo by tol, 4·tol, 16·tol, … of lo while that stays
+            // below hi; a feasible test there makes the next estimate nearly exact.
+            Some((e, _, _))
+                if e <= lo
+                    && lo * (1.0 + opts.tol * 4f64.powi(creep)) < hi * (1.0 - 0.5 * opts.tol) =>
+            {
+                let t = lo * (1.0 + opts.tol * 4f64.powi(creep));
+                creep += 1;
+                if test_expecting(t, false, &mut iters) {
+                    hi = t;
+                    creep = 0;
+                } else {
+                    lo = t;
+                }
+            }
+            Some((e, from, which)) if e > lo => {
                 // above the estimate by a fraction of the extrapolation distance
                 // d = from − e (an extrapolation errs low more often than not: a feasible
                 // test there makes the next estimate nearly exact), at least by 0.4·tol;
@@ -1011,7 +1031,7 @@ pub fn synthesize(
                     wrong_with = Some(npts + usize::from(ok));
                 }
             }
-            None => {
+            _ => {
                 let mid = if lo > 0.0 && hi > 2.0 * lo {
                     (lo * hi).sqrt()
                 } else {
