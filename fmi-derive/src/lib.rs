@@ -345,19 +345,22 @@ fn opt(e: &Option<Expr>, base: Base, index: &Tokens) -> Tokens {
     }
 }
 
+/// The named fields of the struct a derive is applied to.
+fn named_fields<'a>(input: &'a DeriveInput, derive: &str) -> syn::Result<&'a syn::FieldsNamed> {
+    match &input.data {
+        Data::Struct(syn::DataStruct {
+            fields: Fields::Named(named),
+            ..
+        }) => Ok(named),
+        _ => Err(Error::new(
+            input.span(),
+            format!("{derive} is derived for a struct with named fields"),
+        )),
+    }
+}
+
 fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
-    let Data::Struct(data) = &input.data else {
-        return Err(Error::new(
-            input.span(),
-            "FmiVariables is derived for a struct with named fields",
-        ));
-    };
-    let Fields::Named(named) = &data.fields else {
-        return Err(Error::new(
-            input.span(),
-            "FmiVariables is derived for a struct with named fields",
-        ));
-    };
+    let named = named_fields(input, "FmiVariables")?;
     let ident = &input.ident;
     let vis = &input.vis;
     let mut binding = format_ident!("{}Binding", ident);
@@ -803,18 +806,7 @@ fn lit_strs(e: &Expr) -> syn::Result<Vec<String>> {
 
 fn expand_parameters(input: &DeriveInput) -> syn::Result<Tokens> {
     let ident = &input.ident;
-    let Data::Struct(data) = &input.data else {
-        return Err(Error::new(
-            input.span(),
-            "Parameters is derived for a struct",
-        ));
-    };
-    let Fields::Named(named) = &data.fields else {
-        return Err(Error::new(
-            input.span(),
-            "Parameters is derived for a struct with named fields",
-        ));
-    };
+    let named = named_fields(input, "Parameters")?;
     let mut entries = Vec::new();
     for f in &named.named {
         let Some(fid) = &f.ident else { continue };
