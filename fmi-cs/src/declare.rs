@@ -116,6 +116,14 @@
 //!     u: f64,
 //! }
 //! ```
+//! An array attribute of another length than its field:
+//! ```compile_fail
+//! #[derive(fmi_cs::FmiVariables)]
+//! struct V {
+//!     #[variable(causality = parameter, start = [1.0, 2.0])]
+//!     k: [f64; 3],
+//! }
+//! ```
 //! A field type that is no FMI type, a field that is not declared, an unknown key, a unit
 //! on an integer, `depends_on` naming no field:
 //! ```compile_fail
@@ -212,49 +220,51 @@ impl<P> std::fmt::Debug for Rows<P> {
 /// An array index beyond its field (a binding made up by the model, not one of the table).
 pub const OUT_OF_RANGE: ModelError = ModelError::Internal("array variable index out of range");
 
-/// Element `i` of an attribute value: a single value stands for every element, an array
-/// gives one per element (a start value, min, max or nominal of an array field).
-pub trait Each<T> {
+/// Element `i` of an attribute value of a field of `N` elements: a single value stands for
+/// every element, an array gives one per element and must have exactly `N` (a start value,
+/// min, max or nominal of an array field; an array of another length does not compile).
+pub trait Each<T, const N: usize> {
     fn at(&self, i: usize) -> T;
 }
 
-impl<T: Copy> Each<T> for T {
+impl<T: Copy, const N: usize> Each<T, N> for T {
     fn at(&self, _i: usize) -> T {
         *self
     }
 }
 
-impl<T: Copy + Default, const N: usize> Each<T> for [T; N] {
+impl<T: Copy + Default, const N: usize> Each<T, N> for [T; N] {
     fn at(&self, i: usize) -> T {
+        // i < N: the derive's loops run over the field's N elements
         self.get(i).copied().unwrap_or_default()
     }
 }
 
-/// Element `i` of a text attribute (a name, description or label): one string, or an array
-/// of them.
-pub trait Text {
+/// Element `i` of a text attribute (a name, unit, description or label) of a field of `N`
+/// elements: one string, or an array of exactly `N`.
+pub trait Text<const N: usize> {
     fn at(&self, i: usize) -> String;
 }
 
-impl Text for &str {
+impl<const N: usize> Text<N> for &str {
     fn at(&self, _i: usize) -> String {
         (*self).to_string()
     }
 }
 
-impl Text for String {
+impl<const N: usize> Text<N> for String {
     fn at(&self, _i: usize) -> String {
         self.clone()
     }
 }
 
-impl<const N: usize> Text for [&str; N] {
+impl<const N: usize> Text<N> for [&str; N] {
     fn at(&self, i: usize) -> String {
         self.get(i).map(|s| s.to_string()).unwrap_or_default()
     }
 }
 
-impl<const N: usize> Text for [String; N] {
+impl<const N: usize> Text<N> for [String; N] {
     fn at(&self, i: usize) -> String {
         self.get(i).cloned().unwrap_or_default()
     }
@@ -342,9 +352,9 @@ mod tests {
 
     #[test]
     fn each_broadcasts_or_indexes() {
-        assert_eq!(<_ as Each<f64>>::at(&2.0, 5), 2.0);
-        assert_eq!(<_ as Each<f64>>::at(&[1.0, 2.0], 1), 2.0);
-        assert_eq!(Text::at(&["a", "b"], 1), "b");
-        assert_eq!(Text::at(&"c", 1), "c");
+        assert_eq!(<_ as Each<f64, 6>>::at(&2.0, 5), 2.0);
+        assert_eq!(<_ as Each<f64, 2>>::at(&[1.0, 2.0], 1), 2.0);
+        assert_eq!(<_ as Text<2>>::at(&["a", "b"], 1), "b");
+        assert_eq!(<_ as Text<2>>::at(&"c", 1), "c");
     }
 }

@@ -94,6 +94,16 @@ struct Field {
     rows: Option<Path>,
 }
 
+impl Field {
+    /// The number of elements as a const-generic argument (1 for a scalar).
+    fn len(&self) -> Tokens {
+        match &self.shape {
+            Shape::Array(_, n) => quote!({ #n }),
+            _ => quote!(1),
+        }
+    }
+}
+
 fn camel(ident: &Ident) -> Ident {
     let s = ident.to_string();
     let mut out = String::new();
@@ -335,11 +345,13 @@ fn resolve(f: &Field, base: Base) -> syn::Result<Resolved> {
     })
 }
 
-fn opt(e: &Option<Expr>, base: Base, index: &Tokens) -> Tokens {
+/// `Some(element index of the attribute e)` for a field of `n` elements (`n` in the type
+/// of `Each`, so an array attribute of another length does not compile), or `None`.
+fn opt(e: &Option<Expr>, base: Base, n: &Tokens, index: &Tokens) -> Tokens {
     let t = base.rust();
     match e {
         Some(e) => quote!(::core::option::Option::Some(
-            <_ as ::fmi_cs::declare::Each<#t>>::at(&(#e), #index)
+            <_ as ::fmi_cs::declare::Each<#t, #n>>::at(&(#e), #index)
         )),
         None => quote!(::core::option::Option::None),
     }
@@ -478,6 +490,7 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         let r = resolve(f, base)?;
         let a = &f.attr;
         let i = quote!(__i);
+        let nn = f.len();
         let name_pat = match &a.name {
             Some(e) => quote!(#e),
             None => {
@@ -487,12 +500,12 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         };
         let label = match &a.labels {
             Some(l) => quote!(::core::option::Option::Some(
-                ::fmi_cs::declare::Text::at(&(#l), __i)
+                <_ as ::fmi_cs::declare::Text<#nn>>::at(&(#l), __i)
             )),
             None => quote!(::core::option::Option::None),
         };
         let desc = match &a.description {
-            Some(e) => quote!(::fmi_cs::declare::Text::at(&(#e), __i)),
+            Some(e) => quote!(<_ as ::fmi_cs::declare::Text<#nn>>::at(&(#e), __i)),
             None => {
                 let d = &f.doc;
                 quote!(::std::string::String::from(#d))
@@ -502,31 +515,31 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
             Base::Real => {
                 let unit = match &a.unit {
                     Some(u) => {
-                        quote!(::core::option::Option::Some(::fmi_cs::declare::Text::at(&(#u), __i)))
+                        quote!(::core::option::Option::Some(<_ as ::fmi_cs::declare::Text<#nn>>::at(&(#u), __i)))
                     }
                     None => quote!(::core::option::Option::None),
                 };
-                let start = opt(&a.start, base, &i);
-                let min = opt(&a.min, base, &i);
-                let max = opt(&a.max, base, &i);
-                let nominal = opt(&a.nominal, base, &i);
+                let start = opt(&a.start, base, &nn, &i);
+                let min = opt(&a.min, base, &nn, &i);
+                let max = opt(&a.max, base, &nn, &i);
+                let nominal = opt(&a.nominal, base, &nn, &i);
                 quote!(::fmi_cs::Kind::Real { unit: #unit, start: #start, min: #min, max: #max, nominal: #nominal })
             }
             Base::Integer => {
-                let start = opt(&a.start, base, &i);
+                let start = opt(&a.start, base, &nn, &i);
                 match &a.enumeration {
                     Some(t) => {
                         quote!(::fmi_cs::Kind::Enumeration { type_name: ::std::string::String::from(#t), start: #start })
                     }
                     None => {
-                        let min = opt(&a.min, base, &i);
-                        let max = opt(&a.max, base, &i);
+                        let min = opt(&a.min, base, &nn, &i);
+                        let max = opt(&a.max, base, &nn, &i);
                         quote!(::fmi_cs::Kind::Integer { start: #start, min: #min, max: #max })
                     }
                 }
             }
             Base::Boolean => {
-                let start = opt(&a.start, base, &i);
+                let start = opt(&a.start, base, &nn, &i);
                 quote!(::fmi_cs::Kind::Boolean { start: #start })
             }
         };
@@ -545,7 +558,7 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
                 .map(|__i| {
                     let __label: ::core::option::Option<::std::string::String> = #label;
                     ::fmi_cs::Variable {
-                        name: ::fmi_cs::declare::expand(&::fmi_cs::declare::Text::at(&(#name_pat), __i), __i, __label.as_deref()),
+                        name: ::fmi_cs::declare::expand(&<_ as ::fmi_cs::declare::Text<#nn>>::at(&(#name_pat), __i), __i, __label.as_deref()),
                         description: ::fmi_cs::declare::expand(&#desc, __i, __label.as_deref()),
                         causality: ::fmi_cs::Causality::#causality,
                         variability: ::fmi_cs::Variability::#variability,
@@ -591,11 +604,12 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         let value = match (&f.shape, &f.attr.start) {
             (Shape::Scalar(b), Some(e)) => {
                 let t = b.rust();
-                quote!(<_ as ::fmi_cs::declare::Each<#t>>::at(&(#e), 0))
+                quote!(<_ as ::fmi_cs::declare::Each<#t, 1>>::at(&(#e), 0))
             }
             (Shape::Array(b, _), Some(e)) => {
                 let t = b.rust();
-                quote!(::core::array::from_fn(|__i| <_ as ::fmi_cs::declare::Each<#t>>::at(&(#e), __i)))
+                let nn = f.len();
+                quote!(::core::array::from_fn(|__i| <_ as ::fmi_cs::declare::Each<#t, #nn>>::at(&(#e), __i)))
             }
             _ => quote!(::core::default::Default::default()),
         };
@@ -655,6 +669,7 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
                 continue;
             }
             let a = &f.attr;
+            let nn = f.len();
             let name_pat = match &a.name {
                 Some(e) => quote!(#e),
                 None => {
@@ -663,12 +678,12 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
                 }
             };
             let label = match &a.labels {
-                Some(l) => quote!(::core::option::Option::Some(::fmi_cs::declare::Text::at(&(#l), #index))),
+                Some(l) => quote!(::core::option::Option::Some(<_ as ::fmi_cs::declare::Text<#nn>>::at(&(#l), #index))),
                 None => quote!(::core::option::Option::None),
             };
             let name = quote!({
                 let __label: ::core::option::Option<::std::string::String> = #label;
-                ::fmi_cs::declare::expand(&::fmi_cs::declare::Text::at(&(#name_pat), #index), #index, __label.as_deref())
+                ::fmi_cs::declare::expand(&<_ as ::fmi_cs::declare::Text<#nn>>::at(&(#name_pat), #index), #index, __label.as_deref())
             });
             let check = a.check.as_ref().map(|c| {
                 quote! {
@@ -682,8 +697,8 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
                 }
             });
             let bounds = (a.enumeration.is_none() && want != Base::Boolean).then(|| {
-                let min = opt(&a.min, want, &index);
-                let max = opt(&a.max, want, &index);
+                let min = opt(&a.min, want, &nn, &index);
+                let max = opt(&a.max, want, &nn, &index);
                 quote! {
                     if let ::core::option::Option::Some(requirement) = ::fmi_cs::declare::bounds(value, #min, #max) {
                         return ::core::result::Result::Err(::fmi_cs::ModelError::InvalidValue {
