@@ -102,6 +102,28 @@ impl Field {
             _ => quote!(1),
         }
     }
+
+    /// The name pattern: the `name` attribute, or the field's name.
+    fn name_pattern(&self) -> Tokens {
+        match &self.attr.name {
+            Some(e) => quote!(#e),
+            None => {
+                let s = self.ident.to_string();
+                quote!(#s)
+            }
+        }
+    }
+
+    /// `Option<String>`: the label of element `index` (`labels`), if any.
+    fn label_at(&self, index: &Tokens) -> Tokens {
+        let nn = self.len();
+        match &self.attr.labels {
+            Some(l) => quote!(::core::option::Option::Some(
+                <_ as ::fmi_cs::declare::Text<#nn>>::at(&(#l), #index)
+            )),
+            None => quote!(::core::option::Option::None),
+        }
+    }
 }
 
 fn camel(ident: &Ident) -> Ident {
@@ -491,19 +513,8 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
         let a = &f.attr;
         let i = quote!(__i);
         let nn = f.len();
-        let name_pat = match &a.name {
-            Some(e) => quote!(#e),
-            None => {
-                let s = f.ident.to_string();
-                quote!(#s)
-            }
-        };
-        let label = match &a.labels {
-            Some(l) => quote!(::core::option::Option::Some(
-                <_ as ::fmi_cs::declare::Text<#nn>>::at(&(#l), __i)
-            )),
-            None => quote!(::core::option::Option::None),
-        };
+        let name_pat = f.name_pattern();
+        let label = f.label_at(&i);
         let desc = match &a.description {
             Some(e) => quote!(<_ as ::fmi_cs::declare::Text<#nn>>::at(&(#e), __i)),
             None => {
@@ -670,17 +681,8 @@ fn expand(input: &DeriveInput) -> syn::Result<Tokens> {
             }
             let a = &f.attr;
             let nn = f.len();
-            let name_pat = match &a.name {
-                Some(e) => quote!(#e),
-                None => {
-                    let s = f.ident.to_string();
-                    quote!(#s)
-                }
-            };
-            let label = match &a.labels {
-                Some(l) => quote!(::core::option::Option::Some(<_ as ::fmi_cs::declare::Text<#nn>>::at(&(#l), #index))),
-                None => quote!(::core::option::Option::None),
-            };
+            let name_pat = f.name_pattern();
+            let label = f.label_at(&index);
             let name = quote!({
                 let __label: ::core::option::Option<::std::string::String> = #label;
                 ::fmi_cs::declare::expand(&<_ as ::fmi_cs::declare::Text<#nn>>::at(&(#name_pat), #index), #index, __label.as_deref())

@@ -143,8 +143,6 @@ struct Sim {
     /// The strokes zs1..zs4 and the tyre deformations zt1..zt4 as sparse output rows.
     zs: [SparseRow; 4],
     zt: [SparseRow; 4],
-    /// Static tyre deflections [m] (`VehicleParams::static_tyre_deflections`).
-    static_deflection: [f64; 4],
     /// Model Exchange: the plant's state index of each full-occupancy state.
     full_to_internal: Vec<Option<usize>>,
     /// Model Exchange: work buffer of the derivatives A x + B u.
@@ -222,8 +220,8 @@ impl Plant {
             let d_a = DMatrix::from_fn(4, lin.d.ncols(), |i, j| lin.d[(a_rows[i], j)]);
             let zs = zs_rows.map(|j| SparseRow::new(&lin, j));
             let zt = zt_rows.map(|j| SparseRow::new(&lin, j));
-            let static_deflection = self.params.vehicle.static_tyre_deflections();
-            self.vars.static_tyre_deflection = static_deflection;
+            // the calculated parameters wheelN.static_tyre_deflection, read by the limit checks
+            self.vars.static_tyre_deflection = self.params.vehicle.static_tyre_deflections();
             self.sim = Some(Sim {
                 ct: lin.c.transpose(),
                 dt: lin.d.transpose(),
@@ -236,7 +234,6 @@ impl Plant {
                 d_a,
                 zs,
                 zt,
-                static_deflection,
                 full_to_internal,
                 dx: DVector::zeros(n),
             });
@@ -271,7 +268,7 @@ impl Plant {
     /// `StepStatus::Warning` if any was logged. Allocates only to format such a warning.
     fn check_limits(&mut self, t_end: f64, log: &Log) -> Result<StepStatus, ModelError> {
         let sim = self.sim.as_ref().ok_or(NOT_BUILT)?;
-        let delta = sim.static_deflection;
+        let delta = self.vars.static_tyre_deflection;
         let [compression, extension] = self.vars.stroke_limit;
         let mut status = StepStatus::Ok;
         for i in 0..4 {
