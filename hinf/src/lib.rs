@@ -56,5 +56,6 @@ pub use norm::hinf_norm;
 pub use riccati::{care, CareDiagnostics, CareOptions};
 pub use ss::StateSpace;
 pub use synth::{
-    check_assumptions, hinf_feasible, synthesize, synthesize_at, HinfSolution, IterRecord, Options,
+    check_assumptions, hinf_feasible, synthesize, synthesize_at, verify_solution, HinfSolution,
+    IterRecord, Options,
 };

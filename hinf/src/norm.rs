@@ -19,6 +19,12 @@ use nalgebra::DMatrix;
 ///   (g is an attained value σ̄(G(jω_peak))). Values below 1e-12 are raised to 1e-12.
 ///
 /// # Method
+/// A badly scaled realization is balanced first ([`crate::balance::balance_states`], when
+/// that lowers ‖[A B; C 0]‖₁ more than 1000-fold): without it the frequency responses of
+/// states scaled over 1e±6 lose so many digits that the level-set iteration below stopped
+/// at 8.6 for a 12-state loop of norm 15.2 (`tests/python/test_hinf_ill_conditioned.py`);
+/// balancing a realization that is not badly scaled can cost digits instead (1e-5 against
+/// 1e-8 on the loops of controllers within 1e-8 of γ_opt, poles near 5e7). Then the
 /// Bruinsma & Steinbuch (1990) two-step level-set algorithm (quadratically convergent
 /// Boyd–Balakrishnan variant): start with the lower bound from ω = 0, ∞, the poles'
 /// natural frequencies and a coarse log grid, the best of them refined to the local
@@ -29,9 +35,12 @@ use nalgebra::DMatrix;
 /// `R = γ²I − D'D`, whose imaginary eigenvalues jω are exactly the frequencies where γ is a
 /// singular value of G(jω); evaluate σ̄ (through the Hessenberg form of A, see
 /// [`FreqResponse`]) at the midpoints of consecutive such ω and update
-/// the lower bound until no imaginary eigenvalue remains (or no midpoint improves). The
-/// imaginary-axis test is generous and relative (`|Re λ| ≤ 1e-7‖H‖₁` or `≤ 1e-6|λ|`):
-/// a false positive costs only an extra evaluation, a false negative would under-estimate.
+/// the lower bound, refined to the local maximum between the two crossings around the best
+/// point (golden section again, so that the next test usually confirms it), until no
+/// imaginary eigenvalue remains (or no midpoint improves). The imaginary-axis test is
+/// generous (`|Re λ| ≤ 1e-7‖H_b‖₁` or `≤ 1e-6|λ|`, `H_b` the balanced H, whose norm the QR
+/// iteration's backward error is relative to): a false positive costs only an extra
+/// evaluation, a false negative would under-estimate.
 /// Discrete systems are mapped by `z = (1+s)/(1−s)` (norm preserving) and
 /// `ω = 2·atan(ω_c)/dt`.
 ///
@@ -49,6 +58,10 @@ pub fn hinf_norm(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
     } else {
         1e-12
     };
+    // the norm is invariant under a state similarity; on the balanced realization the
+    // frequency responses of a badly scaled one keep their accuracy
+    let balanced = balanced_if_badly_scaled(sys)?;
+    let sys = balanced.as_ref().unwrap_or(sys);
     match sys.dt {
         None => hinf_norm_c(sys, tol),
         Some(dt) => {
@@ -65,6 +78,7 @@ pub fn hinf_norm(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
                 Ok(c) => c,
                 Err(e) => return Err(if sys.is_stable()? { e } else { unstable()? }),
             };
+            let c = balanced_if_badly_scaled(&c)?.unwrap_or(c);
             let (g, w) = match hinf_norm_c(&c, tol) {
                 Err(HinfError::Unstable(_)) => return Err(unstable()?),
                 r => r?,
@@ -78,6 +92,22 @@ pub fn hinf_norm(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
         }
     }
 }
+
+/// The balanced realization ([`crate::balance::balance_states`]) if balancing reduces the
+/// 1-norm of `[A B; C 0]` by more than `BADLY_SCALED`, else `None`.
+fn balanced_if_badly_scaled(sys: &StateSpace) -> Result<Option<StateSpace>, HinfError> {
+    let s_norm = |s: &StateSpace| -> Result<f64, HinfError> {
+        let z = DMatrix::zeros(s.noutputs(), s.ninputs());
+        Ok(norm1(&block(&[&[&s.a, &s.b], &[&s.c, &z]])?))
+    };
+    let (b, _) = crate::balance::balance_states(sys)?;
+    Ok((s_norm(&b)? * BADLY_SCALED < s_norm(sys)?).then_some(b))
+}
+
+/// The reduction of ‖[A B; C 0]‖₁ by balancing above which [`hinf_norm`] works on the
+/// balanced realization (1e3; the realizations of `test_hinf_ill_conditioned.py` scaled over
+/// 1e±4 and more are reduced 1e5-fold and more, the near-optimal loops by 12 %).
+const BADLY_SCALED: f64 = 1e3;
 
 fn sv_at(fr: &FreqResponse, w: f64) -> Result<f64, HinfError> {
     sigma_max_c(&fr.freqresp(w)?)
@@ -315,9 +345,9 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
     // refine the best candidate to the local maximum between its neighbouring candidates:
     // when that is the global peak (the common case, a resonance near a pole's natural
     // frequency), the first level-set test below already finds no crossing
+    let sv = |w: f64| sv_at(&fr, w).unwrap_or(f64::NEG_INFINITY);
     if wpk.is_finite() && wpk > 0.0 {
         let (left, right) = neighbours(&cands, wpk);
-        let sv = |w: f64| sv_at(&fr, w).unwrap_or(f64::NEG_INFINITY);
         let (s, w) = golden_max(sv, left, wpk, right, lb);
         if s > lb {
             lb = s;
@@ -335,6 +365,9 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
         let h21 =
             -(sys.c.transpose() * (DMatrix::<f64>::identity(p, p) + &sys.d * &ri * &dt_) * &sys.c);
         let h = block(&[&[&a_, &h12], &[&h21, &(-a_.transpose())]])?;
+        // the QR iteration's backward error is relative to the balanced matrix (eigvals
+        // balances it again, a no-op sweep), so the absolute part of the test uses its norm
+        let (h, _) = crate::decomp::balance(&h);
         let nh = norm1(&h);
         let ev = crate::decomp::eigvals(&h)?;
         let mut ws: Vec<f64> = ev
@@ -364,6 +397,14 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
         }
         if !improved {
             break;
+        }
+        // σ̄ exceeds the level between the two crossings around the best point: refine it
+        // to the local maximum there, so that the next test is usually the confirming one
+        let (left, right) = neighbours(&ws, wpk);
+        let (s, w) = golden_max(sv, left, wpk, right, lb);
+        if s > lb {
+            lb = s;
+            wpk = w;
         }
     }
     Ok((lb, wpk))
@@ -398,6 +439,47 @@ mod tests {
         )
         .unwrap();
         assert_eq!(parrott_lower_bound(&sq, 1, 1), 0.0);
+    }
+
+    /// The same random stable system in coordinates scaled over 1e±s: the same norm (on
+    /// the unbalanced Hessenberg form it came out 7e-5 low at 1e±4 already, and 43 % low
+    /// for a 12-state loop of tests/python/test_hinf_ill_conditioned.py).
+    #[test]
+    fn badly_scaled_realization() {
+        let mut seed = 11u64;
+        let mut r = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let n = 12;
+        let mut a = DMatrix::from_fn(n, n, |_, _| r());
+        a -= DMatrix::identity(n, n) * 4.0;
+        let b = DMatrix::from_fn(n, 3, |_, _| r());
+        let c = DMatrix::from_fn(3, n, |_, _| r());
+        let d = DMatrix::from_fn(3, 3, |_, _| 0.1 * r());
+        let sys = StateSpace::new(a, b, c, d, None).unwrap();
+        let (g0, w0) = hinf_norm(&sys, 1e-10).unwrap();
+        for s in [4.0, 6.0, 8.0, 10.0] {
+            let t: Vec<f64> = (0..n)
+                .map(|i| 10f64.powf(-s + 2.0 * s * i as f64 / (n - 1) as f64))
+                .collect();
+            let scaled = StateSpace::new(
+                DMatrix::from_fn(n, n, |i, j| t[i] * sys.a[(i, j)] / t[j]),
+                DMatrix::from_fn(n, 3, |i, j| t[i] * sys.b[(i, j)]),
+                DMatrix::from_fn(3, n, |i, j| sys.c[(i, j)] / t[j]),
+                sys.d.clone(),
+                None,
+            )
+            .unwrap();
+            let (g, w) = hinf_norm(&scaled, 1e-10).unwrap();
+            assert!((g - g0).abs() <= 1e-8 * g0, "1e±{s}: {g} against {g0}");
+            assert!(
+                (w - w0).abs() <= 1e-3 * w0.max(1.0),
+                "1e±{s}: at {w} against {w0}"
+            );
+        }
     }
 
     #[test]

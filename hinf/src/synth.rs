@@ -38,6 +38,12 @@ pub struct Options {
     /// geometrically from a factor 1.01 (squared at each step) instead of doubling from 1;
     /// a wrong hint costs a few extra tests, never a wrong result. Default `None`.
     pub gamma_hint: Option<f64>,
+    /// Verify the returned controller's closed loop (default true). With `false` the
+    /// search and the controller are the same, but the closed loop is not formed:
+    /// `closed_loop_norm` and `peak_frequency` are NaN and the controller is unchecked
+    /// until [`verify_solution`] has run on it — for callers that try several plants and
+    /// reject most on other grounds before using one.
+    pub verify: bool,
 }
 
 impl Default for Options {
@@ -52,6 +58,7 @@ impl Default for Options {
             gamma_max: 1e12,
             rank_tol: 1e-9,
             gamma_hint: None,
+            verify: true,
         }
     }
 }
@@ -809,7 +816,8 @@ pub fn synthesize_at(
 ///    `K = K0 (I + D22 K0)⁻¹`.
 /// 7. Verification: F_l(P, K) must be stable with `‖·‖∞ ≤ γ(1 + 1e-6)` (computed with
 ///    [`hinf_norm`]); otherwise γ is raised by 5 % (recorded in `iterations`) up to three
-///    times, then [`HinfError::VerificationFailed`].
+///    times, then [`HinfError::VerificationFailed`]. With `opts.verify = false` this step
+///    is left to [`verify_solution`].
 ///
 /// # References
 /// K. Glover, J. C. Doyle, Systems & Control Letters 11 (1988) 167–172; J. C. Doyle,
@@ -1046,23 +1054,98 @@ pub fn synthesize(
         }
     }
     let gamma_opt = hi;
-    let mut gamma = opts.margin * gamma_opt;
+    let (controller, gamma, closed_loop_norm, peak_frequency) = final_controller(
+        plant,
+        nmeas,
+        ncon,
+        opts,
+        opts.margin * gamma_opt,
+        None,
+        &mut iters,
+        |g| controller_at(&pr, g, opts, plant.dt, &cayley),
+    )?;
+    Ok(HinfSolution {
+        controller,
+        gamma_opt,
+        gamma,
+        closed_loop_norm,
+        peak_frequency,
+        iterations: iters,
+        elapsed: t0.elapsed(),
+    })
+}
+
+/// Verifies a solution of [`synthesize`] computed with `verify: false` (step 7 of its
+/// method): the closed loop `F_l(plant, K)` must be stable with `‖·‖∞ ≤ γ(1 + 1e-6)`;
+/// otherwise the controller is recomputed at 1.05·γ (recorded in `iterations`), up to three
+/// times. Fills in `closed_loop_norm` and `peak_frequency` (and `controller`, `gamma` after
+/// a retry); `plant`, `nmeas`, `ncon` and `opts` must be those of the synthesis (`verify`
+/// aside). A solution already verified is checked again.
+///
+/// # Errors
+/// [`HinfError::VerificationFailed`] if no attempt passes; the errors of the Riccati
+/// solutions for a retry.
+pub fn verify_solution(
+    plant: &StateSpace,
+    sol: &mut HinfSolution,
+    nmeas: usize,
+    ncon: usize,
+    opts: &Options,
+) -> Result<(), HinfError> {
+    let t0 = Instant::now();
+    let opts = &Options {
+        verify: true,
+        ..opts.clone()
+    };
+    let pr = prepare(plant, nmeas, ncon, opts)?;
+    let cayley = Cell::new([None; 2]);
+    let (k, gamma, gn, w) = final_controller(
+        plant,
+        nmeas,
+        ncon,
+        opts,
+        sol.gamma,
+        Some(sol.controller.clone()),
+        &mut sol.iterations,
+        |g| controller_at(&pr, g, opts, plant.dt, &cayley),
+    )?;
+    sol.controller = k;
+    sol.gamma = gamma;
+    sol.closed_loop_norm = gn;
+    sol.peak_frequency = w;
+    sol.elapsed += t0.elapsed();
+    Ok(())
+}
+
+/// Step 7 of [`synthesize`]: the controller at `gamma` (`first`, or `controller_at(γ)`),
+/// verified if `opts.verify`; a failure raises γ by 5 % (recorded in `iters`), up to three
+/// times. Returns (K, γ, ‖F_l(P, K)‖∞, ω_peak), the last two NaN without verification.
+#[allow(clippy::too_many_arguments)]
+fn final_controller(
+    plant: &StateSpace,
+    nmeas: usize,
+    ncon: usize,
+    opts: &Options,
+    mut gamma: f64,
+    mut first: Option<StateSpace>,
+    iters: &mut Vec<IterRecord>,
+    controller_at: impl Fn(f64) -> Result<StateSpace, HinfError>,
+) -> Result<(StateSpace, f64, f64, f64), HinfError> {
     let mut last_err = None;
     for attempt in 0..4 {
-        let res = controller_at(&pr, gamma, opts, plant.dt, &cayley)
-            .and_then(|k| verify(plant, &k, nmeas, ncon, gamma, opts).map(|v| (k, v)));
-        match res {
-            Ok((k, (gn, w))) => {
-                return Ok(HinfSolution {
-                    controller: k,
-                    gamma_opt,
-                    gamma,
-                    closed_loop_norm: gn,
-                    peak_frequency: w,
-                    iterations: iters,
-                    elapsed: t0.elapsed(),
-                });
+        let res = match first.take() {
+            Some(k) => Ok(k),
+            None => controller_at(gamma),
+        }
+        .and_then(|k| {
+            if opts.verify {
+                verify(plant, &k, nmeas, ncon, gamma, opts).map(|v| (k, v))
+            } else {
+                Ok((k, (f64::NAN, f64::NAN)))
             }
+        });
+        match res {
+            Ok((k, (gn, w))) => return Ok((k, gamma, gn, w)),
             Err(e) => {
                 iters.push(IterRecord {
                     gamma,

@@ -386,3 +386,47 @@ fn assumption_jw_zero_discrete_reports_rad_per_s() {
         |e| matches!(e, HinfError::JwZeroP12 { omega } if (omega - th / dt).abs() < 1e-6 * th / dt),
     );
 }
+
+/// `verify: false` gives the same search and controller without the closed loop (NaN norm);
+/// `verify_solution` then fills in what the verified synthesis reports, on a continuous and
+/// a discrete plant and on a badly scaled realization (states over 1e±8, the same γ_opt).
+#[test]
+fn verification_left_to_verify_solution() {
+    let mut seed = 7u64;
+    let p = random_plant(8, 3, 3, 2, 2, &mut seed);
+    let mut shifted = p.clone();
+    shifted.a -= DMatrix::<f64>::identity(8, 8) * 3.0;
+    let disc = hinf::c2d_zoh(&shifted, 0.05).unwrap();
+    let t: Vec<f64> = (0..8)
+        .map(|i| 10f64.powf(-8.0 + 16.0 * i as f64 / 7.0))
+        .collect();
+    let scaled = StateSpace::new(
+        DMatrix::from_fn(8, 8, |i, j| t[i] * p.a[(i, j)] / t[j]),
+        DMatrix::from_fn(8, p.b.ncols(), |i, j| t[i] * p.b[(i, j)]),
+        DMatrix::from_fn(p.c.nrows(), 8, |i, j| p.c[(i, j)] / t[j]),
+        p.d.clone(),
+        None,
+    )
+    .unwrap();
+    let reference = synthesize(&p, 2, 2, &Options::default()).unwrap();
+    for plant in [&p, &disc, &scaled] {
+        let full = synthesize(plant, 2, 2, &Options::default()).unwrap();
+        let lazy_opts = Options {
+            verify: false,
+            ..Options::default()
+        };
+        let mut lazy = synthesize(plant, 2, 2, &lazy_opts).unwrap();
+        assert!(lazy.closed_loop_norm.is_nan() && lazy.peak_frequency.is_nan());
+        assert_eq!(lazy.gamma_opt, full.gamma_opt);
+        assert_eq!(lazy.controller.a, full.controller.a);
+        hinf::verify_solution(plant, &mut lazy, 2, 2, &lazy_opts).unwrap();
+        assert_eq!(lazy.gamma, full.gamma);
+        assert_eq!(lazy.closed_loop_norm, full.closed_loop_norm);
+        assert!(full.closed_loop_norm <= full.gamma * (1.0 + 1e-6));
+        assert!(full.closed_loop_norm >= full.gamma_opt * (1.0 - 2e-4));
+    }
+    // the scaled realization: the same problem
+    let s = synthesize(&scaled, 2, 2, &Options::default()).unwrap();
+    assert!((s.gamma_opt / reference.gamma_opt - 1.0).abs() <= 1e-4);
+    assert!((s.closed_loop_norm / reference.closed_loop_norm - 1.0).abs() <= 1e-4);
+}

@@ -171,9 +171,25 @@ pub fn synthesize_design_with_delay(
     kw1: f64,
     gamma_hint: Option<f64>,
 ) -> Result<Synthesized, HinfError> {
+    synthesize_loop(design, kind, delay, w, kw1, gamma_hint, true)
+}
+
+/// [`synthesize_design_with_delay`], with the closed-loop verification of the synthesis
+/// left to [`verify_design`] when `verify` is false (for candidates most of which are
+/// rejected on other grounds).
+pub fn synthesize_loop(
+    design: Design,
+    kind: Kind,
+    delay: usize,
+    w: &Weights,
+    kw1: f64,
+    gamma_hint: Option<f64>,
+    verify: bool,
+) -> Result<Synthesized, HinfError> {
     let plant = generalized_with_delay(design, kind, delay, w, kw1)?;
     let opts = Options {
         gamma_hint,
+        verify,
         ..Options::default()
     };
     let solution = hinf::synthesize(&plant, 4, 4, &opts)?;
@@ -186,6 +202,18 @@ pub fn synthesize_design_with_delay(
         solution,
         implemented,
     })
+}
+
+/// Verifies a design synthesized by [`synthesize_loop`] without verification
+/// ([`hinf::verify_solution`]); the implemented controller is recomputed if the verification
+/// had to raise γ.
+pub fn verify_design(s: &mut Synthesized, w: &Weights) -> Result<(), HinfError> {
+    let gamma = s.solution.gamma;
+    hinf::verify_solution(&s.plant, &mut s.solution, 4, 4, &Options::default())?;
+    if s.solution.gamma != gamma {
+        s.implemented = crate::plant::implemented_controller(&s.solution.controller, w, s.design)?;
+    }
+    Ok(())
 }
 
 /// The analytic RMS force [N] of a synthesized design on the evaluation road (the quantity

@@ -116,10 +116,13 @@ impl Checked {
 
 /// Synthesizes `design` for sample period `dt` and loop delay `delay` at `kw1` (the γ hint as
 /// in [`crate::design::synthesize_design`]) and checks its loop on the nominal car at each of
-/// `check` ([`delay_radii`]), with the RMS force of the loop it is synthesized for; with the design's sensor-noise weight times each of `scales` in
-/// turn, it returns the first controller stable at every checked delay, or, if none is, the
+/// `check` ([`delay_radii`]), with the RMS force of the loop it is synthesized for; with the
+/// design's sensor-noise weight times each of `scales` in turn, it returns the first controller stable at every checked delay, or, if none is, the
 /// first one synthesized (its radii say where it is unstable). Method: synthesis against
-/// several delay models with a check on each (the sampled loops of [`loop_dynamics`]).
+/// several delay models with a check on each (the sampled loops of [`loop_dynamics`]); the
+/// candidates are synthesized without the closed-loop verification of [`hinf::synthesize`],
+/// which runs on the controller returned ([`crate::design::verify_design`]), so a rejected
+/// noise scale does not pay for it.
 ///
 /// # Errors
 /// The first synthesis error if no scale gives a controller; [`HinfError::Unstable`] if the
@@ -137,17 +140,31 @@ pub fn synthesize_checked(
     scales: &[f64],
 ) -> Result<Checked, HinfError> {
     let eval = evaluation_system(&PlantParams::default(), w, None)?;
+    // candidates are synthesized without the closed-loop verification, which runs only on
+    // the one kept (the others are rejected by their delay radii)
+    let verified = |mut c: Checked| -> Result<Checked, HinfError> {
+        let ws = w.with_sensor_noise_scaled(design, c.noise_scale);
+        let gamma = c.synthesized.solution.gamma;
+        crate::design::verify_design(&mut c.synthesized, &ws)?;
+        if c.synthesized.solution.gamma != gamma {
+            // the verification raised γ: another controller
+            c.radii = delay_radii(&eval, &c.synthesized.implemented, dt, check)?;
+        }
+        Ok(c)
+    };
     let mut first: Option<Checked> = None;
+    let mut kept: Option<Checked> = None;
     let mut error = None;
     for &scale in scales {
         let ws = w.with_sensor_noise_scaled(design, scale);
-        let s = match crate::design::synthesize_design_with_delay(
+        let s = match crate::design::synthesize_loop(
             design,
             crate::design::Kind::Sampled { dt },
             delay,
             &ws,
             kw1,
             gamma_hint,
+            false,
         ) {
             Ok(s) => s,
             Err(e) => {
@@ -162,11 +179,30 @@ pub fn synthesize_checked(
             rms_force_n: f64::NAN,
         };
         if c.stable() {
-            first = Some(c);
-            break;
+            match verified(c) {
+                Ok(c) if c.stable() => {
+                    kept = Some(c);
+                    break;
+                }
+                Ok(c) => {
+                    first.get_or_insert(c);
+                }
+                Err(e) => {
+                    error.get_or_insert(e);
+                }
+            }
+            continue;
         }
         first.get_or_insert(c);
     }
+    let first = match (kept, first) {
+        (Some(c), _) => Some(c),
+        (None, Some(c)) => match verified(c) {
+            Ok(c) => Some(c),
+            Err(e) => return Err(e),
+        },
+        (None, None) => None,
+    };
     let mut c = match (first, error) {
         (Some(c), _) => c,
         (None, Some(e)) => return Err(e),
