@@ -152,7 +152,9 @@ pub fn synthesize_checked(
         }
         Ok(c)
     };
-    let mut first: Option<Checked> = None;
+    // unstable at a checked delay, in the order of the scales (the first one that passes the
+    // verification is returned if no scale is stable)
+    let mut unstable: Vec<Checked> = Vec::new();
     let mut kept: Option<Checked> = None;
     let mut error = None;
     for &scale in scales {
@@ -178,31 +180,27 @@ pub fn synthesize_checked(
             noise_scale: scale,
             rms_force_n: f64::NAN,
         };
-        if c.stable() {
-            match verified(c) {
-                Ok(c) if c.stable() => {
-                    kept = Some(c);
-                    break;
-                }
-                Ok(c) => {
-                    first.get_or_insert(c);
-                }
-                Err(e) => {
-                    error.get_or_insert(e);
-                }
-            }
+        if !c.stable() {
+            unstable.push(c);
             continue;
         }
-        first.get_or_insert(c);
+        // a verification that fails counts as a failed synthesis, as with verify = true
+        match verified(c) {
+            Ok(c) if c.stable() => {
+                kept = Some(c);
+                break;
+            }
+            Ok(c) => unstable.push(c),
+            Err(e) => {
+                error.get_or_insert(e);
+            }
+        }
     }
-    let first = match (kept, first) {
-        (Some(c), _) => Some(c),
-        (None, Some(c)) => match verified(c) {
-            Ok(c) => Some(c),
-            Err(e) => return Err(e),
-        },
-        (None, None) => None,
-    };
+    let first = kept.or_else(|| {
+        unstable
+            .into_iter()
+            .find_map(|c| verified(c).map_err(|e| error.get_or_insert(e).clone()).ok())
+    });
     let mut c = match (first, error) {
         (Some(c), _) => c,
         (None, Some(e)) => return Err(e),
