@@ -446,13 +446,9 @@ mod tests {
     /// for a 12-state loop of tests/python/test_hinf_ill_conditioned.py).
     #[test]
     fn badly_scaled_realization() {
+        use crate::linalg::tests_support::lcg;
         let mut seed = 11u64;
-        let mut r = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut r = || lcg(&mut seed);
         let n = 12;
         let mut a = DMatrix::from_fn(n, n, |_, _| r());
         a -= DMatrix::identity(n, n) * 4.0;
@@ -465,14 +461,10 @@ mod tests {
             let t: Vec<f64> = (0..n)
                 .map(|i| 10f64.powf(-s + 2.0 * s * i as f64 / (n - 1) as f64))
                 .collect();
-            let scaled = StateSpace::new(
-                DMatrix::from_fn(n, n, |i, j| t[i] * sys.a[(i, j)] / t[j]),
-                DMatrix::from_fn(n, 3, |i, j| t[i] * sys.b[(i, j)]),
-                DMatrix::from_fn(3, n, |i, j| sys.c[(i, j)] / t[j]),
-                sys.d.clone(),
-                None,
-            )
-            .unwrap();
+            // x = D⁻¹ x̃, D = diag(t): D A D⁻¹, D B, C D⁻¹
+            let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(t));
+            let di = DMatrix::from_diagonal(&d.diagonal().map(|x| 1.0 / x));
+            let scaled = sys.similarity(&di, &d);
             let (g, w) = hinf_norm(&scaled, 1e-10).unwrap();
             assert!((g - g0).abs() <= 1e-8 * g0, "1e±{s}: {g} against {g0}");
             assert!(

@@ -400,14 +400,10 @@ fn verification_left_to_verify_solution() {
     let t: Vec<f64> = (0..8)
         .map(|i| 10f64.powf(-8.0 + 16.0 * i as f64 / 7.0))
         .collect();
-    let scaled = StateSpace::new(
-        DMatrix::from_fn(8, 8, |i, j| t[i] * p.a[(i, j)] / t[j]),
-        DMatrix::from_fn(8, p.b.ncols(), |i, j| t[i] * p.b[(i, j)]),
-        DMatrix::from_fn(p.c.nrows(), 8, |i, j| p.c[(i, j)] / t[j]),
-        p.d.clone(),
-        None,
-    )
-    .unwrap();
+    // x = D⁻¹ x̃, D = diag(t): D A D⁻¹, D B, C D⁻¹
+    let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(t));
+    let di = DMatrix::from_diagonal(&d.diagonal().map(|x| 1.0 / x));
+    let scaled = p.similarity(&di, &d);
     let reference = synthesize(&p, 2, 2, &Options::default()).unwrap();
     for plant in [&p, &disc, &scaled] {
         let full = synthesize(plant, 2, 2, &Options::default()).unwrap();
