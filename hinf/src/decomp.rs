@@ -595,7 +595,11 @@ pub fn eigvals_robust(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
 /// Method: [`balance`] (powers of 2, LAPACK xGEBAL), Householder reduction to upper Hessenberg
 /// form (nalgebra), then the Francis implicit double-shift QR iteration with exceptional
 /// shifts (EISPACK `hqr`, Wilkinson & Reinsch 1971, Handbook for Automatic Computation II),
-/// with an iteration cap of 60 per eigenvalue; if it does not converge, [`eigvals_robust`]
+/// with an iteration cap of 60 per eigenvalue; a subdiagonal entry is negligible when it is
+/// below ulp times its two diagonal neighbours (EISPACK's local test) or, once one eigenvalue
+/// has taken 30 sweeps, below ulp·‖H‖₁ (the normwise test, also backward stable: without
+/// it the zero eigenvalues of a rank-16 matrix of order 200 took the fallback and 1.1 s
+/// instead of 5 ms, and a rank-3 one failed); if it does not converge, [`eigvals_robust`]
 /// (complex Schur QR, also capped). faer's real Schur QR is measured against it in
 /// `examples/eigen_compare.rs` (hinf README) but not used by the crate: faer 0.19 has no
 /// iteration cap and was seen to spin for minutes in its aggressive early deflation on the Hamiltonians of
@@ -661,7 +665,13 @@ fn hqr(h: DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
             if s == 0.0 {
                 s = anorm;
             }
-            if a[idx(l, l - 1)].abs() <= EPS * s {
+            // the local test of EISPACK; after 30 sweeps on one eigenvalue also the normwise
+            // one (a perturbation of ulp·‖H‖₁, as backward stable as the QR sweeps): on the
+            // tiny diagonal of a cluster of (numerically) zero eigenvalues, such as the
+            // Hessenberg form of a low-rank matrix, the local test never passes
+            if a[idx(l, l - 1)].abs() <= EPS * s
+                || (its >= 30 && a[idx(l, l - 1)].abs() <= EPS * anorm)
+            {
                 a[idx(l, l - 1)] = 0.0;
                 break;
             }
@@ -979,5 +989,49 @@ mod tests {
         assert!(eigvals(&DMatrix::from_element(2, 2, f64::NAN)).is_err());
         assert!(eigvals(&DMatrix::zeros(0, 0)).unwrap().is_empty());
         assert_eq!(spectral_radius(&DMatrix::zeros(0, 0)).unwrap(), 0.0);
+    }
+
+    /// Low-rank matrices of order 200 (a rank-16 integer pattern, and U·V with U 200×3 and
+    /// V 3×200): their Hessenberg forms end in a block of rounding-level entries, where the
+    /// local deflation test never passes; `hqr` itself converges (no fallback), the trace is
+    /// kept, the nonzero eigenvalues are those of V·U and the others are at rounding level.
+    #[test]
+    fn eigvals_of_low_rank_matrices() {
+        let n = 200;
+        let pattern = DMatrix::from_fn(n, n, |i, j| ((i * 7 + j * 13) % 17) as f64 - 8.0);
+        let u = DMatrix::from_fn(n, 3, |i, j| ((i * 31 + j * 17) % 11) as f64 - 5.0);
+        let v = DMatrix::from_fn(3, n, |i, j| ((i * 13 + j * 7) % 9) as f64 - 4.0);
+        let mut seed = 11u64;
+        let ur = DMatrix::from_fn(n, 3, |_, _| lcg(&mut seed));
+        let vr = DMatrix::from_fn(3, n, |_, _| lcg(&mut seed));
+        for (a, small) in [
+            (pattern, None),
+            (&u * &v, Some(&v * &u)),
+            (&ur * &vr, Some(&vr * &ur)),
+        ] {
+            let (m, _) = balance(&a);
+            let (h, _) = hessenberg(&m, false);
+            let mut e = hqr(h).unwrap();
+            assert_eq!(e.len(), n);
+            let scale = a.norm();
+            let tr: f64 = e.iter().map(|z| z.re).sum();
+            assert!(
+                (tr - a.trace()).abs() <= 1e-10 * scale,
+                "{tr} {}",
+                a.trace()
+            );
+            assert_eq!(eigvals(&a).unwrap().len(), n);
+            if let Some(s) = small {
+                e.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
+                let mut f = eigvals(&s).unwrap();
+                f.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
+                for (x, y) in e.iter().zip(&f) {
+                    assert!((x - y).norm() <= 1e-6 * scale, "{x} vs {y}");
+                }
+                for x in &e[3..] {
+                    assert!(x.norm() <= 1e-6 * scale, "{x}");
+                }
+            }
+        }
     }
 }
