@@ -118,15 +118,16 @@ fn sv_at(fr: &FreqResponse, w: f64) -> Result<f64, HinfError> {
 /// interpolation through the three best points; R. P. Brent, *Algorithms for Minimization
 /// without Derivatives*, Prentice-Hall 1973, ch. 5; Press et al., *Numerical Recipes*,
 /// §10.3, `brent`), keeping the best point found. Near a smooth peak the parabolic steps
-/// converge superlinearly: on the paper's closed loops and plants it takes about a third of
-/// the evaluations of golden section alone (`brent_max_matches_golden_section_with_fewer_
-/// evaluations`). Stops when the bracket is below 1e-7 in ln ω, or when both ends are
-/// within 1e-11·fb of the best value, or after 60 evaluations. Returns the best (f, ω)
-/// evaluated (at least `(fb, b)`); `f` returns −∞ where it cannot be evaluated (the
-/// refinement only ever raises the bound; such a point is never interpolated).
+/// converge superlinearly: on the passenger_discrete closed loop the refinements take 16
+/// evaluations where golden section alone took 38 (`brent_max_finds_resonance_peaks`
+/// bounds the count on resonances). Stops when the bracket is below 1e-7 in ln ω, or when
+/// both ends are within 1e-11·fb of the best value, or after 60 evaluations. Returns the
+/// best (f, ω) evaluated (at least `(fb, b)`); `f` returns −∞ where it cannot be evaluated
+/// (the refinement only ever raises the bound; such a point is never interpolated).
 pub(crate) fn brent_max(f: impl Fn(f64) -> f64, a: f64, b: f64, c: f64, fb: f64) -> (f64, f64) {
-    const R: f64 = 0.381_966_011_250_105_1; // 2 − golden ratio
-                                            // half the smallest step in ln ω; the bracket is never split finer than 1e-7
+    // 2 − golden ratio
+    const R: f64 = 0.381_966_011_250_105_1;
+    // half the smallest step in ln ω; the bracket is never split finer than 1e-7
     const TOL: f64 = 2.5e-8;
     let (mut lo, x0, mut hi) = (a.ln(), b.ln(), c.ln());
     if !(lo < x0 && x0 < hi) {
