@@ -52,7 +52,7 @@ pub use convert::{
 pub use error::HinfError;
 pub use freq::FreqResponse;
 pub use lyap::{dlyap, h2_covariance, lyap};
-pub use norm::hinf_norm;
+pub use norm::{hinf_norm, hinf_norm_below};
 pub use riccati::{care, CareDiagnostics, CareOptions};
 pub use ss::StateSpace;
 pub use synth::{

@@ -52,44 +52,107 @@ use nalgebra::DMatrix;
 /// # Errors
 /// [`HinfError::Unstable`] if the system is not stable; [`HinfError::NoConvergence`].
 pub fn hinf_norm(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
-    sys.validate()?;
     let tol = if tol.is_finite() && tol > 1e-12 {
         tol
     } else {
         1e-12
     };
-    // the norm is invariant under a state similarity; on the balanced realization the
-    // frequency responses of a badly scaled one keep their accuracy
-    let balanced = balanced_if_badly_scaled(sys)?;
-    let sys = balanced.as_ref().unwrap_or(sys);
-    match sys.dt {
-        None => hinf_norm_c(sys, tol),
+    let (g, w) = on_continuous_image(sys, |c| hinf_norm_c(c, tol))?;
+    Ok(match sys.dt {
+        None => (g, w),
         Some(dt) => {
-            let unstable = || -> Result<HinfError, HinfError> {
-                Ok(HinfError::Unstable(format!(
-                    "hinf_norm: discrete system has spectral radius {} >= 1",
-                    sys.stability_abscissa()?
-                )))
-            };
-            // the bilinear map sends the open unit disk onto the open left half-plane, so
-            // the continuous image's pole test is the discrete stability test (an
-            // eigenvalue at −1, where the map is singular, is unstable)
-            let c = match unit_bilinear_d2c(sys) {
-                Ok(c) => c,
-                Err(e) => return Err(if sys.is_stable()? { e } else { unstable()? }),
-            };
-            let c = balanced_if_badly_scaled(&c)?.unwrap_or(c);
-            let (g, w) = match hinf_norm_c(&c, tol) {
-                Err(HinfError::Unstable(_)) => return Err(unstable()?),
-                r => r?,
-            };
             let theta = if w.is_infinite() {
                 std::f64::consts::PI
             } else {
                 2.0 * w.atan()
             };
-            Ok((g, theta / dt))
+            (g, theta / dt)
         }
+    })
+}
+
+/// Whether `‖G‖∞ < level` is certified by one level-set test: `sys` stable, `σ̄(D) < level`
+/// and no eigenvalue of the Hamiltonian `H(level)` of [`hinf_norm`] near the imaginary axis
+/// (its generous test). `Ok(false)` means "not certified" — the norm may still be below
+/// `level` (a flagged eigenvalue is not always a crossing); [`hinf_norm`] decides then.
+///
+/// # Method
+/// The bounded real lemma: for a stable G with σ̄(D) < γ, ‖G‖∞ < γ if and only if H(γ) has
+/// no imaginary eigenvalue (Boyd, Balakrishnan & Kabamba 1989). It costs the poles and one
+/// Hamiltonian eigenvalue problem, without the frequency evaluations and the refinement
+/// of the norm itself (on the 146-state discrete Passenger loop, 31 ms against 40 ms for
+/// [`hinf_norm`], `cargo run --release -p hinf --example verify_timing`, 2-vCPU AMD EPYC VM
+/// at 2.25 GHz).
+/// Realizations as in [`hinf_norm`] (balanced if badly scaled; discrete systems through
+/// `z = (1+s)/(1−s)`).
+///
+/// # References
+/// S. Boyd, V. Balakrishnan, P. Kabamba, "A bisection method for computing the H∞ norm of a
+/// transfer matrix and related problems", Math. Control Signals Systems 2 (1989) 207–219.
+///
+/// # Errors
+/// [`HinfError::Unstable`] if the system is not stable; [`HinfError::InvalidArgument`] for
+/// a level that is not positive and finite.
+pub fn hinf_norm_below(sys: &StateSpace, level: f64) -> Result<bool, HinfError> {
+    if !(level.is_finite() && level > 0.0) {
+        return Err(HinfError::InvalidArgument(format!(
+            "hinf_norm_below: level must be positive and finite, got {level}"
+        )));
+    }
+    on_continuous_image(sys, |c| {
+        if c.nstates() > 0 {
+            let amax = c
+                .poles()?
+                .iter()
+                .map(|z| z.re)
+                .fold(f64::NEG_INFINITY, f64::max);
+            if amax >= 0.0 {
+                return Err(HinfError::Unstable(format!(
+                    "hinf_norm_below: continuous system has a pole with Re = {amax:.3e} >= 0"
+                )));
+            }
+        }
+        if sigma_max(&c.d)? >= level {
+            return Ok(false);
+        }
+        if c.nstates() == 0 || c.ninputs() == 0 || c.noutputs() == 0 {
+            return Ok(true);
+        }
+        Ok(level_crossings(c, level)?.is_empty())
+    })
+}
+
+/// `f` on the continuous image of `sys`: the (balanced if badly scaled) realization itself,
+/// or for a discrete one its image under `z = (1+s)/(1−s)` (norm preserving; the open unit
+/// disk onto the open left half-plane, so `f`'s stability errors are the discrete ones,
+/// reported in discrete terms).
+fn on_continuous_image<T>(
+    sys: &StateSpace,
+    f: impl Fn(&StateSpace) -> Result<T, HinfError>,
+) -> Result<T, HinfError> {
+    sys.validate()?;
+    // the norm is invariant under a state similarity; on the balanced realization the
+    // frequency responses of a badly scaled one keep their accuracy
+    let balanced = balanced_if_badly_scaled(sys)?;
+    let sys = balanced.as_ref().unwrap_or(sys);
+    if sys.dt.is_none() {
+        return f(sys);
+    }
+    let unstable = || -> Result<HinfError, HinfError> {
+        Ok(HinfError::Unstable(format!(
+            "hinf_norm: discrete system has spectral radius {} >= 1",
+            sys.stability_abscissa()?
+        )))
+    };
+    // an eigenvalue at −1, where the map is singular, is unstable
+    let c = match unit_bilinear_d2c(sys) {
+        Ok(c) => c,
+        Err(e) => return Err(if sys.is_stable()? { e } else { unstable()? }),
+    };
+    let c = balanced_if_badly_scaled(&c)?.unwrap_or(c);
+    match f(&c) {
+        Err(HinfError::Unstable(_)) => Err(unstable()?),
+        r => r,
     }
 }
 
@@ -373,6 +436,36 @@ pub(crate) fn parrott_lower_bound(sys: &StateSpace, p1: usize, m1: usize) -> f64
     best
 }
 
+/// The frequencies ω ≥ 0 where `g` may be a singular value of the continuous `sys` at jω:
+/// the imaginary parts of the eigenvalues of
+/// `H(g) = [A + B R⁻¹D'C, B R⁻¹B'; −C'(I + D R⁻¹D')C, −(A + B R⁻¹D'C)']`, `R = g²I − D'D`
+/// (g > σ̄(D)), that pass the generous near-axis test of [`hinf_norm`]
+/// (`|Re λ| ≤ 1e-7‖H_b‖₁` or `≤ 1e-6|λ|`, `H_b` the balanced H), ascending, deduplicated.
+fn level_crossings(sys: &StateSpace, g: f64) -> Result<Vec<f64>, HinfError> {
+    let (m, p) = (sys.ninputs(), sys.noutputs());
+    let dt_ = sys.d.transpose();
+    let r = DMatrix::<f64>::identity(m, m) * (g * g) - &dt_ * &sys.d;
+    let ri = linalg::inv_equilibrated(&r, "γ²I − D'D in hinf_norm")?;
+    let a_ = &sys.a + &sys.b * &ri * &dt_ * &sys.c;
+    let h12 = &sys.b * &ri * sys.b.transpose();
+    let h21 =
+        -(sys.c.transpose() * (DMatrix::<f64>::identity(p, p) + &sys.d * &ri * &dt_) * &sys.c);
+    let h = block(&[&[&a_, &h12], &[&h21, &(-a_.transpose())]])?;
+    // the QR iteration's backward error is relative to the balanced matrix (eigvals
+    // balances it again, a no-op sweep), so the absolute part of the test uses its norm
+    let (h, _) = crate::decomp::balance(&h);
+    let nh = norm1(&h);
+    let ev = crate::decomp::eigvals(&h)?;
+    let mut ws: Vec<f64> = ev
+        .iter()
+        .filter(|z| z.im >= 0.0 && (z.re.abs() <= 1e-7 * nh || z.re.abs() <= 1e-6 * z.norm()))
+        .map(|z| z.im)
+        .collect();
+    ws.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+    ws.dedup_by(|a, b| (*a - *b).abs() <= 1e-14 * b.abs().max(1e-300));
+    Ok(ws)
+}
+
 fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
     let n = sys.nstates();
     let sd = sigma_max(&sys.d)?;
@@ -413,32 +506,11 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
             wpk = w;
         }
     }
-    let (m, p) = (sys.ninputs(), sys.noutputs());
-    let dt_ = sys.d.transpose();
     for _iter in 0..100 {
-        let g = (1.0 + 2.0 * tol) * lb;
-        let r = DMatrix::<f64>::identity(m, m) * (g * g) - &dt_ * &sys.d;
-        let ri = linalg::inv_equilibrated(&r, "γ²I − D'D in hinf_norm")?;
-        let a_ = &sys.a + &sys.b * &ri * &dt_ * &sys.c;
-        let h12 = &sys.b * &ri * sys.b.transpose();
-        let h21 =
-            -(sys.c.transpose() * (DMatrix::<f64>::identity(p, p) + &sys.d * &ri * &dt_) * &sys.c);
-        let h = block(&[&[&a_, &h12], &[&h21, &(-a_.transpose())]])?;
-        // the QR iteration's backward error is relative to the balanced matrix (eigvals
-        // balances it again, a no-op sweep), so the absolute part of the test uses its norm
-        let (h, _) = crate::decomp::balance(&h);
-        let nh = norm1(&h);
-        let ev = crate::decomp::eigvals(&h)?;
-        let mut ws: Vec<f64> = ev
-            .iter()
-            .filter(|z| z.im >= 0.0 && (z.re.abs() <= 1e-7 * nh || z.re.abs() <= 1e-6 * z.norm()))
-            .map(|z| z.im)
-            .collect();
+        let ws = level_crossings(sys, (1.0 + 2.0 * tol) * lb)?;
         if ws.is_empty() {
             break;
         }
-        ws.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
-        ws.dedup_by(|a, b| (*a - *b).abs() <= 1e-14 * b.abs().max(1e-300));
         let mut pts: Vec<f64> = ws.clone();
         for k in 0..ws.len().saturating_sub(1) {
             pts.push(0.5 * (ws[k] + ws[k + 1]));
@@ -594,6 +666,77 @@ mod tests {
             let wex = w * (1.0 - 2.0 * z * z).sqrt();
             assert!((g - gex).abs() < 1e-8 * gex, "z={z} g={g} gex={gex}");
             assert!((wp - wex).abs() < 1e-3 * wex, "wp={wp} wex={wex}");
+        }
+    }
+
+    /// The level-set certificate agrees with the norm on either side of it: resonances of
+    /// known peak (continuous), the discrete 1/(z − a), a feedthrough at or above the level,
+    /// and it rejects unstable systems and levels that are not positive.
+    #[test]
+    fn norm_below_certifies_either_side_of_the_norm() {
+        for &(z, w) in &[(0.05, 3.0), (0.2, 1.0), (0.01, 0.7)] {
+            let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w]);
+            let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+            let c = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
+            let s = StateSpace::new(a, b, c, DMatrix::zeros(1, 1), None).unwrap();
+            let g = 1.0 / (2.0 * z * (1.0 - z * z).sqrt() * w * w);
+            assert!(hinf_norm_below(&s, g * (1.0 + 1e-6)).unwrap(), "z={z}");
+            assert!(!hinf_norm_below(&s, g * (1.0 - 1e-6)).unwrap(), "z={z}");
+            assert!(!hinf_norm_below(&s, 0.5 * g).unwrap(), "z={z}");
+        }
+        for &a in &[0.9, -0.8] {
+            let s = StateSpace::new(
+                DMatrix::from_element(1, 1, a),
+                DMatrix::from_element(1, 1, 1.0),
+                DMatrix::from_element(1, 1, 1.0),
+                DMatrix::zeros(1, 1),
+                Some(0.01),
+            )
+            .unwrap();
+            let g = 1.0 / (1.0 - f64::abs(a));
+            assert!(hinf_norm_below(&s, g * (1.0 + 1e-6)).unwrap(), "a={a}");
+            assert!(!hinf_norm_below(&s, g * (1.0 - 1e-4)).unwrap(), "a={a}");
+        }
+        // G = 2 − 1/(s+1): the supremum 2 is the feedthrough's
+        let s = StateSpace::new(
+            DMatrix::from_element(1, 1, -1.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, -1.0),
+            DMatrix::from_element(1, 1, 2.0),
+            None,
+        )
+        .unwrap();
+        assert!(hinf_norm_below(&s, 2.0 * (1.0 + 1e-6)).unwrap());
+        assert!(!hinf_norm_below(&s, 2.0).unwrap());
+        let unstable = StateSpace::new(
+            DMatrix::from_element(1, 1, 0.5),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        assert!(matches!(
+            hinf_norm_below(&unstable, 10.0),
+            Err(HinfError::Unstable(_))
+        ));
+        let dunstable = StateSpace::new(
+            DMatrix::from_element(1, 1, 1.5),
+            unstable.b.clone(),
+            unstable.c.clone(),
+            unstable.d.clone(),
+            Some(0.01),
+        )
+        .unwrap();
+        assert!(matches!(
+            hinf_norm_below(&dunstable, 10.0),
+            Err(HinfError::Unstable(_))
+        ));
+        for level in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(matches!(
+                hinf_norm_below(&s, level),
+                Err(HinfError::InvalidArgument(_))
+            ));
         }
     }
 

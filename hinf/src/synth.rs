@@ -44,6 +44,12 @@ pub struct Options {
     /// until [`verify_solution`] has run on it — for callers that try several plants and
     /// reject most on other grounds before using one.
     pub verify: bool,
+    /// Compute the closed loop's H∞ norm in the verification (default true). With `false`
+    /// the verification certifies `‖F_l(P, K)‖∞ < γ(1 + 1e-6)` by one level-set test
+    /// ([`crate::norm::hinf_norm_below`]) and computes the norm only when that test cannot
+    /// certify it; a certified solution has `closed_loop_norm` and `peak_frequency` NaN —
+    /// for callers that need a verified controller, not the number.
+    pub closed_loop_norm: bool,
 }
 
 impl Default for Options {
@@ -59,6 +65,7 @@ impl Default for Options {
             rank_tol: 1e-9,
             gamma_hint: None,
             verify: true,
+            closed_loop_norm: true,
         }
     }
 }
@@ -738,14 +745,23 @@ fn verify(
     opts: &Options,
 ) -> Result<(f64, f64), HinfError> {
     let cl = plant.lft(k, nmeas, ncon)?;
+    let unstable = |cl: &StateSpace| -> Result<HinfError, HinfError> {
+        Ok(HinfError::VerificationFailed(format!(
+            "closed loop is unstable (stability abscissa / spectral radius {:.6e}) at gamma = {gamma:.6e}",
+            cl.stability_abscissa()?
+        )))
+    };
+    if !opts.closed_loop_norm {
+        // certified below the level, or the norm decides (a flagged eigenvalue)
+        match crate::norm::hinf_norm_below(&cl, gamma * (1.0 + 1e-6)) {
+            Ok(true) => return Ok((f64::NAN, f64::NAN)),
+            Err(HinfError::Unstable(_)) => return Err(unstable(&cl)?),
+            _ => {}
+        }
+    }
     // hinf_norm tests stability first (one eigenvalue computation for both)
     let (g, w) = match hinf_norm(&cl, opts.norm_tol) {
-        Err(HinfError::Unstable(_)) => {
-            return Err(HinfError::VerificationFailed(format!(
-                "closed loop is unstable (stability abscissa / spectral radius {:.6e}) at gamma = {gamma:.6e}",
-                cl.stability_abscissa()?
-            )))
-        }
+        Err(HinfError::Unstable(_)) => return Err(unstable(&cl)?),
         r => r?,
     };
     if g.is_nan() || g > gamma * (1.0 + 1e-6) {
@@ -815,7 +831,8 @@ pub fn synthesize_at(
 /// 6. Central controller (D11 ≠ 0 formulas, SB10RD) at `margin·γ_opt`, un-normalised,
 ///    `K = K0 (I + D22 K0)⁻¹`.
 /// 7. Verification: F_l(P, K) must be stable with `‖·‖∞ ≤ γ(1 + 1e-6)` (computed with
-///    [`hinf_norm`]); otherwise γ is raised by 5 % (recorded in `iterations`) up to three
+///    [`hinf_norm`], or with `opts.closed_loop_norm = false` certified by one level-set
+///    test, [`crate::norm::hinf_norm_below`]); otherwise γ is raised by 5 % (recorded in `iterations`) up to three
 ///    times, then [`HinfError::VerificationFailed`]. With `opts.verify = false` this step
 ///    is left to [`verify_solution`].
 ///
@@ -1078,8 +1095,8 @@ pub fn synthesize(
 /// Verifies a solution of [`synthesize`] computed with `verify: false` (step 7 of its
 /// method): the closed loop `F_l(plant, K)` must be stable with `‖·‖∞ ≤ γ(1 + 1e-6)`;
 /// otherwise the controller is recomputed at 1.05·γ (recorded in `iterations`), up to three
-/// times. Fills in `closed_loop_norm` and `peak_frequency` (and `controller`, `gamma` after
-/// a retry); `plant`, `nmeas`, `ncon` and `opts` must be those of the synthesis (`verify`
+/// times. Fills in `closed_loop_norm` and `peak_frequency` (NaN if certified without the
+/// norm, `opts.closed_loop_norm = false`; and `controller`, `gamma` after a retry); `plant`, `nmeas`, `ncon` and `opts` must be those of the synthesis (`verify`
 /// aside). A solution already verified is checked again.
 ///
 /// # Errors

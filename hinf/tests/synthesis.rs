@@ -426,3 +426,55 @@ fn verification_left_to_verify_solution() {
     assert!((s.gamma_opt / reference.gamma_opt - 1.0).abs() <= 1e-4);
     assert!((s.closed_loop_norm / reference.closed_loop_norm - 1.0).abs() <= 1e-4);
 }
+
+/// `closed_loop_norm: false`: the same search and controller, the closed loop certified below
+/// γ(1 + 1e-6) by one level-set test (the norm NaN where certified); a γ below the closed
+/// loop's norm is never certified (the verification raises γ or fails), on a continuous, a
+/// discrete and a badly scaled plant.
+#[test]
+fn verification_certified_without_the_norm() {
+    let mut seed = 11u64;
+    let p = random_plant(8, 3, 3, 2, 2, &mut seed);
+    let mut shifted = p.clone();
+    shifted.a -= DMatrix::<f64>::identity(8, 8) * 3.0;
+    let disc = hinf::c2d_zoh(&shifted, 0.05).unwrap();
+    let t: Vec<f64> = (0..8)
+        .map(|i| 10f64.powf(-6.0 + 12.0 * i as f64 / 7.0))
+        .collect();
+    let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(t));
+    let di = DMatrix::from_diagonal(&d.diagonal().map(|x| 1.0 / x));
+    let scaled = p.similarity(&di, &d);
+    let cert = Options {
+        closed_loop_norm: false,
+        ..Options::default()
+    };
+    let mut certified = 0;
+    for plant in [&p, &disc, &scaled] {
+        let full = synthesize(plant, 2, 2, &Options::default()).unwrap();
+        let s = synthesize(plant, 2, 2, &cert).unwrap();
+        assert_eq!(s.gamma_opt, full.gamma_opt);
+        assert_eq!(s.gamma, full.gamma);
+        assert_eq!(s.controller.a, full.controller.a);
+        if s.closed_loop_norm.is_nan() {
+            certified += 1;
+            assert!(s.peak_frequency.is_nan());
+        } else {
+            assert_eq!(s.closed_loop_norm, full.closed_loop_norm);
+        }
+        // claim a γ below the norm: not certified at it
+        let low = 0.9 * full.closed_loop_norm;
+        let mut fake = s.clone();
+        fake.gamma = low;
+        match hinf::verify_solution(plant, &mut fake, 2, 2, &cert) {
+            Ok(()) => assert!(fake.gamma > low, "certified at {low}"),
+            Err(e) => assert!(
+                matches!(
+                    e,
+                    HinfError::VerificationFailed(_) | HinfError::Infeasible(_)
+                ),
+                "{e}"
+            ),
+        }
+    }
+    assert_eq!(certified, 3, "the certificate holds at the synthesized γ");
+}

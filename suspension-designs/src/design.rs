@@ -205,11 +205,17 @@ pub fn synthesize_loop(
 }
 
 /// Verifies a design synthesized by [`synthesize_loop`] without verification
-/// ([`hinf::verify_solution`]); the implemented controller is recomputed if the verification
-/// had to raise γ.
+/// ([`hinf::verify_solution`], certifying ‖F_l(P, K)‖∞ < γ(1 + 1e-6) by one level-set test
+/// where it can, `hinf::Options::closed_loop_norm = false`: the solution's
+/// `closed_loop_norm` is then NaN); the implemented controller is recomputed if the
+/// verification had to raise γ.
 pub fn verify_design(s: &mut Synthesized, w: &Weights) -> Result<(), HinfError> {
     let gamma = s.solution.gamma;
-    hinf::verify_solution(&s.plant, &mut s.solution, 4, 4, &Options::default())?;
+    let opts = Options {
+        closed_loop_norm: false,
+        ..Options::default()
+    };
+    hinf::verify_solution(&s.plant, &mut s.solution, 4, 4, &opts)?;
     if s.solution.gamma != gamma {
         s.implemented = crate::plant::implemented_controller(&s.solution.controller, w, s.design)?;
     }
