@@ -545,6 +545,26 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
 mod tests {
     use super::*;
 
+    /// 1/(s² + 2ζω s + ω²), peak 1/(2ζ√(1−ζ²) ω²) at ω√(1−2ζ²).
+    fn resonance(z: f64, w: f64) -> StateSpace {
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let c = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
+        StateSpace::new(a, b, c, DMatrix::zeros(1, 1), None).unwrap()
+    }
+
+    /// One state: x' = a x + u (or x_{k+1} = a x_k + u_k with `dt`), y = c x + d u.
+    fn first_order(a: f64, c: f64, d: f64, dt: Option<f64>) -> StateSpace {
+        StateSpace::new(
+            DMatrix::from_element(1, 1, a),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, c),
+            DMatrix::from_element(1, 1, d),
+            dt,
+        )
+        .unwrap()
+    }
+
     /// |1/(1 − (ω/ω₀)² + 2jζω/ω₀)| peaks at ω₀√(1 − 2ζ²) with 1/(2ζ√(1 − ζ²)): Brent's search
     /// from a bracket of a factor 2 on either side finds it to 1e-11 relative in far fewer
     /// evaluations than golden section (which needs 33 to shrink ln 4 to 1e-7), also with
@@ -657,10 +677,7 @@ mod tests {
     fn second_order_peak() {
         // 1/(s² + 2ζω s + ω²): peak 1/(2ζ√(1−ζ²) ω²) at ω√(1−2ζ²)
         for &(z, w) in &[(0.05, 3.0), (0.2, 1.0), (0.5, 10.0), (0.01, 0.7)] {
-            let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w]);
-            let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
-            let c = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
-            let s = StateSpace::new(a, b, c, DMatrix::zeros(1, 1), None).unwrap();
+            let s = resonance(z, w);
             let (g, wp) = hinf_norm(&s, 1e-9).unwrap();
             let gex = 1.0 / (2.0 * z * (1.0 - z * z).sqrt() * w * w);
             let wex = w * (1.0 - 2.0 * z * z).sqrt();
@@ -675,63 +692,31 @@ mod tests {
     #[test]
     fn norm_below_certifies_either_side_of_the_norm() {
         for &(z, w) in &[(0.05, 3.0), (0.2, 1.0), (0.01, 0.7)] {
-            let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w]);
-            let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
-            let c = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
-            let s = StateSpace::new(a, b, c, DMatrix::zeros(1, 1), None).unwrap();
+            let s = resonance(z, w);
             let g = 1.0 / (2.0 * z * (1.0 - z * z).sqrt() * w * w);
             assert!(hinf_norm_below(&s, g * (1.0 + 1e-6)).unwrap(), "z={z}");
             assert!(!hinf_norm_below(&s, g * (1.0 - 1e-6)).unwrap(), "z={z}");
             assert!(!hinf_norm_below(&s, 0.5 * g).unwrap(), "z={z}");
         }
         for &a in &[0.9, -0.8] {
-            let s = StateSpace::new(
-                DMatrix::from_element(1, 1, a),
-                DMatrix::from_element(1, 1, 1.0),
-                DMatrix::from_element(1, 1, 1.0),
-                DMatrix::zeros(1, 1),
-                Some(0.01),
-            )
-            .unwrap();
+            let s = first_order(a, 1.0, 0.0, Some(0.01));
             let g = 1.0 / (1.0 - f64::abs(a));
             assert!(hinf_norm_below(&s, g * (1.0 + 1e-6)).unwrap(), "a={a}");
             assert!(!hinf_norm_below(&s, g * (1.0 - 1e-4)).unwrap(), "a={a}");
         }
         // G = 2 − 1/(s+1): the supremum 2 is the feedthrough's
-        let s = StateSpace::new(
-            DMatrix::from_element(1, 1, -1.0),
-            DMatrix::from_element(1, 1, 1.0),
-            DMatrix::from_element(1, 1, -1.0),
-            DMatrix::from_element(1, 1, 2.0),
-            None,
-        )
-        .unwrap();
+        let s = first_order(-1.0, -1.0, 2.0, None);
         assert!(hinf_norm_below(&s, 2.0 * (1.0 + 1e-6)).unwrap());
         assert!(!hinf_norm_below(&s, 2.0).unwrap());
-        let unstable = StateSpace::new(
-            DMatrix::from_element(1, 1, 0.5),
-            DMatrix::from_element(1, 1, 1.0),
-            DMatrix::from_element(1, 1, 1.0),
-            DMatrix::zeros(1, 1),
-            None,
-        )
-        .unwrap();
-        assert!(matches!(
-            hinf_norm_below(&unstable, 10.0),
-            Err(HinfError::Unstable(_))
-        ));
-        let dunstable = StateSpace::new(
-            DMatrix::from_element(1, 1, 1.5),
-            unstable.b.clone(),
-            unstable.c.clone(),
-            unstable.d.clone(),
-            Some(0.01),
-        )
-        .unwrap();
-        assert!(matches!(
-            hinf_norm_below(&dunstable, 10.0),
-            Err(HinfError::Unstable(_))
-        ));
+        for unstable in [
+            first_order(0.5, 1.0, 0.0, None),
+            first_order(1.5, 1.0, 0.0, Some(0.01)),
+        ] {
+            assert!(matches!(
+                hinf_norm_below(&unstable, 10.0),
+                Err(HinfError::Unstable(_))
+            ));
+        }
         for level in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             assert!(matches!(
                 hinf_norm_below(&s, level),
@@ -743,14 +728,7 @@ mod tests {
     #[test]
     fn feedthrough_dominates_and_unstable() {
         // G = 2 - 1/(s+1): |G(jw)| increases from 1 to 2 at infinity
-        let s = StateSpace::new(
-            DMatrix::from_element(1, 1, -1.0),
-            DMatrix::from_element(1, 1, 1.0),
-            DMatrix::from_element(1, 1, -1.0),
-            DMatrix::from_element(1, 1, 2.0),
-            None,
-        )
-        .unwrap();
+        let s = first_order(-1.0, -1.0, 2.0, None);
         let (g, w) = hinf_norm(&s, 1e-9).unwrap();
         assert!((g - 2.0).abs() < 1e-8 && w.is_infinite());
         let mut u = s.clone();
@@ -762,14 +740,7 @@ mod tests {
     fn discrete_norm() {
         // y_{k+1} = a y_k + u_k, G(z) = 1/(z-a): peak at z = 1 for a>0: 1/(1-a); at z=-1 for a<0
         for &a in &[0.9, -0.8] {
-            let s = StateSpace::new(
-                DMatrix::from_element(1, 1, a),
-                DMatrix::from_element(1, 1, 1.0),
-                DMatrix::from_element(1, 1, 1.0),
-                DMatrix::zeros(1, 1),
-                Some(0.01),
-            )
-            .unwrap();
+            let s = first_order(a, 1.0, 0.0, Some(0.01));
             let (g, w) = hinf_norm(&s, 1e-9).unwrap();
             assert!((g - 1.0 / (1.0 - a.abs())).abs() < 1e-7, "a={a} g={g}");
             let wex = if a > 0.0 {

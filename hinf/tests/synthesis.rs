@@ -387,23 +387,30 @@ fn assumption_jw_zero_discrete_reports_rad_per_s() {
     );
 }
 
-/// `verify: false` gives the same search and controller without the closed loop (NaN norm);
-/// `verify_solution` then fills in what the verified synthesis reports, on a continuous and
-/// a discrete plant and on a badly scaled realization (states over 1e±8, the same γ_opt).
-#[test]
-fn verification_left_to_verify_solution() {
-    let mut seed = 7u64;
+/// A random 8-state plant (2 measurements, 2 controls) from `seed`, the ZOH discretization
+/// at 50 ms of it shifted by −3, and its realization with states scaled over 1e±`decades`
+/// (x = D⁻¹ x̃, D = diag(t): D A D⁻¹, D B, C D⁻¹; the same transfer function).
+fn three_plants(seed: u64, decades: f64) -> [StateSpace; 3] {
+    let mut seed = seed;
     let p = random_plant(8, 3, 3, 2, 2, &mut seed);
     let mut shifted = p.clone();
     shifted.a -= DMatrix::<f64>::identity(8, 8) * 3.0;
     let disc = hinf::c2d_zoh(&shifted, 0.05).unwrap();
     let t: Vec<f64> = (0..8)
-        .map(|i| 10f64.powf(-8.0 + 16.0 * i as f64 / 7.0))
+        .map(|i| 10f64.powf(-decades + 2.0 * decades * i as f64 / 7.0))
         .collect();
-    // x = D⁻¹ x̃, D = diag(t): D A D⁻¹, D B, C D⁻¹
     let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(t));
     let di = DMatrix::from_diagonal(&d.diagonal().map(|x| 1.0 / x));
     let scaled = p.similarity(&di, &d);
+    [p, disc, scaled]
+}
+
+/// `verify: false` gives the same search and controller without the closed loop (NaN norm);
+/// `verify_solution` then fills in what the verified synthesis reports, on a continuous and
+/// a discrete plant and on a badly scaled realization (states over 1e±8, the same γ_opt).
+#[test]
+fn verification_left_to_verify_solution() {
+    let [p, disc, scaled] = three_plants(7, 8.0);
     let reference = synthesize(&p, 2, 2, &Options::default()).unwrap();
     for plant in [&p, &disc, &scaled] {
         let full = synthesize(plant, 2, 2, &Options::default()).unwrap();
@@ -433,17 +440,7 @@ fn verification_left_to_verify_solution() {
 /// discrete and a badly scaled plant.
 #[test]
 fn verification_certified_without_the_norm() {
-    let mut seed = 11u64;
-    let p = random_plant(8, 3, 3, 2, 2, &mut seed);
-    let mut shifted = p.clone();
-    shifted.a -= DMatrix::<f64>::identity(8, 8) * 3.0;
-    let disc = hinf::c2d_zoh(&shifted, 0.05).unwrap();
-    let t: Vec<f64> = (0..8)
-        .map(|i| 10f64.powf(-6.0 + 12.0 * i as f64 / 7.0))
-        .collect();
-    let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(t));
-    let di = DMatrix::from_diagonal(&d.diagonal().map(|x| 1.0 / x));
-    let scaled = p.similarity(&di, &d);
+    let [p, disc, scaled] = three_plants(11, 6.0);
     let cert = Options {
         closed_loop_norm: false,
         ..Options::default()
