@@ -100,18 +100,7 @@ pub fn hinf_norm_below(sys: &StateSpace, level: f64) -> Result<bool, HinfError> 
         )));
     }
     on_continuous_image(sys, |c| {
-        if c.nstates() > 0 {
-            let amax = c
-                .poles()?
-                .iter()
-                .map(|z| z.re)
-                .fold(f64::NEG_INFINITY, f64::max);
-            if amax >= 0.0 {
-                return Err(HinfError::Unstable(format!(
-                    "hinf_norm_below: continuous system has a pole with Re = {amax:.3e} >= 0"
-                )));
-            }
-        }
+        stable_poles(c)?;
         if sigma_max(&c.d)? >= level {
             return Ok(false);
         }
@@ -466,12 +455,8 @@ fn level_crossings(sys: &StateSpace, g: f64) -> Result<Vec<f64>, HinfError> {
     Ok(ws)
 }
 
-fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
-    let n = sys.nstates();
-    let sd = sigma_max(&sys.d)?;
-    if n == 0 || sys.ninputs() == 0 || sys.noutputs() == 0 {
-        return Ok((sd, if n == 0 { 0.0 } else { f64::INFINITY }));
-    }
+/// The poles of the continuous `sys`, or [`HinfError::Unstable`] if one has Re ≥ 0.
+fn stable_poles(sys: &StateSpace) -> Result<Vec<crate::linalg::C64>, HinfError> {
     let poles = sys.poles()?;
     let amax = poles.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
     if amax >= 0.0 {
@@ -479,6 +464,16 @@ fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
             "hinf_norm: continuous system has a pole with Re = {amax:.3e} >= 0"
         )));
     }
+    Ok(poles)
+}
+
+fn hinf_norm_c(sys: &StateSpace, tol: f64) -> Result<(f64, f64), HinfError> {
+    let n = sys.nstates();
+    let sd = sigma_max(&sys.d)?;
+    if n == 0 || sys.ninputs() == 0 || sys.noutputs() == 0 {
+        return Ok((sd, if n == 0 { 0.0 } else { f64::INFINITY }));
+    }
+    let poles = stable_poles(sys)?;
     let fr = FreqResponse::new(sys)?;
     // --- initial lower bound
     let mut lb = sd;

@@ -208,18 +208,19 @@ pub fn synthesize_loop(
 /// ([`hinf::verify_solution`], certifying ‖F_l(P, K)‖∞ < γ(1 + 1e-6) by one level-set test
 /// where it can, `hinf::Options::closed_loop_norm = false`: the solution's
 /// `closed_loop_norm` is then NaN); the implemented controller is recomputed if the
-/// verification had to raise γ.
-pub fn verify_design(s: &mut Synthesized, w: &Weights) -> Result<(), HinfError> {
+/// verification had to raise γ. Returns whether it did (another controller).
+pub fn verify_design(s: &mut Synthesized, w: &Weights) -> Result<bool, HinfError> {
     let gamma = s.solution.gamma;
     let opts = Options {
         closed_loop_norm: false,
         ..Options::default()
     };
     hinf::verify_solution(&s.plant, &mut s.solution, 4, 4, &opts)?;
-    if s.solution.gamma != gamma {
+    let changed = s.solution.gamma != gamma;
+    if changed {
         s.implemented = crate::plant::implemented_controller(&s.solution.controller, w, s.design)?;
     }
-    Ok(())
+    Ok(changed)
 }
 
 /// The analytic RMS force [N] of a synthesized design on the evaluation road (the quantity

@@ -144,17 +144,16 @@ pub fn synthesize_checked(
     // the one kept (the others are rejected by their delay radii)
     let verified = |mut c: Checked| -> Result<Checked, HinfError> {
         let ws = w.with_sensor_noise_scaled(design, c.noise_scale);
-        let gamma = c.synthesized.solution.gamma;
-        crate::design::verify_design(&mut c.synthesized, &ws)?;
-        if c.synthesized.solution.gamma != gamma {
+        if crate::design::verify_design(&mut c.synthesized, &ws)? {
             // the verification raised γ: another controller
             c.radii = delay_radii(&eval, &c.synthesized.implemented, dt, check)?;
         }
         Ok(c)
     };
-    // unstable at a checked delay, in the order of the scales (the first one that passes the
-    // verification is returned if no scale is stable)
-    let mut unstable: Vec<Checked> = Vec::new();
+    // unstable at a checked delay, in the order of the scales, each with whether it is
+    // verified already (the first one that passes the verification is returned if no
+    // scale is stable)
+    let mut unstable: Vec<(Checked, bool)> = Vec::new();
     let mut kept: Option<Checked> = None;
     let mut error = None;
     for &scale in scales {
@@ -181,7 +180,7 @@ pub fn synthesize_checked(
             rms_force_n: f64::NAN,
         };
         if !c.stable() {
-            unstable.push(c);
+            unstable.push((c, false));
             continue;
         }
         // a verification that fails counts as a failed synthesis, as with verify = true
@@ -190,16 +189,19 @@ pub fn synthesize_checked(
                 kept = Some(c);
                 break;
             }
-            Ok(c) => unstable.push(c),
+            Ok(c) => unstable.push((c, true)),
             Err(e) => {
                 error.get_or_insert(e);
             }
         }
     }
     let first = kept.or_else(|| {
-        unstable
-            .into_iter()
-            .find_map(|c| verified(c).map_err(|e| error.get_or_insert(e).clone()).ok())
+        unstable.into_iter().find_map(|(c, done)| {
+            if done {
+                return Some(c);
+            }
+            verified(c).map_err(|e| error.get_or_insert(e).clone()).ok()
+        })
     });
     let mut c = match (first, error) {
         (Some(c), _) => c,
