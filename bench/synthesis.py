@@ -318,6 +318,8 @@ def pipeline_once(exe, extra):
         wall = time.perf_counter() - t0
     text = r.stdout + r.stderr
     m = re.search(r"designs built in ([0-9.]+) s", text)
+    # the two phases (builds that print them): the tunings, then the evaluation
+    ph = re.search(r"tuned in ([0-9.]+) s, evaluated in ([0-9.]+) s", text)
     iters = {}
     tests = {}
     for line in text.splitlines():
@@ -329,7 +331,9 @@ def pipeline_once(exe, extra):
             if mt:
                 tests[key] = tests.get(key, 0) + int(mt.group(1))
     return {"returncode": r.returncode, "wall_s": wall,
-            "printed_s": float(m.group(1)) if m else None, "tuning_iterations": iters,
+            "printed_s": float(m.group(1)) if m else None,
+            "tuning_s": float(ph.group(1)) if ph else None,
+            "evaluation_s": float(ph.group(2)) if ph else None, "tuning_iterations": iters,
             "gamma_tests": tests, "output_tail": text.strip().splitlines()[-3:]}
 
 
@@ -353,7 +357,11 @@ def pipeline(target, reps, baseline=None, label=None, weights=None):
         if not rs:
             continue
         ts = [r["printed_s"] for r in rs if r["returncode"] == 0 and r["printed_s"] is not None]
+        phase = lambda key: [r[key] for r in rs if r["returncode"] == 0 and r.get(key) is not None]
+        tu, ev = phase("tuning_s"), phase("evaluation_s")
         out[k] = {"median_s": float(np.median(ts)) if ts else None, "runs_s": ts,
+                  "tuning_median_s": float(np.median(tu)) if tu else None,
+                  "evaluation_median_s": float(np.median(ev)) if ev else None,
                   "wall_s": [r["wall_s"] for r in rs], "returncodes": [r["returncode"] for r in rs],
                   "tuning_iterations": rs[0]["tuning_iterations"], "gamma_tests": rs[0]["gamma_tests"],
                   "output_tail": rs[0]["output_tail"]}
@@ -468,8 +476,8 @@ def render(doc):
           f"time printed by the binary, median of {pl['reps']} interleaved runs on this "
           f"{pl['cores']}-core machine:")
         w("")
-        w("| build | threads | median [s] | runs [s] | syntheses | γ tests |")
-        w("|---|---|---|---|---|---|")
+        w("| build | threads | median [s] | runs [s] | tunings [s] | evaluation [s] | syntheses | γ tests |")
+        w("|---|---|---|---|---|---|---|---|")
         rows = [("this commit", f"all ({pl['cores']})", ac), ("this commit", "1 (`--threads 1`)", one)]
         if pl.get("weights_all_cores"):
             wl = f"this commit, `--weights` `{pl.get('weights')}`"
@@ -479,7 +487,9 @@ def render(doc):
                          f"all ({pl['cores']})", pl["baseline"]))
         for name, th, r in rows:
             med = r["median_s"]
+            fmt = lambda v: "–" if v is None else f"{v:.1f}"
             w(f"| {name} | {th} | **{med}** | {', '.join(f'{t:.1f}' for t in r['runs_s'])} | "
+              f"{fmt(r.get('tuning_median_s'))} | {fmt(r.get('evaluation_median_s'))} | "
               f"{sum(r['tuning_iterations'].values())} | {sum(r['gamma_tests'].values()) or '–'} |")
         w("")
     if doc.get("pipeline_breakdown") and "all_cores" not in pl:

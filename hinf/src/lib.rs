@@ -51,7 +51,7 @@ pub use convert::{
 };
 pub use error::HinfError;
 pub use freq::FreqResponse;
-pub use lyap::{dlyap, h2_covariance, lyap};
+pub use lyap::{dlyap, dlyap_doubling, h2_covariance, lyap, SteinSchur};
 pub use norm::{hinf_norm, hinf_norm_below};
 pub use riccati::{care, CareDiagnostics, CareOptions};
 pub use ss::StateSpace;

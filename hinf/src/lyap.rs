@@ -1,9 +1,11 @@
 //! Lyapunov equations and stationary covariances.
 
-use crate::decomp::complex_schur;
+use crate::decomp::{balance, complex_schur};
 use crate::error::HinfError;
 use crate::linalg::{self, from_faer, inv, norm1_c, normf, to_faer, C64, EPS};
-use crate::schur::{lyapunov_quasi_triangular, real_schur};
+use crate::schur::{
+    lyapunov_quasi_triangular, real_schur, schur_eigenvalues, stein_quasi_triangular, RealSchur,
+};
 use crate::ss::StateSpace;
 use nalgebra::DMatrix;
 
@@ -228,17 +230,26 @@ fn lyap_from_schur_general(
 /// Discrete Lyapunov (Stein) equation `A X A' − X + Q = 0`.
 ///
 /// # Method
-/// If ρ(A) < 1: squared Smith iteration (doubling), `X_{k+1} = X_k + A_k X_k A_k'`,
-/// `A_{k+1} = A_k²`, which converges quadratically (≈ log2(1/(1−ρ)) + 6 steps),
-/// followed by a refinement step. Otherwise, for n ≤ 40, Kronecker form
-/// `(A ⊗ A − I) vec X = −vec Q`.
+/// Bartels–Stewart on the real Schur form of A with one refinement step ([`SteinSchur`]);
+/// A need not be stable, only `λ_i λ_j ≠ 1` for all eigenvalue pairs (the solution is a
+/// stationary covariance only when ρ(A) < 1). If the Schur form cannot be computed
+/// (QR iteration without convergence) and ρ(A) < 1: the squared Smith iteration
+/// (doubling), `X_{k+1} = X_k + A_k X_k A_k'`, `A_{k+1} = A_k²`, which converges
+/// quadratically (≈ log2(1/(1−ρ)) + 6 steps), followed by a refinement step; for n ≤ 40
+/// the Kronecker form `(A ⊗ A − I) vec X = −vec Q` is the last fallback. On the sampled
+/// suspension loops (199 states, ρ = 0.9996) the Schur method takes 19 ms (10.6 ms for the
+/// Schur form, 8.2 ms for the solve) against 44 ms for the doubling iteration
+/// ([`dlyap_doubling`]), and the two agree to 4e-10 relative (`cargo run --release -p
+/// suspension-designs --example eval_parts`, 2-vCPU AMD EPYC 2.25 GHz).
 ///
 /// # References
-/// R. A. Smith, "Matrix equation XA + BX = C", SIAM J. Appl. Math. 16 (1968).
+/// A. Y. Barraud, IEEE TAC 22 (1977) 883–885; R. A. Smith, "Matrix equation XA + BX = C",
+/// SIAM J. Appl. Math. 16 (1968).
 ///
 /// # Errors
-/// [`HinfError::Dimension`], [`HinfError::Unstable`] (ρ(A) ≥ 1 and n > 40),
-/// [`HinfError::Singular`] if λi λj = 1, [`HinfError::NoConvergence`].
+/// [`HinfError::Dimension`], [`HinfError::InvalidArgument`] for non-finite input,
+/// [`HinfError::Singular`] if λi λj ≈ 1, [`HinfError::Unstable`] if the Schur form fails,
+/// ρ(A) ≥ 1 and n > 40, [`HinfError::NoConvergence`].
 pub fn dlyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
     let n = a.nrows();
     if a.ncols() != n || q.shape() != (n, n) {
@@ -247,17 +258,46 @@ pub fn dlyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfErr
     if n == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
-    // The doubling iteration converges exactly when ρ(A) < 1, so it is tried first and
-    // needs no eigenvalues; it stops early (A_k growing) when A is not Schur-stable.
-    let Ok(x) = dlyap_smith(a, q) else {
-        if n <= 40 {
-            return dlyap_kron(a, q);
-        }
-        return Err(HinfError::Unstable(
-            "dlyap: the doubling iteration does not converge (spectral radius >= 1?) and n > 40"
-                .into(),
+    if a.iter().chain(q.iter()).any(|x| !x.is_finite()) {
+        return Err(HinfError::InvalidArgument(
+            "dlyap: A or Q has non-finite entries".into(),
         ));
-    };
+    }
+    match SteinSchur::new(a) {
+        Ok(s) => return s.solve(q),
+        Err(HinfError::NoConvergence(_)) => {}
+        Err(e) => return Err(e),
+    }
+    match dlyap_doubling(a, q) {
+        Ok(x) => Ok(x),
+        Err(_) if n <= 40 => dlyap_kron(a, q),
+        Err(_) => Err(HinfError::Unstable(
+            "dlyap: no Schur form, the doubling iteration does not converge (spectral radius >= 1?) and n > 40"
+                .into(),
+        )),
+    }
+}
+
+/// The Stein equation `A X Aᵀ − X + Q = 0` for a Schur-stable A (ρ(A) < 1) by the squared
+/// Smith iteration (doubling), `X_{k+1} = X_k + A_k X_k A_kᵀ`, `A_{k+1} = A_k²`, which
+/// converges quadratically in about log2(1/(1−ρ)) + 6 steps of three matrix products,
+/// followed by one refinement step on the residual. [`dlyap`] falls back to it when the
+/// Schur form cannot be computed; it needs no eigenvalues.
+///
+/// # References
+/// R. A. Smith, "Matrix equation XA + BX = C", SIAM J. Appl. Math. 16 (1968).
+///
+/// # Errors
+/// [`HinfError::Dimension`]; [`HinfError::NoConvergence`] if the iteration does not
+/// converge in 200 steps or diverges (ρ(A) ≥ 1).
+pub fn dlyap_doubling(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
+    let n = a.nrows();
+    if a.ncols() != n || q.shape() != (n, n) {
+        return Err(HinfError::Dimension(
+            "dlyap_doubling: A and Q must be n x n".into(),
+        ));
+    }
+    let x = dlyap_smith(a, q)?;
     let r = a * &x * a.transpose() - &x + q;
     if normf(&r) > 1e-14 * (normf(&x) + normf(q)) {
         let e = dlyap_smith(a, &r)?;
@@ -287,6 +327,121 @@ fn dlyap_smith(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfE
         }
     }
     Err(HinfError::NoConvergence("Smith iteration for dlyap".into()))
+}
+
+/// The Stein equation `A X Aᵀ − X + Q = 0` on one real Schur form of A, which also gives
+/// A's eigenvalues: one factorization serves a stability test and any number of right-hand
+/// sides.
+///
+/// # Method
+/// Bartels–Stewart for the discrete equation (Barraud 1977, Kitagawa 1977) on the balanced
+/// matrix `Â = D⁻¹ A D` ([`balance`], D of powers of 2): `Âᵀ = Z T Zᵀ` ([`real_schur`]),
+/// `Tᵀ Y T − Y = −Zᵀ Q̂ Z` with `Q̂ = D⁻¹ Q D⁻¹` by block forward substitution
+/// ([`stein_quasi_triangular`]), `X̂ = Z Y Zᵀ`, `X = D X̂ D`; one step of iterative
+/// refinement on the residual `R = Â X̂ Âᵀ − X̂ + Q̂` with the same factorization when
+/// ‖R‖_F exceeds 1e-14·(‖X̂‖_F + ‖Q̂‖_F). On the sampled suspension loops (entries of A
+/// from 1e-4 to 7e5) balancing takes the error of one solve from 7e-8 to 4e-10 relative to
+/// the refined solution. Cost about 25n³ flops for the Schur form (once) and 14n³ per
+/// solve (four products for the transformations, two for the residual, 2n³ for the
+/// quasi-triangular equation), independent of the spectral radius (the doubling iteration of [`dlyap`] needs
+/// about log2(1/(1−ρ)) steps of three products each).
+///
+/// # References
+/// A. Y. Barraud, IEEE TAC 22 (1977) 883–885; G. Kitagawa, Int. J. Control 25 (1977)
+/// 745–753; SLICOT SB03MD (DICO = 'D').
+#[derive(Debug, Clone)]
+pub struct SteinSchur {
+    /// The balanced matrix `Â = D⁻¹ A D` ([`balance`]).
+    ab: DMatrix<f64>,
+    /// The diagonal of D (powers of 2).
+    d: Vec<f64>,
+    /// Real Schur form of Âᵀ.
+    schur: RealSchur,
+}
+
+impl SteinSchur {
+    /// Balances and factorizes A.
+    ///
+    /// # Errors
+    /// [`HinfError::Dimension`] for a non-square A, the errors of [`real_schur`] (non-finite
+    /// entries, no convergence).
+    pub fn new(a: &DMatrix<f64>) -> Result<Self, HinfError> {
+        if a.nrows() != a.ncols() {
+            return Err(HinfError::Dimension(format!(
+                "SteinSchur: A is {} x {}, must be square",
+                a.nrows(),
+                a.ncols()
+            )));
+        }
+        if a.iter().any(|x| !x.is_finite()) {
+            return Err(HinfError::InvalidArgument(
+                "SteinSchur: A has non-finite entries".into(),
+            ));
+        }
+        let (ab, d) = balance(a);
+        let schur = real_schur(&ab.transpose())?;
+        Ok(SteinSchur { ab, d, schur })
+    }
+
+    /// The eigenvalues of A (from the Schur form, in its diagonal order).
+    pub fn eigenvalues(&self) -> Vec<C64> {
+        schur_eigenvalues(&self.schur.t)
+    }
+
+    /// The spectral radius of A.
+    pub fn spectral_radius(&self) -> f64 {
+        self.eigenvalues()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// `X̂ = Z Y Zᵀ` with `Tᵀ Y T − Y = −Zᵀ Q̂ Z`: the balanced equation
+    /// `Â X̂ Âᵀ − X̂ + Q̂ = 0`.
+    fn solve_once(&self, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
+        let z = to_faer(&self.schur.z);
+        let qf = to_faer(q);
+        let c = z.transpose() * &qf * &z;
+        let mut c = -from_faer(c.as_ref());
+        stein_quasi_triangular(&self.schur.t, &mut c)?;
+        let y = to_faer(&c);
+        let x = &z * &y * z.transpose();
+        Ok(from_faer(x.as_ref()))
+    }
+
+    /// Solves `A X Aᵀ − X + Q = 0` (symmetrized when Q is symmetric).
+    ///
+    /// # Errors
+    /// [`HinfError::Dimension`] if Q is not n×n, [`HinfError::InvalidArgument`] for
+    /// non-finite Q, [`HinfError::Singular`] if `λ_i λ_j ≈ 1` for some eigenvalues of A (no
+    /// unique solution).
+    pub fn solve(&self, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
+        let n = self.ab.nrows();
+        if q.shape() != (n, n) {
+            return Err(HinfError::Dimension(format!(
+                "SteinSchur::solve: Q is {} x {}, A is {n} x {n}",
+                q.nrows(),
+                q.ncols()
+            )));
+        }
+        if n == 0 {
+            return Ok(DMatrix::zeros(0, 0));
+        }
+        let d = &self.d;
+        let sym = q == &q.transpose();
+        let fin = |x: DMatrix<f64>| if sym { (&x + x.transpose()) * 0.5 } else { x };
+        // Q̂ = D⁻¹ Q D⁻¹, X = D X̂ D (exact: D holds powers of 2)
+        let qb = DMatrix::from_fn(n, n, |i, j| q[(i, j)] / (d[i] * d[j]));
+        let mut x = fin(self.solve_once(&qb)?);
+        let af = to_faer(&self.ab);
+        let xf = to_faer(&x);
+        let r = &af * &xf * af.transpose();
+        let r = from_faer(r.as_ref()) - &x + &qb;
+        if normf(&r) > 1e-14 * (normf(&x) + normf(&qb)) {
+            x += fin(self.solve_once(&r)?);
+        }
+        Ok(DMatrix::from_fn(n, n, |i, j| x[(i, j)] * d[i] * d[j]))
+    }
 }
 
 fn dlyap_kron(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
@@ -427,6 +582,86 @@ mod tests {
         let q = DMatrix::identity(2, 2);
         let x = lyap(&a, &q).unwrap();
         assert!((&a * &x + &x * a.transpose() + &q).norm() < 1e-12);
+    }
+
+    /// Relative residual of `A X Aᵀ − X + Q = 0`, normalized by the sizes of its terms.
+    fn stein_residual(a: &DMatrix<f64>, x: &DMatrix<f64>, q: &DMatrix<f64>) -> f64 {
+        let r = a * x * a.transpose() - x + q;
+        r.norm() / (a.norm().powi(2) * x.norm() + x.norm() + q.norm())
+    }
+
+    /// Random A scaled to spectral radius `rho` (complex pairs included).
+    fn with_radius(n: usize, seed: &mut u64, rho: f64) -> DMatrix<f64> {
+        let m = DMatrix::from_fn(n, n, |_, _| lcg(seed));
+        let r = crate::decomp::spectral_radius(&m).unwrap();
+        m * (rho / r)
+    }
+
+    #[test]
+    fn stein_schur_solves_stable_and_unstable_equations() {
+        let mut seed = 21u64;
+        for n in [1usize, 2, 5, 17, 40, 120] {
+            for rho in [0.5, 0.9999, 1.7] {
+                let a = with_radius(n, &mut seed, rho);
+                let g = DMatrix::from_fn(n, 3, |_, _| lcg(&mut seed));
+                let q = &g * g.transpose();
+                let s = SteinSchur::new(&a).unwrap();
+                let r = crate::decomp::spectral_radius(&a).unwrap();
+                assert!((s.spectral_radius() - r).abs() <= 1e-12 * r, "n={n}");
+                let x = s.solve(&q).unwrap();
+                let res = stein_residual(&a, &x, &q);
+                assert!(res < 1e-15, "n={n} rho={rho}: residual {res:e}");
+                assert_eq!(x, x.transpose(), "symmetric Q gives a symmetric X");
+                // a non-symmetric right-hand side
+                let c = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed));
+                let xc = s.solve(&c).unwrap();
+                let res = stein_residual(&a, &xc, &c);
+                assert!(
+                    res < 1e-15,
+                    "n={n} rho={rho}: residual {res:e} (non-symmetric)"
+                );
+                if rho < 1.0 {
+                    // the same solution as the doubling iteration
+                    let xs = dlyap_smith(&a, &q).unwrap();
+                    let d = (&x - &xs).norm() / xs.norm();
+                    assert!(d < 1e-9, "n={n} rho={rho}: Schur vs Smith {d:e}");
+                }
+                if n <= 17 {
+                    // and as the Kronecker form
+                    let xk = dlyap_kron(&a, &c).unwrap();
+                    let d = (&xc - &xk).norm() / xk.norm();
+                    assert!(d < 1e-9, "n={n} rho={rho}: Schur vs Kronecker {d:e}");
+                }
+                assert_eq!(dlyap(&a, &q).unwrap(), x);
+            }
+        }
+    }
+
+    #[test]
+    fn stein_without_unique_solution_is_an_error() {
+        // λ1 λ2 = 2 · 0.5 = 1
+        let a = DMatrix::from_row_slice(2, 2, &[2.0, 1.0, 0.0, 0.5]);
+        let q = DMatrix::identity(2, 2);
+        assert!(matches!(dlyap(&a, &q), Err(HinfError::Singular(_))));
+        // a rotation: λ λ̄ = 1
+        let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+        let rot = DMatrix::from_row_slice(2, 2, &[c, -s, s, c]);
+        assert!(matches!(dlyap(&rot, &q), Err(HinfError::Singular(_))));
+        let mut nan = q.clone();
+        nan[(0, 1)] = f64::NAN;
+        assert!(matches!(
+            dlyap(&rot, &nan),
+            Err(HinfError::InvalidArgument(_))
+        ));
+        assert!(matches!(
+            SteinSchur::new(&nan),
+            Err(HinfError::InvalidArgument(_))
+        ));
+        let s = SteinSchur::new(&(rot * 0.5)).unwrap();
+        assert!(matches!(
+            s.solve(&DMatrix::identity(3, 3)),
+            Err(HinfError::Dimension(_))
+        ));
     }
 
     #[test]

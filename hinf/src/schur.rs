@@ -1366,6 +1366,66 @@ pub fn reorder_real_schur(
     Ok(ks)
 }
 
+/// The error of a small system of the quasi-triangular equations at the blocks (k0, l0) of
+/// `who`'s `equation`: singular (`condition` for the two blocks' eigenvalues) if a pivot was
+/// perturbed (below `smin`), an overflow if the solution needed scaling.
+fn small_solve_ok(
+    t: &DMatrix<f64>,
+    (who, equation, condition): (&str, &str, &str),
+    (perturbed, scale, smin): (bool, f64, f64),
+    (k0, l0): (usize, usize),
+) -> Result<(), HinfError> {
+    if perturbed {
+        let ev = schur_eigenvalues(t);
+        return Err(HinfError::Singular(format!(
+            "{who}: {equation} is (numerically) singular: {condition} for the eigenvalue {} of the block at row {k0} and {} of the block at row {l0} (pivot below {smin:.3e})",
+            ev[k0], ev[l0]
+        )));
+    }
+    if scale != 1.0 {
+        return Err(HinfError::Singular(format!(
+            "{who}: the solution overflows (scale factor {scale:.3e} needed at blocks {k0}, {l0})"
+        )));
+    }
+    Ok(())
+}
+
+/// The checks of the quasi-triangular matrix equations ([`lyapunov_quasi_triangular`],
+/// [`stein_quasi_triangular`]): T quasi-triangular, C n×n and finite; returns T's diagonal
+/// blocks as (start, size).
+fn equation_blocks(
+    t: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    who: &str,
+) -> Result<Vec<(usize, usize)>, HinfError> {
+    check_quasi_triangular(t, who)?;
+    let n = t.nrows();
+    if c.nrows() != n || c.ncols() != n {
+        return Err(HinfError::Dimension(format!(
+            "{who}: C is {} x {}, T is {n} x {n}",
+            c.nrows(),
+            c.ncols()
+        )));
+    }
+    if c.iter().any(|x| !x.is_finite()) {
+        return Err(HinfError::InvalidArgument(format!(
+            "{who}: C has non-finite entries"
+        )));
+    }
+    let mut blocks = Vec::with_capacity(n);
+    let mut k = 0;
+    while k < n {
+        let sz = if k + 1 < n && t[(k + 1, k)] != 0.0 {
+            2
+        } else {
+            1
+        };
+        blocks.push((k, sz));
+        k += sz;
+    }
+    Ok(blocks)
+}
+
 /// Solve `Tᵀ Y + Y T = C` in place (C ← Y) for T quasi-upper-triangular in standard form.
 ///
 /// # Purpose
@@ -1394,20 +1454,8 @@ pub fn reorder_real_schur(
 /// them), or if the solution would overflow. C is then partially overwritten.
 pub fn lyapunov_quasi_triangular(t: &DMatrix<f64>, c: &mut DMatrix<f64>) -> Result<(), HinfError> {
     const WHO: &str = "lyapunov_quasi_triangular";
-    check_quasi_triangular(t, WHO)?;
+    let blocks = equation_blocks(t, c, WHO)?;
     let n = t.nrows();
-    if c.nrows() != n || c.ncols() != n {
-        return Err(HinfError::Dimension(format!(
-            "{WHO}: C is {} x {}, T is {n} x {n}",
-            c.nrows(),
-            c.ncols()
-        )));
-    }
-    if c.iter().any(|x| !x.is_finite()) {
-        return Err(HinfError::InvalidArgument(format!(
-            "{WHO}: C has non-finite entries"
-        )));
-    }
     if n == 0 {
         return Ok(());
     }
@@ -1415,18 +1463,6 @@ pub fn lyapunov_quasi_triangular(t: &DMatrix<f64>, c: &mut DMatrix<f64>) -> Resu
         .map(|j| t.column(j).iter().map(|v| v.abs()).sum::<f64>())
         .fold(0.0f64, f64::max);
     let smin = (EPS * tnorm1).max(SMLNUM);
-    // diagonal blocks (start, size)
-    let mut blocks = Vec::with_capacity(n);
-    let mut k = 0;
-    while k < n {
-        let sz = if k + 1 < n && t[(k + 1, k)] != 0.0 {
-            2
-        } else {
-            1
-        };
-        blocks.push((k, sz));
-        k += sz;
-    }
     let ts = t.as_slice();
     let cs = c.as_mut_slice();
     for &(l0, nl) in &blocks {
@@ -1469,21 +1505,172 @@ pub fn lyapunov_quasi_triangular(t: &DMatrix<f64>, c: &mut DMatrix<f64>) -> Resu
                 b,
                 smin,
             );
-            if perturbed {
-                let ev = schur_eigenvalues(t);
-                return Err(HinfError::Singular(format!(
-                    "{WHO}: Tᵀ Y + Y T = C is (numerically) singular: λ_i + λ_j ≈ 0 for the eigenvalue {} of the block at row {k0} and {} of the block at row {l0} (pivot below eps·‖T‖₁ = {smin:.3e})",
-                    ev[k0], ev[l0]
-                )));
-            }
-            if scale != 1.0 {
-                return Err(HinfError::Singular(format!(
-                    "{WHO}: the solution overflows (scale factor {scale:.3e} needed at blocks {k0}, {l0})"
-                )));
-            }
+            small_solve_ok(
+                t,
+                (WHO, "Tᵀ Y + Y T = C", "λ_i + λ_j ≈ 0"),
+                (perturbed, scale, smin),
+                (k0, l0),
+            )?;
             for q in 0..nl {
                 for p in 0..nk {
                     cs[(k0 + p) + (l0 + q) * n] = x[p + 2 * q];
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `Σ a_i b_i` over the common length, in eight independent partial sums (so that the
+/// compiler can vectorize it; the order of the additions differs from a sequential sum).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for l in 0..8 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
+}
+
+/// Solves the real Stein (discrete Lyapunov) equation `Tᵀ Y T − Y = C` in place of C, for an
+/// upper quasi-triangular T (a real Schur factor).
+///
+/// # Purpose
+/// The kernel of the Schur method for `A X Aᵀ − X + Q = 0`
+/// ([`crate::lyap::SteinSchur`]): with `Aᵀ = Z T Zᵀ` and `Y = Zᵀ X Z` the equation becomes
+/// `Tᵀ Y T − Y = −Zᵀ Q Z`.
+///
+/// # Method
+/// Block forward substitution over the 1×1 / 2×2 diagonal blocks, column blocks L in
+/// increasing order and row blocks K in increasing order within each (the form
+/// `op(A)ᵀ X op(A) − X = C` of SLICOT SB03MX with op(A) = A). Writing the (K, L) block of
+/// the equation as `Σ_{I≤K} T_IKᵀ (W_I + Y_IL T_LL) − Y_KL = C_KL` with
+/// `W = Σ_{J<L} Y(:, J) T_JL` (from the columns already solved), each block solves the
+/// small system `T_KKᵀ Y_KL T_LL − Y_KL = C_KL − T_KKᵀ W_K − Σ_{I<K} T_IKᵀ V_I`, where
+/// `V_I = W_I + Y_IL T_LL` is kept for the rows already solved in the current column
+/// block. The small systems (order 1, 2 or 4, the Kronecker form `(T_LLᵀ ⊗ T_KKᵀ − I)`)
+/// are solved by Gaussian elimination with complete pivoting as in LAPACK DLASY2. Every
+/// inner loop runs over contiguous columns. Cost about 2n³ flops.
+///
+/// # References
+/// SLICOT SB03MX; A. Y. Barraud, "A numerical algorithm to solve AᵀXA − X = Q", IEEE TAC
+/// 22 (1977) 883–885; G. Kitagawa, "An algorithm for solving the matrix equation
+/// X = F X Fᵀ + S", Int. J. Control 25 (1977) 745–753.
+///
+/// # Errors
+/// [`HinfError::Dimension`] if T is not square or C is not n×n;
+/// [`HinfError::InvalidArgument`] if T or C have non-finite entries or T is not
+/// quasi-triangular; [`HinfError::Singular`] if a pivot of a small system is below
+/// `max(eps·m, SMLNUM)` with m the largest entry of that system (at least 1), i.e.
+/// `λ_i λ_j ≈ 1` for some eigenvalues (the message names them), or if the solution would overflow. C is then partially overwritten.
+pub fn stein_quasi_triangular(t: &DMatrix<f64>, c: &mut DMatrix<f64>) -> Result<(), HinfError> {
+    const WHO: &str = "stein_quasi_triangular";
+    let blocks = equation_blocks(t, c, WHO)?;
+    let n = t.nrows();
+    if n == 0 {
+        return Ok(());
+    }
+    let ts = t.as_slice();
+    let cs = c.as_mut_slice();
+    // W(:, q) and V(:, q) of the current column block, column-major with leading dimension n
+    let mut w = vec![0.0f64; 2 * n];
+    let mut v = vec![0.0f64; 2 * n];
+    for &(l0, nl) in &blocks {
+        // W(:, q) = Σ_{j<l0} Y(:, j) T(j, l0+q)   (columns 0..l0 of C already hold Y)
+        for q in 0..nl {
+            let wq = &mut w[q * n..(q + 1) * n];
+            wq.iter_mut().for_each(|x| *x = 0.0);
+            let tcol = &ts[(l0 + q) * n..(l0 + q) * n + l0];
+            for (j, &tjq) in tcol.iter().enumerate() {
+                if tjq != 0.0 {
+                    let yj = &cs[j * n..(j + 1) * n];
+                    for (wi, &yi) in wq.iter_mut().zip(yj) {
+                        *wi += yi * tjq;
+                    }
+                }
+            }
+        }
+        let tl = [
+            ts[l0 + l0 * n],
+            if nl == 2 { ts[l0 + 1 + l0 * n] } else { 0.0 },
+            if nl == 2 { ts[l0 + (l0 + 1) * n] } else { 0.0 },
+            if nl == 2 {
+                ts[l0 + 1 + (l0 + 1) * n]
+            } else {
+                0.0
+            },
+        ];
+        for &(k0, nk) in &blocks {
+            let tk = [
+                ts[k0 + k0 * n],
+                if nk == 2 { ts[k0 + 1 + k0 * n] } else { 0.0 },
+                if nk == 2 { ts[k0 + (k0 + 1) * n] } else { 0.0 },
+                if nk == 2 {
+                    ts[k0 + 1 + (k0 + 1) * n]
+                } else {
+                    0.0
+                },
+            ];
+            // rhs = C(K, L) − T_KKᵀ W_K − T(0..k0, K)ᵀ V(0..k0, L)
+            let mut b = [0.0f64; 4];
+            for q in 0..nl {
+                let vq = &v[q * n..q * n + k0];
+                for p in 0..nk {
+                    let tcol = &ts[(k0 + p) * n..(k0 + p) * n + k0];
+                    let s = dot(tcol, vq);
+                    let mut d = 0.0;
+                    for a in 0..nk {
+                        d += tk[a + 2 * p] * w[k0 + a + q * n];
+                    }
+                    b[p + 2 * q] = cs[(k0 + p) + (l0 + q) * n] - s - d;
+                }
+            }
+            // (T_LLᵀ ⊗ T_KKᵀ − I) vec Y_KL = vec rhs, vec over Y_KL column-major (nk × nl)
+            let m = nk * nl;
+            let mut mm = [0.0f64; 16];
+            let mut rhs = [0.0f64; 4];
+            for j in 0..nl {
+                for i in 0..nk {
+                    let pr = i + j * nk;
+                    for bb in 0..nl {
+                        for a in 0..nk {
+                            mm[pr + 4 * (a + bb * nk)] = tk[a + 2 * i] * tl[bb + 2 * j];
+                        }
+                    }
+                    mm[pr + 4 * pr] -= 1.0;
+                    rhs[pr] = b[i + 2 * j];
+                }
+            }
+            // DLASY2's threshold: eps times the largest entry of the small operator
+            let mmax = mm.iter().fold(1.0f64, |s, x| s.max(x.abs()));
+            let smin = (EPS * mmax).max(SMLNUM);
+            let (x, scale, perturbed) = solve_small(mm, m, rhs, smin);
+            small_solve_ok(
+                t,
+                (WHO, "Tᵀ Y T − Y = C", "λ_i λ_j ≈ 1"),
+                (perturbed, scale, smin),
+                (k0, l0),
+            )?;
+            for q in 0..nl {
+                for p in 0..nk {
+                    cs[(k0 + p) + (l0 + q) * n] = x[p + q * nk];
+                }
+            }
+            // V_K = W_K + Y_KL T_LL
+            for q in 0..nl {
+                for p in 0..nk {
+                    let mut s = w[k0 + p + q * n];
+                    for bb in 0..nl {
+                        s += x[p + bb * nk] * tl[bb + 2 * q];
+                    }
+                    v[k0 + p + q * n] = s;
                 }
             }
         }
@@ -1946,6 +2133,60 @@ mod tests {
         ));
         let mut c = DMatrix::zeros(0, 0);
         assert!(lyapunov_quasi_triangular(&DMatrix::zeros(0, 0), &mut c).is_ok());
+    }
+
+    /// `Tᵀ Y T − Y = C` on quasi-triangular T with 1×1 and 2×2 blocks (residual), and its
+    /// errors: λ_i λ_j = 1 within a block, across blocks and for a pair on the unit circle;
+    /// shapes; non-finite C; T not quasi-triangular.
+    #[test]
+    fn stein_residual_and_errors() {
+        let mut seed = 5u64;
+        let t = quasi_tri(
+            &[
+                (0.5, 0.0),
+                (0.3, 0.8),
+                (-0.9, 0.0),
+                (0.1, 0.2),
+                (0.99, 0.05),
+            ],
+            &mut seed,
+        );
+        let n = t.nrows();
+        let c0 = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed));
+        let mut y = c0.clone();
+        stein_quasi_triangular(&t, &mut y).unwrap();
+        let r = t.transpose() * &y * &t - &y - &c0;
+        assert!(r.norm() < 1e-13 * y.norm(), "residual {:e}", r.norm());
+        let singular = |blocks: &[(f64, f64)]| {
+            let t = quasi_tri(blocks, &mut 9u64);
+            let mut c = DMatrix::from_element(t.nrows(), t.nrows(), 1.0);
+            match stein_quasi_triangular(&t, &mut c) {
+                Err(HinfError::Singular(m)) => assert!(m.contains("λ_i λ_j"), "{m}"),
+                other => panic!("{blocks:?}: expected Singular, got {other:?}"),
+            }
+        };
+        singular(&[(1.0, 0.0)]);
+        singular(&[(2.0, 0.0), (0.5, 0.0)]);
+        singular(&[(0.6, 0.8)]);
+        singular(&[(0.2, 0.0), (0.3, 0.4), (1.2, 1.6)]);
+        let mut c = DMatrix::zeros(2, 3);
+        assert!(matches!(
+            stein_quasi_triangular(&DMatrix::identity(2, 2), &mut c),
+            Err(HinfError::Dimension(_))
+        ));
+        let mut c = DMatrix::from_element(2, 2, f64::NAN);
+        assert!(matches!(
+            stein_quasi_triangular(&(DMatrix::identity(2, 2) * 0.5), &mut c),
+            Err(HinfError::InvalidArgument(_))
+        ));
+        let full = DMatrix::from_row_slice(3, 3, &[0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]);
+        let mut c = DMatrix::identity(3, 3);
+        assert!(matches!(
+            stein_quasi_triangular(&full, &mut c),
+            Err(HinfError::InvalidArgument(_))
+        ));
+        let mut c = DMatrix::zeros(0, 0);
+        assert!(stein_quasi_triangular(&DMatrix::zeros(0, 0), &mut c).is_ok());
     }
 
     #[test]

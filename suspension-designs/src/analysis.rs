@@ -8,7 +8,7 @@
 use crate::plant::{plant_with_road, Road, MEASUREMENTS};
 use crate::weights::Weights;
 use hinf::linalg::spectral_radius;
-use hinf::{c2d_zoh, dlyap, lyap, HinfError, StateSpace};
+use hinf::{c2d_zoh, lyap, HinfError, StateSpace, SteinSchur};
 use nalgebra::DMatrix;
 use vehicle_model::PlantParams;
 
@@ -139,6 +139,61 @@ pub fn van_loan(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> DMatrix<f64> {
     (&q + q.transpose()) * 0.5
 }
 
+/// The evaluation system sampled at period `dt`, the part of a [`SampledLoop`] that does not
+/// depend on the controller: the zero-order hold of the force inputs and the covariance of
+/// the road noise's effect over one sample (Van Loan). Built once, it closes the loop with
+/// any number of controllers and loop delays ([`SampledLoop::close`]).
+#[derive(Debug, Clone)]
+pub struct SampledPlant {
+    /// The continuous evaluation system ([`evaluation_system`]).
+    pub eval: StateSpace,
+    /// Its force inputs sampled with a zero-order hold at `dt`.
+    pub forces: StateSpace,
+    /// Covariance of the state increment per sample from the unit white road inputs (None
+    /// for [`SampledPlant::dynamics`]).
+    pub q: Option<DMatrix<f64>>,
+    pub dt: f64,
+}
+
+impl SampledPlant {
+    /// Samples `eval` at `dt` (two matrix exponentials).
+    pub fn new(eval: &StateSpace, dt: f64) -> Result<Self, HinfError> {
+        let mut p = Self::dynamics(eval, dt)?;
+        p.q = Some(van_loan(&eval.a, &eval.b.columns(0, 4).into_owned(), dt));
+        Ok(p)
+    }
+
+    /// The sampled dynamics only, without the noise covariance: enough for the loop's
+    /// state matrix ([`loop_from_sampled`]), not for its statistics (one matrix exponential).
+    pub fn dynamics(eval: &StateSpace, dt: f64) -> Result<Self, HinfError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(HinfError::InvalidArgument(format!(
+                "sample period {dt} must be positive and finite"
+            )));
+        }
+        if eval.ninputs() != 8 || eval.noutputs() < 4 || eval.dt.is_some() {
+            return Err(HinfError::Dimension(format!(
+                "the evaluation system must be continuous with inputs [w (4), F (4)] and the 4 measurements first; it has {} inputs and {} outputs",
+                eval.ninputs(),
+                eval.noutputs()
+            )));
+        }
+        let f_only = StateSpace::new(
+            eval.a.clone(),
+            eval.b.columns(4, 4).into_owned(),
+            eval.c.clone(),
+            eval.d.columns(4, 4).into_owned(),
+            None,
+        )?;
+        Ok(SampledPlant {
+            forces: c2d_zoh(&f_only, dt)?,
+            q: None,
+            eval: eval.clone(),
+            dt,
+        })
+    }
+}
+
 /// The sampled loop of a co-simulation at period `dt` (the timing of
 /// [`crate::plant::generalized_discrete`]): the discrete controller reads a(t_k⁻) and its
 /// command acts from t_{k+1} on; the road noise is continuous between samples (Van Loan).
@@ -173,30 +228,60 @@ impl SampledLoop {
         dt: f64,
         delay: usize,
     ) -> Result<Self, HinfError> {
-        let (a, c_f) = loop_dynamics(eval, k, dt, delay)?;
+        Self::close(&SampledPlant::new(eval, dt)?, k, delay)
+    }
+
+    /// [`SampledLoop::with_delay`] on an evaluation system sampled already.
+    pub fn close(plant: &SampledPlant, k: &StateSpace, delay: usize) -> Result<Self, HinfError> {
+        let Some(qd) = &plant.q else {
+            return Err(HinfError::InvalidArgument(
+                "SampledLoop::close: the sampled plant has no noise covariance (SampledPlant::dynamics)".into(),
+            ));
+        };
+        let (a, c_f) = loop_from_sampled(plant, k, delay)?;
+        let eval = &plant.eval;
         let n = eval.nstates();
         let ns = eval.noutputs() - 4;
         let nt = a.nrows();
-        let qd = van_loan(&eval.a, &eval.b.columns(0, 4).into_owned(), dt);
         let mut q = DMatrix::zeros(nt, nt);
-        q.view_mut((0, 0), (n, n)).copy_from(&qd);
+        q.view_mut((0, 0), (n, n)).copy_from(qd);
         let mut c_s = DMatrix::zeros(ns, nt);
         c_s.view_mut((0, 0), (ns, n)).copy_from(&eval.c.rows(4, ns));
         let dsf = eval.d.view((4, 4), (ns, 4)) * &c_f;
         c_s += dsf;
-        Ok(SampledLoop { a, q, c_f, c_s, dt })
+        Ok(SampledLoop {
+            a,
+            q,
+            c_f,
+            c_s,
+            dt: plant.dt,
+        })
     }
 
     /// Stationary statistics at the sample instants (discrete Lyapunov equation).
+    ///
+    /// # Errors
+    /// [`HinfError::Unstable`] if the loop is not stable (no stationary statistics).
     pub fn stats(&self, weighted: bool) -> Result<Stats, HinfError> {
-        let p = dlyap(&self.a, &self.q)?;
-        Ok(stats_from(
-            &p,
-            &self.c_f,
-            &self.c_s,
-            SIGNALS.len(),
-            weighted,
-        ))
+        match self.radius_and_stats(weighted)? {
+            (_, Some(st)) => Ok(st),
+            (rho, None) => Err(HinfError::Unstable(format!(
+                "the sampled loop has spectral radius {rho}: no stationary statistics"
+            ))),
+        }
+    }
+
+    /// The spectral radius and, if it is below 1, the stationary statistics, from one real
+    /// Schur form of the loop ([`SteinSchur`]).
+    pub fn radius_and_stats(&self, weighted: bool) -> Result<(f64, Option<Stats>), HinfError> {
+        let s = SteinSchur::new(&self.a)?;
+        let rho = s.spectral_radius();
+        if rho >= 1.0 {
+            return Ok((rho, None));
+        }
+        let p = s.solve(&self.q)?;
+        let st = stats_from(&p, &self.c_f, &self.c_s, SIGNALS.len(), weighted);
+        Ok((rho, Some(st)))
     }
 
     /// Spectral radius of the closed loop (< 1: the co-simulated loop is stable).
@@ -245,15 +330,25 @@ pub fn loop_dynamics(
     dt: f64,
     delay: usize,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), HinfError> {
+    loop_from_sampled(&SampledPlant::dynamics(eval, dt)?, k, delay)
+}
+
+/// [`loop_dynamics`] on an evaluation system sampled already.
+pub fn loop_from_sampled(
+    plant: &SampledPlant,
+    k: &StateSpace,
+    delay: usize,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), HinfError> {
+    if k.ninputs() != 4 || k.noutputs() != 4 {
+        return Err(HinfError::Dimension(format!(
+            "the controller must map the 4 measurements to the 4 forces; it has {} inputs and {} outputs",
+            k.ninputs(),
+            k.noutputs()
+        )));
+    }
+    let eval = &plant.eval;
+    let gd = &plant.forces;
     let n = eval.nstates();
-    let f_only = StateSpace::new(
-        eval.a.clone(),
-        eval.b.columns(4, 4).into_owned(),
-        eval.c.clone(),
-        eval.d.columns(4, 4).into_owned(),
-        None,
-    )?;
-    let gd = c2d_zoh(&f_only, dt)?;
     let nk = k.nstates();
     let ik = n + 4 + 4 * delay; // first controller state
     let nt = ik + nk;
@@ -338,6 +433,44 @@ pub fn sampled_spectral_radius(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An unstable loop has a spectral radius and no statistics; a sampled plant needs a
+    /// positive period and the evaluation system's shape; a dynamics-only plant closes no
+    /// loop with statistics.
+    #[test]
+    fn unstable_loops_and_bad_plants_are_errors() {
+        let lp = SampledLoop {
+            a: DMatrix::from_row_slice(2, 2, &[1.5, 0.0, 0.0, 0.5]),
+            q: DMatrix::identity(2, 2),
+            c_f: DMatrix::zeros(4, 2),
+            c_s: DMatrix::zeros(1, 2),
+            dt: 0.01,
+        };
+        let (rho, st) = lp.radius_and_stats(false).unwrap();
+        assert!((rho - 1.5).abs() < 1e-15 && st.is_none());
+        assert!(matches!(lp.stats(false), Err(HinfError::Unstable(_))));
+        let eval = evaluation_system(&PlantParams::default(), &Weights::default(), None).unwrap();
+        for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            assert!(SampledPlant::new(&eval, dt).is_err(), "dt {dt}");
+        }
+        let wrong = eval.subsystem(&[0, 1, 2, 3], &[0, 1, 2, 3]).unwrap();
+        assert!(matches!(
+            SampledPlant::new(&wrong, 1e-3),
+            Err(HinfError::Dimension(_))
+        ));
+        let dynamics = SampledPlant::dynamics(&eval, 1e-3).unwrap();
+        let k = StateSpace::gain(DMatrix::zeros(4, 4), Some(1e-3));
+        assert!(loop_from_sampled(&dynamics, &k, 1).is_ok());
+        let k3 = StateSpace::gain(DMatrix::zeros(3, 4), Some(1e-3));
+        assert!(matches!(
+            loop_from_sampled(&dynamics, &k3, 1),
+            Err(HinfError::Dimension(_))
+        ));
+        assert!(matches!(
+            SampledLoop::close(&dynamics, &k, 1),
+            Err(HinfError::InvalidArgument(_))
+        ));
+    }
 
     /// Two independent AR(1) sequences x⁺ = a x + w (variance q) and a signal that sums
     /// them: S(f) = 2 dt Σ q_i / |z − a_i|², and the PSD integrates to the variance.

@@ -2,11 +2,14 @@
 //! and the tuning of K_w1 to a target RMS force (paper §4.3).
 
 use crate::analysis::{
-    band_mean, continuous_stats, evaluation_system, sampled_spectral_radius, SampledLoop, Stats,
+    band_mean, continuous_stats, evaluation_system, sampled_spectral_radius, SampledLoop,
+    SampledPlant, Stats,
 };
+use crate::parallel::run_indexed;
 use crate::plant::{generalized_continuous, generalized_discrete_with_delay, Design, DESIGN_DELAY};
 use crate::robustness::{
-    corner_stats, dc_gain, delay_stats, grid_stability, CornerStats, DelayStats, GridStats, DELAYS,
+    car_grid, dc_gain, grid_from_radii, loop_radii, CornerStats, DelayStats, GridStats, CORNERS,
+    DELAYS,
 };
 use crate::weights::Weights;
 use hinf::{balance_states, c2d_zoh, HinfError, HinfSolution, IterRecord, Options, StateSpace};
@@ -230,14 +233,287 @@ pub fn rms_force(s: &Synthesized, eval: &StateSpace) -> Result<f64, HinfError> {
     let k = &s.implemented;
     Ok(match s.kind {
         Kind::Continuous => continuous_stats(eval, k, false)?.rms_force_n,
-        Kind::Sampled { dt } => SampledLoop::new(eval, k, dt)?.stats(false)?.rms_force_n,
+        Kind::Sampled { dt } => sampled_rms_force(&SampledPlant::new(eval, dt)?, k)?,
     })
+}
+
+/// The RMS force of the sampled loop of `k` on `plant` at the design delay.
+fn sampled_rms_force(plant: &SampledPlant, k: &StateSpace) -> Result<f64, HinfError> {
+    Ok(SampledLoop::close(plant, k, DESIGN_DELAY)?
+        .stats(false)?
+        .rms_force_n)
+}
+
+/// The sampled evaluation plants of [`evaluate_with`] for one weight set and sample period:
+/// the nominal car and the Table 4 subjects in either front seat (with the Wk weighting),
+/// the [`CORNERS`] vehicle corners (with Wk) and the cars of [`car_grid`] (dynamics only).
+/// They do not depend on the controller, so one set serves every design evaluated with
+/// these weights at this period; building them (two matrix exponentials per car) costs about
+/// as much as the evaluation of one loop.
+#[derive(Debug, Clone)]
+pub struct EvaluationPlants {
+    pub weights: Weights,
+    pub dt: f64,
+    /// Distinct sampled plants; the fields below index into it.
+    plants: Vec<SampledPlant>,
+    nominal: usize,
+    /// `subjects[seat][i]`: [`Subject::ALL`]`[i]` in front seat `seat`.
+    subjects: [[usize; 4]; 2],
+    /// The first [`CORNERS`] cars of [`car_grid`].
+    corners: Vec<(String, usize)>,
+    /// Every car of [`car_grid`], dynamics only.
+    grid: Vec<(String, usize)>,
+}
+
+impl EvaluationPlants {
+    /// Samples every evaluation plant at `dt` on up to `threads` threads.
+    ///
+    /// # Errors
+    /// A plant that cannot be built or sampled (invalid weights or period).
+    pub fn new(w: &Weights, dt: f64, threads: usize) -> Result<Self, HinfError> {
+        // (car, with Wk and noise covariance); equal entries are sampled once
+        let mut specs: Vec<(PlantParams, bool)> = vec![];
+        let mut index = |p: PlantParams, full: bool| -> usize {
+            specs
+                .iter()
+                .position(|s| *s == (p, full))
+                .unwrap_or_else(|| {
+                    specs.push((p, full));
+                    specs.len() - 1
+                })
+        };
+        let nominal = index(PlantParams::default(), true);
+        let mut subjects = [[0usize; 4]; 2];
+        for (seat, row) in subjects.iter_mut().enumerate() {
+            for (slot, subj) in row.iter_mut().zip(Subject::ALL) {
+                let mut p = PlantParams::default();
+                p.seats[seat].passenger = subj.passenger();
+                *slot = index(p, true);
+            }
+        }
+        let cars = car_grid();
+        let corners = cars
+            .iter()
+            .take(CORNERS)
+            .map(|c| (c.name.clone(), index(c.params, true)))
+            .collect();
+        let grid = cars
+            .iter()
+            .map(|c| (c.name.clone(), index(c.params, false)))
+            .collect();
+        let wk = wk()?;
+        let plants = run_indexed(specs.len(), threads, &|i| {
+            let (p, full) = &specs[i];
+            if *full {
+                SampledPlant::new(&evaluation_system(p, w, Some(&wk))?, dt)
+            } else {
+                SampledPlant::dynamics(&evaluation_system(p, w, None)?, dt)
+            }
+        })
+        .into_iter()
+        .map(|r| {
+            r.unwrap_or_else(|| {
+                Err(HinfError::InvalidArgument(
+                    "evaluation plants: a plant was not sampled (worker thread failed)".into(),
+                ))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+        Ok(EvaluationPlants {
+            weights: *w,
+            dt,
+            plants,
+            nominal,
+            subjects,
+            corners,
+            grid,
+        })
+    }
+
+    /// The nominal car with the Wk weighting, sampled.
+    pub fn nominal(&self) -> &SampledPlant {
+        &self.plants[self.nominal]
+    }
 }
 
 /// Evaluates a synthesized design: closed-loop poles, the co-simulated loop at 1 ms, the
 /// stationary statistics with ISO 2631-1 weighting, and (sampled loop) the head-1 PSD band
 /// mean and the subjects of Table 4.
 pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> {
+    match s.kind {
+        Kind::Sampled { dt } => {
+            let plants = EvaluationPlants::new(w, dt, 1)?;
+            evaluate_with(s, &plants, 1)
+        }
+        Kind::Continuous => evaluate_continuous(s, w),
+    }
+}
+
+/// What one job of a sampled evaluation computes.
+enum EvalJob {
+    /// Radius and Wk statistics of the loop on plant `.0` at delay `.1`.
+    Stats(usize, usize),
+    /// Radii of the dynamics-only plant `.0` at [`DELAYS`].
+    Radii(usize),
+}
+
+/// The result of an [`EvalJob`].
+enum EvalOut {
+    Stats(f64, Option<Stats>),
+    Radii(Vec<f64>),
+}
+
+/// [`evaluate`] of a sampled design with evaluation plants sampled already (their weights and
+/// period must be the design's), its loops on up to `threads` threads. A continuous design is
+/// evaluated as by [`evaluate`] with the plants' weights.
+///
+/// # Errors
+/// [`HinfError::InvalidArgument`] if the plants were sampled at another period; the errors of
+/// [`evaluate`].
+pub fn evaluate_with(
+    s: Synthesized,
+    plants: &EvaluationPlants,
+    threads: usize,
+) -> Result<DesignRecord, HinfError> {
+    let w = &plants.weights;
+    let Kind::Sampled { dt } = s.kind else {
+        return evaluate_continuous(s, w);
+    };
+    if dt != plants.dt {
+        return Err(HinfError::InvalidArgument(format!(
+            "evaluate_with: the design is sampled at {dt} s, the evaluation plants at {} s",
+            plants.dt
+        )));
+    }
+    let k = &s.implemented;
+    // every distinct loop once: (plant, delay) with statistics, then the grid's radii
+    let mut jobs: Vec<EvalJob> = vec![];
+    let mut stats_job = |plant: usize, delay: usize| -> usize {
+        jobs.iter()
+            .position(|j| matches!(j, EvalJob::Stats(p, d) if *p == plant && *d == delay))
+            .unwrap_or_else(|| {
+                jobs.push(EvalJob::Stats(plant, delay));
+                jobs.len() - 1
+            })
+    };
+    let nominal = stats_job(plants.nominal, DESIGN_DELAY);
+    let subjects = plants
+        .subjects
+        .map(|row| row.map(|p| stats_job(p, DESIGN_DELAY)));
+    let delays: Vec<usize> = DELAYS
+        .iter()
+        .map(|&d| stats_job(plants.nominal, d))
+        .collect();
+    let corners: Vec<usize> = plants
+        .corners
+        .iter()
+        .map(|(_, p)| stats_job(*p, DESIGN_DELAY))
+        .collect();
+    let grid0 = jobs.len();
+    jobs.extend(plants.grid.iter().map(|(_, p)| EvalJob::Radii(*p)));
+    let out = run_indexed(jobs.len(), threads, &|i| match jobs[i] {
+        EvalJob::Stats(p, d) => {
+            let (rho, st) = SampledLoop::close(&plants.plants[p], k, d)?.radius_and_stats(true)?;
+            Ok(EvalOut::Stats(rho, st))
+        }
+        EvalJob::Radii(p) => Ok(EvalOut::Radii(loop_radii(&plants.plants[p], k, &DELAYS)?)),
+    })
+    .into_iter()
+    .map(|r| {
+        r.unwrap_or_else(|| {
+            Err(HinfError::InvalidArgument(
+                "evaluation: a loop was not evaluated (worker thread failed)".into(),
+            ))
+        })
+    })
+    .collect::<Result<Vec<_>, HinfError>>()?;
+    let stats = |i: usize| -> (f64, Option<&Stats>) {
+        match &out[i] {
+            EvalOut::Stats(rho, st) => (*rho, st.as_ref()),
+            EvalOut::Radii(_) => (f64::NAN, None),
+        }
+    };
+    let (rho, nominal_stats) = stats(nominal);
+    let Some(nominal_stats) = nominal_stats.cloned() else {
+        return Err(HinfError::Unstable(format!(
+            "the sampled loop has spectral radius {rho}: no stationary statistics"
+        )));
+    };
+    // Wk-weighted RMS of the head `row` of SIGNALS with each subject in a seat
+    let subject_rms = |seat: usize, row: usize| -> Result<[f64; 4], HinfError> {
+        let mut r = [0.0; 4];
+        for (ri, &j) in r.iter_mut().zip(&subjects[seat]) {
+            let (rho, st) = stats(j);
+            *ri = st
+                .ok_or_else(|| {
+                    HinfError::Unstable(format!(
+                        "the loop with a Table 4 subject in seat {} has spectral radius {rho}",
+                        seat + 1
+                    ))
+                })?
+                .weighted_rms[row];
+        }
+        Ok(r)
+    };
+    let robust = subject_rms(0, 3)?;
+    let robust2 = subject_rms(1, 6)?;
+    let delay_records = DELAYS
+        .iter()
+        .zip(&delays)
+        .map(|(&d, &j)| {
+            let (rho, st) = stats(j);
+            DelayStats::from_loop(d, rho, st)
+        })
+        .collect();
+    let corner_records = plants
+        .corners
+        .iter()
+        .zip(&corners)
+        .map(|((name, _), &j)| {
+            let (rho, st) = stats(j);
+            CornerStats::from_loop(name, rho, st)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let radii: Vec<Vec<f64>> = out[grid0..]
+        .iter()
+        .map(|o| match o {
+            EvalOut::Radii(r) => r.clone(),
+            EvalOut::Stats(..) => vec![],
+        })
+        .collect();
+    let names: Vec<&str> = plants.grid.iter().map(|(n, _)| n.as_str()).collect();
+    let grid = grid_from_radii(&names, &radii, &DELAYS);
+    let lp = SampledLoop::close(plants.nominal(), k, DESIGN_DELAY)?;
+    let psd = band_mean(&lp, 3, 4.0, 7.0)?;
+    let bound = hinf::linalg::spectral_radius(&s.plant.lft(&s.solution.controller, 4, 4)?.a)?;
+    let mut r = record(s, w, bound, nominal_stats, rho)?;
+    r.psd_head1_4_7hz = Some(psd);
+    r.robustness_head1_weighted_rms = Some(robust);
+    r.robustness_head2_weighted_rms = Some(robust2);
+    r.loop_delays = Some(delay_records);
+    r.car_grid = Some(grid);
+    r.car_corners = Some(corner_records);
+    Ok(r)
+}
+
+/// [`evaluate`] of a continuous design.
+fn evaluate_continuous(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> {
+    let eval = evaluation_system(&PlantParams::default(), w, Some(&wk()?))?;
+    let bound = hinf::linalg::spectral_abscissa(&s.plant.lft(&s.solution.controller, 4, 4)?.a)?;
+    let st = continuous_stats(&eval, &s.implemented, true)?;
+    let rho = sampled_spectral_radius(&eval, &c2d_zoh(&s.implemented, 1e-3)?, 1e-3)?;
+    record(s, w, bound, st, rho)
+}
+
+/// The record of a design with its loop's pole bound, nominal statistics and co-simulated
+/// spectral radius; the sampled loop's robustness fields empty.
+fn record(
+    s: Synthesized,
+    w: &Weights,
+    bound: f64,
+    stats: Stats,
+    rho: f64,
+) -> Result<DesignRecord, HinfError> {
     let Synthesized {
         design,
         kind,
@@ -246,48 +522,6 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
         solution: sol,
         implemented,
     } = s;
-    let eval = evaluation_system(&PlantParams::default(), w, Some(&wk()?))?;
-    let cl = plant.lft(&sol.controller, 4, 4)?;
-    let mut psd = None;
-    let mut robust = None;
-    let mut robust2 = None;
-    let mut delays = None;
-    let mut grid = None;
-    let mut corners = None;
-    let (bound, stats, rho) = match kind {
-        Kind::Continuous => {
-            let b = hinf::linalg::spectral_abscissa(&cl.a)?;
-            let st = continuous_stats(&eval, &implemented, true)?;
-            let rho = sampled_spectral_radius(&eval, &c2d_zoh(&implemented, 1e-3)?, 1e-3)?;
-            (b, st, rho)
-        }
-        Kind::Sampled { dt } => {
-            let b = hinf::linalg::spectral_radius(&cl.a)?;
-            let lp = SampledLoop::new(&eval, &implemented, dt)?;
-            let st = lp.stats(true)?;
-            let rho = lp.spectral_radius()?;
-            psd = Some(band_mean(&lp, 3, 4.0, 7.0)?);
-            // Wk-weighted RMS of the head `row` of SIGNALS with each subject in `seat`
-            let subjects = |seat: usize, row: usize| -> Result<[f64; 4], HinfError> {
-                let mut r = [0.0; 4];
-                for (ri, s) in r.iter_mut().zip(Subject::ALL) {
-                    let mut p = PlantParams::default();
-                    p.seats[seat].passenger = s.passenger();
-                    let ev = evaluation_system(&p, w, Some(&wk()?))?;
-                    *ri = SampledLoop::new(&ev, &implemented, dt)?
-                        .stats(true)?
-                        .weighted_rms[row];
-                }
-                Ok(r)
-            };
-            robust = Some(subjects(0, 3)?);
-            robust2 = Some(subjects(1, 6)?);
-            delays = Some(delay_stats(&eval, &implemented, dt, &DELAYS)?);
-            grid = Some(grid_stability(w, &implemented, dt, &DELAYS)?);
-            corners = Some(corner_stats(w, &wk()?, &implemented, dt)?);
-            (b, st, rho)
-        }
-    };
     Ok(DesignRecord {
         design,
         kind,
@@ -305,16 +539,16 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
         },
         cosim_spectral_radius_1ms: rho,
         stats,
-        psd_head1_4_7hz: psd,
-        robustness_head1_weighted_rms: robust,
-        robustness_head2_weighted_rms: robust2,
+        psd_head1_4_7hz: None,
+        robustness_head1_weighted_rms: None,
+        robustness_head2_weighted_rms: None,
         dc_gain_n_per_m_s2: {
             let g = dc_gain(&implemented)?;
             g.row_iter().map(|r| r.iter().copied().collect()).collect()
         },
-        loop_delays: delays,
-        car_grid: grid,
-        car_corners: corners,
+        loop_delays: None,
+        car_grid: None,
+        car_corners: None,
         synthesis_seconds: sol.elapsed.as_secs_f64(),
         tuning: vec![],
         controller: implemented,
@@ -370,9 +604,15 @@ impl TuneStart {
     /// Start at the K_w1 of a tuned record (for instance the continuous design, for the
     /// sampled one), with the local slope and γ_opt/K_w1 ratio its tuning measured.
     pub fn from_record(r: &DesignRecord) -> Self {
-        let mut st = TuneStart::new(r.kw1);
-        st.gamma_per_kw1 = Some(r.gamma_opt / r.kw1);
-        if let [.., p, q] = r.tuning.as_slice() {
+        Self::from_tuning(r.kw1, r.gamma_opt, &r.tuning)
+    }
+
+    /// Start at K_w1 = `kw1` of a tuning that ended with γ_opt = `gamma_opt` after `steps`
+    /// (their last two give the slope).
+    pub fn from_tuning(kw1: f64, gamma_opt: f64, steps: &[TuningStep]) -> Self {
+        let mut st = TuneStart::new(kw1);
+        st.gamma_per_kw1 = Some(gamma_opt / kw1);
+        if let [.., p, q] = steps {
             let s = (q.rms_force_n / p.rms_force_n).ln() / (q.kw1 / p.kw1).ln();
             if s.is_finite() && s > 0.0 {
                 st.slope = s;
@@ -433,11 +673,19 @@ pub fn tune_synthesis(
         )));
     }
     let eval_sys = evaluation_system(&PlantParams::default(), w, None)?;
+    // sampled once for every step of a sampled tuning
+    let sampled = match kind {
+        Kind::Sampled { dt } => Some(SampledPlant::new(&eval_sys, dt)?),
+        Kind::Continuous => None,
+    };
     let mut ratio = start.gamma_per_kw1;
     let mut steps: Vec<TuningStep> = vec![];
     let mut run = |k: f64, ratio: Option<f64>, steps: &mut Vec<TuningStep>| {
         let s = synthesize_design(design, kind, w, k, ratio.map(|r| r * k))?;
-        let f = rms_force(&s, &eval_sys)?;
+        let f = match &sampled {
+            Some(p) => sampled_rms_force(p, &s.implemented)?,
+            None => rms_force(&s, &eval_sys)?,
+        };
         progress(&format!(
             "  {:<12} {:<10} K_w1 = {:>10.3}  γ_opt = {:>9.3}  RMS force = {:>7.1} N  ({} γ tests)",
             design.key(),

@@ -8,6 +8,7 @@
 pub mod analysis;
 pub mod design;
 pub mod output;
+pub mod parallel;
 pub mod pipeline;
 pub mod plant;
 pub mod robustness;

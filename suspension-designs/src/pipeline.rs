@@ -3,11 +3,13 @@
 //! the two front heads.
 
 use crate::analysis::{evaluation_system, SampledLoop, SIGNALS};
-use crate::design::{tune, tune_synthesis, wk, DesignRecord, Kind, TuneStart};
+use crate::design::{
+    evaluate_with, synthesize_design, tune_synthesis, wk, DesignRecord, EvaluationPlants, Kind,
+    Synthesized, TuneStart, TuningStep,
+};
+use crate::parallel::run_indexed;
 use crate::plant::Design;
 use crate::weights::Weights;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 /// The paper's equal actuator effort: 1000 N RMS force (§4.3).
 pub const TARGET_RMS_FORCE_N: f64 = 1000.0;
@@ -19,14 +21,33 @@ pub const FORCE_REL_TOL: f64 = 0.005;
 pub const KW1_START: f64 = 20000.0;
 
 /// Tunes one design: continuous from [`KW1_START`], then the sampled loop at `dt` starting
-/// from the continuous result (its K_w1, local slope and γ_opt/K_w1).
+/// from the continuous result (its K_w1, local slope and γ_opt/K_w1), and evaluates both.
 pub fn tune_design(
     design: Design,
     w: &Weights,
     dt: f64,
     progress: &mut dyn FnMut(&str),
 ) -> Result<(DesignRecord, DesignRecord), String> {
-    let c = tune(
+    let t = tune_design_syntheses(design, w, dt, progress)?;
+    let plants = EvaluationPlants::new(w, dt, 1).map_err(|e| e.to_string())?;
+    evaluate_tuned(t, &plants, 1)
+}
+
+/// A design's two syntheses tuned to the target force, not evaluated yet.
+pub struct Tuned {
+    pub design: Design,
+    pub continuous: (Synthesized, Vec<TuningStep>),
+    pub sampled: (Synthesized, Vec<TuningStep>),
+}
+
+/// The K_w1 tunings of [`tune_design`] without the evaluation ([`tune_synthesis`]).
+pub fn tune_design_syntheses(
+    design: Design,
+    w: &Weights,
+    dt: f64,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Tuned, String> {
+    let c = tune_synthesis(
         design,
         Kind::Continuous,
         w,
@@ -36,57 +57,105 @@ pub fn tune_design(
         progress,
     )
     .map_err(|e| format!("{} continuous: {e}", design.key()))?;
-    let s = tune(
+    let start = TuneStart::from_tuning(c.0.kw1, c.0.solution.gamma_opt, &c.1);
+    let s = tune_synthesis(
         design,
         Kind::Sampled { dt },
         w,
         TARGET_RMS_FORCE_N,
         FORCE_REL_TOL,
-        TuneStart::from_record(&c),
+        start,
         progress,
     )
     .map_err(|e| format!("{} discrete: {e}", design.key()))?;
-    Ok((c, s))
+    Ok(Tuned {
+        design,
+        continuous: c,
+        sampled: s,
+    })
+}
+
+/// Evaluates both syntheses of a tuned design ([`evaluate_with`], the loops on `threads`
+/// threads), each record with the steps of its tuning.
+pub fn evaluate_tuned(
+    t: Tuned,
+    plants: &EvaluationPlants,
+    threads: usize,
+) -> Result<(DesignRecord, DesignRecord), String> {
+    let key = t.design.key();
+    let one = |(s, steps): (Synthesized, Vec<TuningStep>), kind: &str| {
+        let mut r = evaluate_with(s, plants, threads).map_err(|e| format!("{key} {kind}: {e}"))?;
+        r.tuning = steps;
+        Ok::<_, String>(r)
+    };
+    Ok((
+        one(t.continuous, "continuous")?,
+        one(t.sampled, "discrete")?,
+    ))
+}
+
+/// How long the phases of [`build_designs`] took.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PipelineTimes {
+    /// The K_w1 tunings (or the syntheses at a fixed K_w1).
+    pub tuning: std::time::Duration,
+    /// Sampling the evaluation plants and evaluating every design.
+    pub evaluation: std::time::Duration,
+    /// Number of syntheses.
+    pub syntheses: usize,
+}
+
+/// Every design of `designs` tuned to [`TARGET_RMS_FORCE_N`] (or synthesized at `fixed_kw1`)
+/// and evaluated, on `threads` threads: first the tunings, one design per thread
+/// ([`run_designs`]); then the evaluation plants ([`EvaluationPlants`], shared by every
+/// design) and the evaluation of each design with its loops spread over all threads.
+pub fn build_designs(
+    designs: &[Design],
+    w: &Weights,
+    dt: f64,
+    threads: usize,
+    fixed_kw1: Option<f64>,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<(Vec<(DesignRecord, DesignRecord)>, PipelineTimes), String> {
+    let t0 = std::time::Instant::now();
+    let tuned = run_designs(designs, threads, progress, &|d, pr| match fixed_kw1 {
+        None => tune_design_syntheses(d, w, dt, pr),
+        Some(k) => {
+            let syn = |kind: Kind| {
+                synthesize_design(d, kind, w, k, None)
+                    .map(|s| (s, vec![]))
+                    .map_err(|e| format!("{} {}: {e}", d.key(), kind.key()))
+            };
+            Ok(Tuned {
+                design: d,
+                continuous: syn(Kind::Continuous)?,
+                sampled: syn(Kind::Sampled { dt })?,
+            })
+        }
+    })?;
+    let tuning = t0.elapsed();
+    let syntheses = tuned
+        .iter()
+        .map(|t| t.continuous.1.len().max(1) + t.sampled.1.len().max(1))
+        .sum();
+    let t1 = std::time::Instant::now();
+    let plants = EvaluationPlants::new(w, dt, threads).map_err(|e| e.to_string())?;
+    let records = tuned
+        .into_iter()
+        .map(|t| evaluate_tuned(t, &plants, threads))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((
+        records,
+        PipelineTimes {
+            tuning,
+            evaluation: t1.elapsed(),
+            syntheses,
+        },
+    ))
 }
 
 /// A job of [`run_designs`]: builds one design, reporting progress lines.
 pub type DesignJob<'a, T> = dyn Fn(Design, &mut dyn FnMut(&str)) -> Result<T, String> + Sync + 'a;
-
-/// Runs `job(i)` for i in 0..n on up to `threads` worker threads (scoped), returning each
-/// result at its index; after a failure no further index is started (those stay `None`, as
-/// does one whose worker panicked).
-fn run_indexed<T: Send>(
-    n: usize,
-    threads: usize,
-    job: &(dyn Fn(usize) -> Result<T, String> + Sync),
-) -> Vec<Option<Result<T, String>>> {
-    let next = AtomicUsize::new(0);
-    let failed = AtomicBool::new(false);
-    let slots: Vec<Mutex<Option<Result<T, String>>>> = (0..n).map(|_| Mutex::new(None)).collect();
-    let worker = || loop {
-        let i = next.fetch_add(1, Ordering::Relaxed);
-        if i >= n || failed.load(Ordering::Relaxed) {
-            break;
-        }
-        let r = job(i);
-        if r.is_err() {
-            failed.store(true, Ordering::Relaxed);
-        }
-        if let Ok(mut slot) = slots[i].lock() {
-            *slot = Some(r);
-        }
-    };
-    std::thread::scope(|sc| {
-        for _ in 1..threads.clamp(1, n.max(1)) {
-            sc.spawn(worker);
-        }
-        worker();
-    });
-    slots
-        .into_iter()
-        .map(|m| m.into_inner().ok().flatten())
-        .collect()
-}
 
 /// Runs `job` for every design on up to `threads` worker threads (the designs are
 /// independent), returning the results in the order of `designs`. `progress` lines of
@@ -117,7 +186,7 @@ pub fn run_designs<T: Send>(
     }
 }
 
-/// The full pipeline: every design of `designs` tuned ([`tune_design`]) on
+/// The full pipeline: every design of `designs` tuned and evaluated ([`build_designs`]) on
 /// `std::thread::available_parallelism()` threads.
 pub fn tune_designs(
     designs: &[Design],
@@ -126,9 +195,7 @@ pub fn tune_designs(
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Vec<(DesignRecord, DesignRecord)>, String> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    run_designs(designs, threads, progress, &|d, pr| {
-        tune_design(d, w, dt, pr)
-    })
+    Ok(build_designs(designs, w, dt, threads, None, progress)?.0)
 }
 
 /// Number of points of [`occupants_tradeoff`].

@@ -12,7 +12,9 @@
 //!   plant's accelerations have no DC response to a constant force.
 //! * The car: body mass and inertias, tyre stiffness, dampers and the Table 4 subjects.
 
-use crate::analysis::{evaluation_system, loop_dynamics, SampledLoop, SIGNALS};
+use crate::analysis::{
+    evaluation_system, loop_from_sampled, SampledLoop, SampledPlant, Stats, SIGNALS,
+};
 use crate::weights::Weights;
 use hinf::linalg::spectral_radius;
 use hinf::{HinfError, StateSpace};
@@ -40,6 +42,19 @@ pub struct DelayStats {
     pub weighted_rms: Option<Vec<f64>>,
 }
 
+impl DelayStats {
+    /// The record of a loop at `delay` with spectral radius `rho` and its statistics (None
+    /// if unstable).
+    pub fn from_loop(delay: usize, rho: f64, stats: Option<&Stats>) -> Self {
+        DelayStats {
+            delay,
+            spectral_radius: rho,
+            rms_force_n: stats.map(|s| s.rms_force_n),
+            weighted_rms: stats.map(|s| s.weighted_rms.clone()),
+        }
+    }
+}
+
 /// Statistics of the sampled loop at each of `delays` (`eval` with the Wk weighting).
 pub fn delay_stats(
     eval: &StateSpace,
@@ -47,23 +62,12 @@ pub fn delay_stats(
     dt: f64,
     delays: &[usize],
 ) -> Result<Vec<DelayStats>, HinfError> {
+    let plant = SampledPlant::new(eval, dt)?;
     delays
         .iter()
         .map(|&delay| {
-            let lp = SampledLoop::with_delay(eval, k, dt, delay)?;
-            let rho = lp.spectral_radius()?;
-            let (f, wr) = if rho < 1.0 {
-                let st = lp.stats(true)?;
-                (Some(st.rms_force_n), Some(st.weighted_rms))
-            } else {
-                (None, None)
-            };
-            Ok(DelayStats {
-                delay,
-                spectral_radius: rho,
-                rms_force_n: f,
-                weighted_rms: wr,
-            })
+            let (rho, st) = SampledLoop::close(&plant, k, delay)?.radius_and_stats(true)?;
+            Ok(DelayStats::from_loop(delay, rho, st.as_ref()))
         })
         .collect()
 }
@@ -78,9 +82,23 @@ pub fn delay_radii(
     dt: f64,
     delays: &[usize],
 ) -> Result<Vec<(usize, f64)>, HinfError> {
+    let plant = SampledPlant::dynamics(eval, dt)?;
+    Ok(delays
+        .iter()
+        .copied()
+        .zip(loop_radii(&plant, k, delays)?)
+        .collect())
+}
+
+/// Spectral radius of the sampled loop of `plant` and `k` at each of `delays`.
+pub fn loop_radii(
+    plant: &SampledPlant,
+    k: &StateSpace,
+    delays: &[usize],
+) -> Result<Vec<f64>, HinfError> {
     delays
         .iter()
-        .map(|&d| Ok((d, spectral_radius(&loop_dynamics(eval, k, dt, d)?.0)?)))
+        .map(|&d| spectral_radius(&loop_from_sampled(plant, k, d)?.0))
         .collect()
 }
 
@@ -139,14 +157,22 @@ pub fn synthesize_checked(
     check: &[usize],
     scales: &[f64],
 ) -> Result<Checked, HinfError> {
-    let eval = evaluation_system(&PlantParams::default(), w, None)?;
+    // the nominal car sampled once for every candidate's checks and the final statistics
+    let plant = SampledPlant::new(&evaluation_system(&PlantParams::default(), w, None)?, dt)?;
+    let radii = |k: &StateSpace| -> Result<Vec<(usize, f64)>, HinfError> {
+        Ok(check
+            .iter()
+            .copied()
+            .zip(loop_radii(&plant, k, check)?)
+            .collect())
+    };
     // candidates are synthesized without the closed-loop verification, which runs only on
     // the one kept (the others are rejected by their delay radii)
     let verified = |mut c: Checked| -> Result<Checked, HinfError> {
         let ws = w.with_sensor_noise_scaled(design, c.noise_scale);
         if crate::design::verify_design(&mut c.synthesized, &ws)? {
             // the verification raised γ: another controller
-            c.radii = delay_radii(&eval, &c.synthesized.implemented, dt, check)?;
+            c.radii = radii(&c.synthesized.implemented)?;
         }
         Ok(c)
     };
@@ -174,7 +200,7 @@ pub fn synthesize_checked(
             }
         };
         let c = Checked {
-            radii: delay_radii(&eval, &s.implemented, dt, check)?,
+            radii: radii(&s.implemented)?,
             synthesized: s,
             noise_scale: scale,
             rms_force_n: f64::NAN,
@@ -217,7 +243,7 @@ pub fn synthesize_checked(
             "the loop it was synthesized for (loop delay {delay}) has spectral radius {r}"
         )));
     }
-    c.rms_force_n = SampledLoop::with_delay(&eval, &c.synthesized.implemented, dt, delay)?
+    c.rms_force_n = SampledLoop::close(&plant, &c.synthesized.implemented, delay)?
         .stats(false)?
         .rms_force_n;
     Ok(c)
@@ -309,30 +335,43 @@ pub fn grid_stability(
     delays: &[usize],
 ) -> Result<Vec<GridStats>, HinfError> {
     let cars = car_grid();
-    let mut out: Vec<GridStats> = delays
+    let radii = cars
         .iter()
-        .map(|&delay| GridStats {
-            delay,
-            worst_spectral_radius: 0.0,
-            worst_car: String::new(),
-            unstable: vec![],
+        .map(|car| {
+            let plant = SampledPlant::dynamics(&evaluation_system(&car.params, w, None)?, dt)?;
+            loop_radii(&plant, k, delays)
         })
-        .collect();
-    for car in &cars {
-        let eval = evaluation_system(&car.params, w, None)?;
-        for g in out.iter_mut() {
-            let (a, _) = loop_dynamics(&eval, k, dt, g.delay)?;
-            let rho = spectral_radius(&a)?;
-            if rho > g.worst_spectral_radius {
-                g.worst_spectral_radius = rho;
-                g.worst_car = car.name.clone();
+        .collect::<Result<Vec<_>, HinfError>>()?;
+    let names: Vec<&str> = cars.iter().map(|c| c.name.as_str()).collect();
+    Ok(grid_from_radii(&names, &radii, delays))
+}
+
+/// The grid's result at each of `delays` from the spectral radii of each car (`radii[car]`
+/// at `delays`, [`loop_radii`]).
+pub fn grid_from_radii(names: &[&str], radii: &[Vec<f64>], delays: &[usize]) -> Vec<GridStats> {
+    delays
+        .iter()
+        .enumerate()
+        .map(|(j, &delay)| {
+            let mut g = GridStats {
+                delay,
+                worst_spectral_radius: 0.0,
+                worst_car: String::new(),
+                unstable: vec![],
+            };
+            for (name, r) in names.iter().zip(radii) {
+                let rho = r[j];
+                if rho > g.worst_spectral_radius {
+                    g.worst_spectral_radius = rho;
+                    g.worst_car = name.to_string();
+                }
+                if rho >= 1.0 {
+                    g.unstable.push(name.to_string());
+                }
             }
-            if rho >= 1.0 {
-                g.unstable.push(car.name.clone());
-            }
-        }
-    }
-    Ok(out)
+            g
+        })
+        .collect()
 }
 
 /// One vehicle corner of the grid at the nominal delay.
@@ -347,7 +386,27 @@ pub struct CornerStats {
     pub rms_force_n: Option<f64>,
 }
 
-/// Head-1 Wk RMS and RMS force at the nominal delay for the 16 vehicle corners of
+/// The number of vehicle corners at the head of [`car_grid`].
+pub const CORNERS: usize = 16;
+
+impl CornerStats {
+    /// The record of `car`'s loop with spectral radius `rho` and its statistics (None if
+    /// unstable).
+    pub fn from_loop(car: &str, rho: f64, stats: Option<&Stats>) -> Result<Self, HinfError> {
+        let head1 = SIGNALS
+            .iter()
+            .position(|s| *s == "head1.az")
+            .ok_or_else(|| HinfError::InvalidArgument("head1.az not evaluated".into()))?;
+        Ok(CornerStats {
+            car: car.to_string(),
+            spectral_radius: rho,
+            head1_weighted_rms: stats.map(|s| s.weighted_rms[head1]),
+            rms_force_n: stats.map(|s| s.rms_force_n),
+        })
+    }
+}
+
+/// Head-1 Wk RMS and RMS force at the nominal delay for the [`CORNERS`] vehicle corners of
 /// [`car_grid`].
 pub fn corner_stats(
     w: &Weights,
@@ -355,28 +414,13 @@ pub fn corner_stats(
     k: &StateSpace,
     dt: f64,
 ) -> Result<Vec<CornerStats>, HinfError> {
-    let head1 = SIGNALS
-        .iter()
-        .position(|s| *s == "head1.az")
-        .ok_or_else(|| HinfError::InvalidArgument("head1.az not evaluated".into()))?;
     car_grid()
         .into_iter()
-        .take(16)
+        .take(CORNERS)
         .map(|car| {
             let eval = evaluation_system(&car.params, w, Some(wk))?;
-            let lp = SampledLoop::new(&eval, k, dt)?;
-            let rho = lp.spectral_radius()?;
-            let st = if rho < 1.0 {
-                Some(lp.stats(true)?)
-            } else {
-                None
-            };
-            Ok(CornerStats {
-                car: car.name,
-                spectral_radius: rho,
-                head1_weighted_rms: st.as_ref().map(|s| s.weighted_rms[head1]),
-                rms_force_n: st.as_ref().map(|s| s.rms_force_n),
-            })
+            let (rho, st) = SampledLoop::new(&eval, k, dt)?.radius_and_stats(true)?;
+            CornerStats::from_loop(&car.name, rho, st.as_ref())
         })
         .collect()
 }

@@ -11,10 +11,10 @@
 
 use std::process::ExitCode;
 use std::time::Instant;
-use suspension_designs::design::{design_at, passive, DesignRecord, Kind};
+use suspension_designs::design::{passive, DesignRecord};
 use suspension_designs::output::{design_file, parse_design, resource_file};
 use suspension_designs::pipeline::{
-    occupants_tradeoff, run_designs, tune_design, TARGET_RMS_FORCE_N, TRADEOFF_POINTS,
+    build_designs, occupants_tradeoff, TARGET_RMS_FORCE_N, TRADEOFF_POINTS,
 };
 use suspension_designs::{Design, Weights};
 
@@ -106,19 +106,8 @@ fn run(a: Args) -> Result<(), String> {
         a.dt
     );
     let pr = |s: &str| eprintln!("{s}");
-    let results: Vec<(DesignRecord, DesignRecord)> = match a.fixed_kw1 {
-        Some(k) => run_designs(&designs, a.threads, &pr, &|d, _| {
-            Ok((
-                design_at(d, Kind::Continuous, &w, k)
-                    .map_err(|e| format!("{} continuous: {e}", d.key()))?,
-                design_at(d, Kind::Sampled { dt: a.dt }, &w, k)
-                    .map_err(|e| format!("{} discrete: {e}", d.key()))?,
-            ))
-        })?,
-        None => run_designs(&designs, a.threads, &pr, &|d, p| {
-            tune_design(d, &w, a.dt, p)
-        })?,
-    };
+    let (results, times): (Vec<(DesignRecord, DesignRecord)>, _) =
+        build_designs(&designs, &w, a.dt, a.threads, a.fixed_kw1, &pr)?;
     println!(
         "{:<13} {:<10} {:>10} {:>10} {:>10} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9}",
         "design",
@@ -239,7 +228,14 @@ fn run(a: Args) -> Result<(), String> {
         )?;
         eprintln!("trade-off computed in {:.1} s", t1.elapsed().as_secs_f64());
     }
-    eprintln!("designs built in {:.1} s", t0.elapsed().as_secs_f64());
+    eprintln!(
+        "designs built in {:.1} s: {} syntheses tuned in {:.1} s, evaluated in {:.1} s ({} threads)",
+        t0.elapsed().as_secs_f64(),
+        times.syntheses,
+        times.tuning.as_secs_f64(),
+        times.evaluation.as_secs_f64(),
+        a.threads
+    );
     Ok(())
 }
 
