@@ -501,7 +501,10 @@ fn loop_statistics_reproduces_the_records_and_names_bad_cases() {
     );
     // zero up to the rounding of the Stein equation's Schur method (3.7e-14 N measured)
     let passive = got[n + 2]["rms_force_n"].as_f64().unwrap();
-    assert!((0.0..1e-9).contains(&passive), "the passive car: {passive} N");
+    assert!(
+        (0.0..1e-9).contains(&passive),
+        "the passive car: {passive} N"
+    );
 }
 
 /// The controller through Model Exchange: time events every sample period; the force over

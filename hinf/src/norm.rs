@@ -311,19 +311,47 @@ fn candidate_frequencies(poles: &[crate::linalg::C64]) -> Vec<f64> {
     cands
 }
 
-/// The neighbours of `w` among `cands` (`w/2` and `2w` if there are none on a side).
+/// Relative distance below which two candidate frequencies count as one. The natural
+/// frequency and the imaginary part of a nearly undamped pole differ by about ζ²/2 of it
+/// (4e-14 for a pole of the controller-FMU's 2 ms Occupants plant): as neighbours they
+/// would make a bracket that excludes the peak beside them.
+const SAME_FREQUENCY: f64 = 1e-9;
+
+/// The neighbours of `w` among `cands` (`w/2` and `2w` if there are none on a side),
+/// candidates within [`SAME_FREQUENCY`] of `w` not counted.
 fn neighbours(cands: &[f64], w: f64) -> (f64, f64) {
     let left = cands
         .iter()
         .copied()
-        .filter(|&v| v > 0.0 && v < w)
+        .filter(|&v| v > 0.0 && v < w * (1.0 - SAME_FREQUENCY))
         .fold(w / 2.0, f64::max);
     let right = cands
         .iter()
         .copied()
-        .filter(|&v| v > w)
+        .filter(|&v| v > w * (1.0 + SAME_FREQUENCY))
         .fold(w * 2.0, f64::min);
     (left, right)
+}
+
+/// The frequencies [`parrott_lower_bound`] samples: the candidates of [`hinf_norm`] and a
+/// log grid of 8 points per decade over the same range, ascending, candidates within
+/// [`SAME_FREQUENCY`] of each other as one (so that a peak's neighbours bracket it); empty
+/// without poles.
+fn bound_candidates(poles: &[crate::linalg::C64]) -> Vec<f64> {
+    let mut cands = candidate_frequencies(poles);
+    // the last 16 candidates are the log grid, ascending
+    let grid = cands.len().checked_sub(16).and_then(|i| cands.get(i));
+    let (Some(&lo), Some(&hi)) = (grid, cands.last()) else {
+        return vec![];
+    };
+    let ng = ((hi / lo).log10() * 8.0).ceil().clamp(1.0, 200.0) as usize;
+    for k in 0..=ng {
+        cands.push(lo * (hi / lo).powf(k as f64 / ng as f64));
+    }
+    cands.retain(|w| w.is_finite() && *w >= 0.0);
+    cands.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+    cands.dedup_by(|a, b| *a - *b <= SAME_FREQUENCY * *b);
+    cands
 }
 
 /// Lower bound on the optimal H∞ level of a generalized plant (Parrott's theorem, frequency
@@ -341,8 +369,8 @@ fn neighbours(cands: &[f64], w: f64) -> (f64, f64) {
 /// contains the range even if the factor is rank deficient, so the bound stays valid);
 /// the frequency responses through the Hessenberg form ([`FreqResponse`]) at the
 /// candidates of [`hinf_norm`] (poles' natural frequencies) and a log grid of 8 points per
-/// decade, the three best local maxima refined by Brent's search ([`brent_max`]) between their
-/// neighbours. Frequencies that cannot be
+/// decade (candidates closer than 1e-9 relative taken as one), the three best local maxima
+/// refined by Brent's search ([`brent_max`]) between their neighbours. Frequencies that cannot be
 /// evaluated (poles on the axis) are skipped.
 ///
 /// # References
@@ -381,21 +409,10 @@ pub(crate) fn parrott_lower_bound(sys: &StateSpace, p1: usize, m1: usize) -> f64
             f64::NEG_INFINITY
         }
     };
-    // the candidates of `hinf_norm` and a log grid of 8 points per decade over the same
-    // range; the three best local maxima of the sampled bound refined
-    let mut cands = candidate_frequencies(&poles);
-    // the last 16 candidates are the log grid, ascending
-    let grid = cands.len().checked_sub(16).and_then(|i| cands.get(i));
-    let (Some(&lo), Some(&hi)) = (grid, cands.last()) else {
+    let cands = bound_candidates(&poles);
+    if cands.is_empty() {
         return 0.0;
-    };
-    let ng = ((hi / lo).log10() * 8.0).ceil().clamp(1.0, 200.0) as usize;
-    for k in 0..=ng {
-        cands.push(lo * (hi / lo).powf(k as f64 / ng as f64));
     }
-    cands.retain(|w| w.is_finite() && *w >= 0.0);
-    cands.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
-    cands.dedup();
     let vals: Vec<f64> = cands.iter().map(|&w| bound_at(w)).collect();
     let mut peaks: Vec<usize> = (0..vals.len())
         .filter(|&i| {
@@ -611,6 +628,32 @@ mod tests {
     /// P11 = [a/(s+1); b], P12 = [0; 1], P21 = 1: z₁ = a/(s+1)·w is out of the
     /// controller's reach, so the bound is max_ω |a/(jω+1)| = a (at ω = 0); with z₂ alone
     /// (P12 and P21 square, everything reachable) there is no bound.
+    /// A nearly undamped pole gives two candidates 1e-14 apart (its natural frequency and
+    /// its imaginary part): the bound samples them as one, and neither is the other's
+    /// neighbour, so the bracket around a peak there reaches the next candidate.
+    #[test]
+    fn near_duplicate_candidates_are_one() {
+        let (w0, zeta) = (0.0408, 3e-7);
+        let pole = crate::linalg::C64::new(-zeta * w0, w0 * (1.0 - zeta * zeta).sqrt());
+        let poles = [pole, pole.conj(), crate::linalg::C64::new(-0.3, 0.0)];
+        let raw = candidate_frequencies(&poles);
+        assert!(
+            raw.iter()
+                .any(|&a| raw.iter().any(|&b| a != b && (a - b).abs() <= 1e-12 * a)),
+            "the test needs two candidates closer than 1e-12: {raw:?}"
+        );
+        let c = bound_candidates(&poles);
+        assert!(
+            c.windows(2).all(|p| p[1] > p[0] * (1.0 + SAME_FREQUENCY)),
+            "{c:?}"
+        );
+        let (left, right) = neighbours(&raw, w0);
+        assert!(
+            left < w0 * (1.0 - 1e-6) && right > w0 * (1.0 + 1e-6),
+            "{left} {right}"
+        );
+    }
+
     #[test]
     fn parrott_bound_of_an_unreachable_output() {
         let (a, b) = (3.0, 0.5);
