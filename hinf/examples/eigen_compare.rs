@@ -1,7 +1,8 @@
 //! Accuracy and speed of the eigenvalue routines of the workspace against `faer`.
 //!
 //! Routines compared on each matrix:
-//! * `eigvals`  — [`hinf::decomp::eigvals`] ([`hinf::decomp::balance`] + EISPACK hqr; also behind
+//! * `eigvals`  — [`hinf::decomp::eigvals`] ([`hinf::decomp::balance`] + the DLAHQR kernel for
+//!   the eigenvalues alone, EISPACK hqr as its fallback; also behind
 //!   [`hinf::decomp::spectral_radius`] and [`hinf::decomp::spectral_abscissa`]);
 //! * `faer_bal` — faer after [`hinf::decomp::balance`];
 //! * `robust`   — [`hinf::decomp::eigvals_robust`] (balancing + complex Schur, ZLAHQR);

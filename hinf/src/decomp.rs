@@ -593,18 +593,25 @@ pub fn eigvals_robust(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
 /// Eigenvalues of a general real square matrix.
 ///
 /// Method: [`balance`] (powers of 2, LAPACK xGEBAL), Householder reduction to upper Hessenberg
-/// form (nalgebra), then the Francis implicit double-shift QR iteration with exceptional
-/// shifts (EISPACK `hqr`, Wilkinson & Reinsch 1971, Handbook for Automatic Computation II),
-/// with an iteration cap of 60 per eigenvalue; a subdiagonal entry is negligible when it is
-/// below ulp times its two diagonal neighbours (EISPACK's local test) or, once one eigenvalue
-/// has taken 30 sweeps, below ulp·‖H‖₁ (the normwise test, also backward stable: without
-/// it the zero eigenvalues of a rank-16 matrix of order 200 took the fallback and 1.1 s
-/// instead of 5 ms, and a rank-3 one failed); if it does not converge, [`eigvals_robust`]
-/// (complex Schur QR, also capped). faer's real Schur QR is measured against it in
-/// `examples/eigen_compare.rs` (hinf README) but not used by the crate: faer 0.19 has no
-/// iteration cap and was seen to spin for minutes in its aggressive early deflation on the Hamiltonians of
-/// the H∞ norm of designs with a washout on their measurements, and a routine the FMUs call
-/// at initialization must end.
+/// form ([`hessenberg`]), then the Francis implicit double-shift QR iteration of LAPACK
+/// DLAHQR with WANTT = WANTZ = .FALSE. (the transformations applied to the active block
+/// only; the kernel of [`crate::schur::real_schur`]): Ahues–Tisseur deflation, exceptional
+/// shifts, at most 30·max(n, 10) sweeps in all. If that does not converge: EISPACK `hqr`
+/// (Wilkinson & Reinsch 1971, Handbook for Automatic Computation II; 60 sweeps per
+/// eigenvalue, after 30 also the normwise deflation test ulp·‖H‖₁, which the zero eigenvalues
+/// of low-rank matrices need), then [`eigvals_robust`] (complex Schur QR, also capped).
+/// DLAHQR's deflation is what the defective eigenvalue clusters of loops with a delay chain
+/// need (12 eigenvalues at s = −1 in Jordan blocks of order 3, from the bilinear map of the
+/// delay states of the controller FMU's Occupants synthesis at `loop_delay` 2): there `hqr`
+/// does not converge, and the complex fallback took 195 ms on the order-364 Hamiltonian of
+/// the synthesis' verification, this kernel 27 ms. On the matrices of order 53–122 of
+/// `cargo run --release -p hinf --example eigen_compare` it takes 12–22 % less time than
+/// `hqr` with the same accuracy (the builds before and after, in turn; 2-vCPU AMD EPYC VM at
+/// 2.25 GHz).
+/// faer's real Schur QR is measured against it in `examples/eigen_compare.rs` (hinf README)
+/// but not used by the crate: faer 0.19 has no iteration cap and was seen to spin for minutes
+/// in its aggressive early deflation on the Hamiltonians of the H∞ norm of designs with a
+/// washout on their measurements, and a routine the FMUs call at initialization must end.
 pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
     let n = a.nrows();
     if a.ncols() != n {
@@ -627,8 +634,16 @@ pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
     }
     let (m, _) = balance(a);
     let (h, _) = hessenberg(&m, false);
+    let mut t = h.clone();
+    let finite = |v: &[C64]| v.iter().all(|z| z.re.is_finite() && z.im.is_finite());
+    if crate::francis::hessenberg_qr_real(t.as_mut_slice(), n, &mut [], 0, false).is_ok() {
+        let v = crate::francis::quasi_triangular_eigenvalues(t.as_slice(), n, n);
+        if finite(&v) {
+            return Ok(v);
+        }
+    }
     match hqr(h) {
-        Ok(v) if v.iter().all(|z| z.re.is_finite() && z.im.is_finite()) => Ok(v),
+        Ok(v) if finite(&v) => Ok(v),
         _ => eigvals_robust(a),
     }
 }
@@ -1022,9 +1037,12 @@ mod tests {
             );
             assert_eq!(eigvals(&a).unwrap().len(), n);
             if let Some(s) = small {
-                e.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
+                // by modulus, a conjugate pair's members by their imaginary part
+                let order =
+                    |x: &C64, y: &C64| y.norm().total_cmp(&x.norm()).then(y.im.total_cmp(&x.im));
+                e.sort_by(order);
                 let mut f = eigvals(&s).unwrap();
-                f.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
+                f.sort_by(order);
                 for (x, y) in e.iter().zip(&f) {
                     assert!((x - y).norm() <= 1e-6 * scale, "{x} vs {y}");
                 }

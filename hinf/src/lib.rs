@@ -33,6 +33,7 @@ pub mod convert;
 pub mod decomp;
 pub mod doubling;
 pub mod error;
+mod francis;
 pub mod freq;
 pub mod io;
 pub mod linalg;

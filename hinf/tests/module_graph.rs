@@ -95,9 +95,16 @@ fn module_graph_is_acyclic() {
     if let Some(c) = find_cycle(&g) {
         panic!("import cycle: {}", c.join(" -> "));
     }
-    // the decompositions depend only on the base layer
+    // the decompositions depend only on the base layer: linalg, error and the QR kernel
+    // (francis), which itself depends on error alone
     for d in &g["decomp"] {
-        assert!(d == "linalg" || d == "error", "decomp depends on {d}");
+        assert!(
+            d == "linalg" || d == "error" || d == "francis",
+            "decomp depends on {d}"
+        );
+    }
+    for d in &g["francis"] {
+        assert!(d == "error", "francis depends on {d}");
     }
     for d in &g["ss"] {
         assert!(
