@@ -343,8 +343,8 @@ fn dlyap_smith(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfE
 /// from 1e-4 to 7e5) balancing takes the error of one solve from 7e-8 to 4e-10 relative to
 /// the refined solution. Cost about 25n³ flops for the Schur form (once) and 14n³ per
 /// solve (four products for the transformations, two for the residual, 2n³ for the
-/// quasi-triangular equation), independent of the spectral radius (the doubling iteration of [`dlyap`] needs
-/// about log2(1/(1−ρ)) steps of three products each).
+/// quasi-triangular equation), independent of the spectral radius (the doubling iteration,
+/// [`dlyap_doubling`], needs about log2(1/(1−ρ)) steps of three products each).
 ///
 /// # References
 /// A. Y. Barraud, IEEE TAC 22 (1977) 883–885; G. Kitagawa, Int. J. Control 25 (1977)

@@ -2,8 +2,8 @@
 //! on a quasi-triangular matrix.
 //!
 //! This module depends only on [`crate::error`], [`crate::decomp`] (for the Hessenberg
-//! reduction), [`crate::francis`] (the QR kernel) and nalgebra. All arithmetic is real: complex-conjugate eigenvalue pairs
-//! live in standardized 2×2 diagonal blocks.
+//! reduction), `francis` (the QR kernel, crate-private) and nalgebra. All arithmetic is
+//! real: complex-conjugate eigenvalue pairs live in standardized 2×2 diagonal blocks.
 //!
 //! * [`real_schur`] — `A = Z T Zᵀ`, Z orthogonal, T quasi-upper-triangular in standard
 //!   form (Hessenberg form by [`crate::decomp::hessenberg`], then LAPACK DLAHQR + DLANV2);
@@ -868,7 +868,8 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// [`HinfError::InvalidArgument`] if T or C have non-finite entries or T is not
 /// quasi-triangular; [`HinfError::Singular`] if a pivot of a small system is below
 /// `max(eps·m, SMLNUM)` with m the largest entry of that system (at least 1), i.e.
-/// `λ_i λ_j ≈ 1` for some eigenvalues (the message names them), or if the solution would overflow. C is then partially overwritten.
+/// `λ_i λ_j ≈ 1` for some eigenvalues (the message names them), or if the solution would
+/// overflow. C is then partially overwritten.
 pub fn stein_quasi_triangular(t: &DMatrix<f64>, c: &mut DMatrix<f64>) -> Result<(), HinfError> {
     const WHO: &str = "stein_quasi_triangular";
     let blocks = equation_blocks(t, c, WHO)?;

@@ -252,8 +252,8 @@ fn sampled_rms_force(plant: &SampledPlant, k: &StateSpace) -> Result<f64, HinfEr
 /// as much as the evaluation of one loop.
 #[derive(Debug, Clone)]
 pub struct EvaluationPlants {
-    pub weights: Weights,
-    pub dt: f64,
+    weights: Weights,
+    dt: f64,
     /// Distinct sampled plants; the fields below index into it.
     plants: Vec<SampledPlant>,
     nominal: usize,
@@ -333,6 +333,16 @@ impl EvaluationPlants {
     /// The nominal car with the Wk weighting, sampled.
     pub fn nominal(&self) -> &SampledPlant {
         &self.plants[self.nominal]
+    }
+
+    /// The weights the plants were built with.
+    pub fn weights(&self) -> &Weights {
+        &self.weights
+    }
+
+    /// The sample period [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
     }
 }
 
