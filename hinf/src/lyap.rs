@@ -16,15 +16,20 @@ use nalgebra::DMatrix;
 /// * `q` – n x n right-hand side (symmetric in the usual use; not required).
 ///
 /// # Method
-/// If A is Hurwitz (all Re λ < 0): matrix-sign-function (Newton) iteration of
-/// Roberts (1971) with determinantal scaling, `A_{k+1} = (c A_k + (c A_k)^{-1})/2`,
+/// Bartels–Stewart on the real Schur form of the balanced matrix `Â = D⁻¹ A D` ([`balance`],
+/// D of powers of 2): `Âᵀ = Z T Zᵀ` ([`real_schur`]), `Tᵀ Y + Y T = −Zᵀ Q̂ Z` with
+/// `Q̂ = D⁻¹ Q D⁻¹` by block back substitution over the 1×1/2×2 blocks
+/// ([`lyapunov_quasi_triangular`]), `X = D Z Y Zᵀ D`, one step of iterative refinement when
+/// the residual exceeds 1e-14·(2‖Â‖_F‖X̂‖_F + ‖Q̂‖_F). A need not be Hurwitz, only
+/// `λ_i + λ_j ≠ 0`. On a 190-state continuous suspension loop the stationary statistics take
+/// 16 ms this way against 55 ms with the sign iteration below (`cargo run --release -p
+/// suspension-designs --example eval_parts`, 2-vCPU AMD EPYC VM at 2.25 GHz).
+/// If that fails: for a Hurwitz A the matrix-sign-function (Newton) iteration of Roberts
+/// (1971) with determinantal scaling, `A_{k+1} = (c A_k + (c A_k)^{-1})/2`,
 /// `Q_{k+1} = (c Q_k + A_k^{-1} Q_k A_k^{-T} / c)/2`, so that `A_k → −I` and
-/// `X = Q_∞ / 2`; followed by one step of iterative refinement on the residual.
-/// Costs ~10 n x n inversions; n = 100 takes a few milliseconds.
-/// If A is not Hurwitz: Bartels–Stewart on the real Schur form ([`real_schur`], block back
-/// substitution over 1×1/2×2 blocks, [`lyapunov_quasi_triangular`]), then on the complex
-/// Schur form ([`lyap_schur`]) if that fails; for n ≤ 40 the Kronecker form
-/// `(I ⊗ A + A ⊗ I) vec X = −vec Q` is the last fallback.
+/// `X = Q_∞ / 2`, with one refinement step; otherwise Bartels–Stewart on the unbalanced real
+/// Schur form, then on the complex Schur form ([`lyap_schur`]); for n ≤ 40 the Kronecker
+/// form `(I ⊗ A + A ⊗ I) vec X = −vec Q` is the last fallback.
 ///
 /// # References
 /// J. D. Roberts, "Linear model reduction and solution of the algebraic Riccati
@@ -45,8 +50,11 @@ pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfErro
     if n == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
-    // The sign iteration converges to −I exactly when A is Hurwitz, so it is tried first and
-    // needs no eigenvalues; only a non-Hurwitz A takes the Schur-based route.
+    if let Ok(x) = BalancedSchur::new(a, "lyap").and_then(|s| s.solve(q, Equation::Lyapunov)) {
+        return Ok(x);
+    }
+    // The sign iteration converges to −I exactly when A is Hurwitz and needs no eigenvalues;
+    // a non-Hurwitz A takes the unbalanced real, then the complex Schur form.
     let hurwitz_x = match lyap_sign_hurwitz(a, q) {
         Ok(Some(x)) => Some(x),
         _ => None,
@@ -350,14 +358,7 @@ fn dlyap_smith(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfE
 /// A. Y. Barraud, IEEE TAC 22 (1977) 883–885; G. Kitagawa, Int. J. Control 25 (1977)
 /// 745–753; SLICOT SB03MD (DICO = 'D').
 #[derive(Debug, Clone)]
-pub struct SteinSchur {
-    /// The balanced matrix `Â = D⁻¹ A D` ([`balance`]).
-    ab: DMatrix<f64>,
-    /// The diagonal of D (powers of 2).
-    d: Vec<f64>,
-    /// Real Schur form of Âᵀ.
-    schur: RealSchur,
-}
+pub struct SteinSchur(BalancedSchur);
 
 impl SteinSchur {
     /// Balances and factorizes A.
@@ -366,26 +367,12 @@ impl SteinSchur {
     /// [`HinfError::Dimension`] for a non-square A, the errors of [`real_schur`] (non-finite
     /// entries, no convergence).
     pub fn new(a: &DMatrix<f64>) -> Result<Self, HinfError> {
-        if a.nrows() != a.ncols() {
-            return Err(HinfError::Dimension(format!(
-                "SteinSchur: A is {} x {}, must be square",
-                a.nrows(),
-                a.ncols()
-            )));
-        }
-        if a.iter().any(|x| !x.is_finite()) {
-            return Err(HinfError::InvalidArgument(
-                "SteinSchur: A has non-finite entries".into(),
-            ));
-        }
-        let (ab, d) = balance(a);
-        let schur = real_schur(&ab.transpose())?;
-        Ok(SteinSchur { ab, d, schur })
+        BalancedSchur::new(a, "SteinSchur").map(SteinSchur)
     }
 
     /// The eigenvalues of A (from the Schur form, in its diagonal order).
     pub fn eigenvalues(&self) -> Vec<C64> {
-        schur_eigenvalues(&self.schur.t)
+        schur_eigenvalues(&self.0.schur.t)
     }
 
     /// The spectral radius of A.
@@ -396,19 +383,6 @@ impl SteinSchur {
             .fold(0.0, f64::max)
     }
 
-    /// `X̂ = Z Y Zᵀ` with `Tᵀ Y T − Y = −Zᵀ Q̂ Z`: the balanced equation
-    /// `Â X̂ Âᵀ − X̂ + Q̂ = 0`.
-    fn solve_once(&self, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
-        let z = to_faer(&self.schur.z);
-        let qf = to_faer(q);
-        let c = z.transpose() * &qf * &z;
-        let mut c = -from_faer(c.as_ref());
-        stein_quasi_triangular(&self.schur.t, &mut c)?;
-        let y = to_faer(&c);
-        let x = &z * &y * z.transpose();
-        Ok(from_faer(x.as_ref()))
-    }
-
     /// Solves `A X Aᵀ − X + Q = 0` (symmetrized when Q is symmetric).
     ///
     /// # Errors
@@ -416,10 +390,71 @@ impl SteinSchur {
     /// non-finite Q, [`HinfError::Singular`] if `λ_i λ_j ≈ 1` for some eigenvalues of A (no
     /// unique solution).
     pub fn solve(&self, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfError> {
+        self.0.solve(q, Equation::Stein)
+    }
+}
+
+/// The two equations solved on a [`BalancedSchur`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Equation {
+    /// `A X + X Aᵀ + Q = 0`.
+    Lyapunov,
+    /// `A X Aᵀ − X + Q = 0`.
+    Stein,
+}
+
+/// The balanced matrix `Â = D⁻¹ A D` ([`balance`], D of powers of 2) and the real Schur
+/// form `Âᵀ = Z T Zᵀ` on which [`lyap`] and [`SteinSchur`] solve their equations.
+#[derive(Debug, Clone)]
+struct BalancedSchur {
+    ab: DMatrix<f64>,
+    d: Vec<f64>,
+    schur: RealSchur,
+}
+
+impl BalancedSchur {
+    fn new(a: &DMatrix<f64>, who: &str) -> Result<Self, HinfError> {
+        if a.nrows() != a.ncols() {
+            return Err(HinfError::Dimension(format!(
+                "{who}: A is {} x {}, must be square",
+                a.nrows(),
+                a.ncols()
+            )));
+        }
+        if a.iter().any(|x| !x.is_finite()) {
+            return Err(HinfError::InvalidArgument(format!(
+                "{who}: A has non-finite entries"
+            )));
+        }
+        let (ab, d) = balance(a);
+        let schur = real_schur(&ab.transpose())?;
+        Ok(BalancedSchur { ab, d, schur })
+    }
+
+    /// `X̂ = Z Y Zᵀ` with Y from the quasi-triangular equation of `eq` with right-hand side
+    /// `−Zᵀ Q̂ Z`: the balanced equation in Â, X̂, Q̂.
+    fn solve_once(&self, q: &DMatrix<f64>, eq: Equation) -> Result<DMatrix<f64>, HinfError> {
+        let z = to_faer(&self.schur.z);
+        let qf = to_faer(q);
+        let c = z.transpose() * &qf * &z;
+        let mut c = -from_faer(c.as_ref());
+        match eq {
+            Equation::Lyapunov => lyapunov_quasi_triangular(&self.schur.t, &mut c)?,
+            Equation::Stein => stein_quasi_triangular(&self.schur.t, &mut c)?,
+        }
+        let y = to_faer(&c);
+        let x = &z * &y * z.transpose();
+        Ok(from_faer(x.as_ref()))
+    }
+
+    /// Solves the equation `eq` in A for Q (symmetrized when Q is symmetric): on the
+    /// balanced equation (`Q̂ = D⁻¹ Q D⁻¹`, `X = D X̂ D`, exact), with one refinement step
+    /// on its residual when that exceeds 1e-14 times the size of the equation's terms.
+    fn solve(&self, q: &DMatrix<f64>, eq: Equation) -> Result<DMatrix<f64>, HinfError> {
         let n = self.ab.nrows();
         if q.shape() != (n, n) {
             return Err(HinfError::Dimension(format!(
-                "SteinSchur::solve: Q is {} x {}, A is {n} x {n}",
+                "the right-hand side Q is {} x {}, A is {n} x {n}",
                 q.nrows(),
                 q.ncols()
             )));
@@ -430,15 +465,23 @@ impl SteinSchur {
         let d = &self.d;
         let sym = q == &q.transpose();
         let fin = |x: DMatrix<f64>| if sym { (&x + x.transpose()) * 0.5 } else { x };
-        // Q̂ = D⁻¹ Q D⁻¹, X = D X̂ D (exact: D holds powers of 2)
         let qb = DMatrix::from_fn(n, n, |i, j| q[(i, j)] / (d[i] * d[j]));
-        let mut x = fin(self.solve_once(&qb)?);
+        let mut x = fin(self.solve_once(&qb, eq)?);
         let af = to_faer(&self.ab);
         let xf = to_faer(&x);
-        let r = &af * &xf * af.transpose();
-        let r = from_faer(r.as_ref()) - &x + &qb;
-        if normf(&r) > 1e-14 * (normf(&x) + normf(&qb)) {
-            x += fin(self.solve_once(&r)?);
+        let (r, size) = match eq {
+            Equation::Lyapunov => {
+                let ax = from_faer((&af * &xf).as_ref());
+                let r = &ax + ax.transpose() + &qb;
+                (r, 2.0 * normf(&self.ab) * normf(&x) + normf(&qb))
+            }
+            Equation::Stein => {
+                let axa = from_faer((&af * &xf * af.transpose()).as_ref());
+                (axa - &x + &qb, normf(&x) + normf(&qb))
+            }
+        };
+        if normf(&r) > 1e-14 * size {
+            x += fin(self.solve_once(&r, eq)?);
         }
         Ok(DMatrix::from_fn(n, n, |i, j| x[(i, j)] * d[i] * d[j]))
     }
@@ -662,6 +705,31 @@ mod tests {
             s.solve(&DMatrix::identity(3, 3)),
             Err(HinfError::Dimension(_))
         ));
+    }
+
+    /// A badly scaled Hurwitz A = S⁻¹ A₀ S (S over 1e±4): the balanced Bartels–Stewart
+    /// solution has a small residual in the scale of each entry and is S⁻¹ X₀ S⁻¹ with X₀ the
+    /// sign iteration's solution for A₀ (the sign iteration on A itself stops with a singular
+    /// iterate, rcond 1e-17).
+    #[test]
+    fn lyap_of_a_badly_scaled_matrix() {
+        let mut seed = 31u64;
+        let n = 60;
+        let a0 = stable_random(n, &mut seed, 0.05);
+        let s: Vec<f64> = (0..n).map(|i| 10f64.powi((i % 9) as i32 - 4)).collect();
+        let a = DMatrix::from_fn(n, n, |i, j| a0[(i, j)] * s[j] / s[i]);
+        let g0 = DMatrix::from_fn(n, 2, |_, _| lcg(&mut seed));
+        let q0 = &g0 * g0.transpose();
+        let q = DMatrix::from_fn(n, n, |i, j| q0[(i, j)] / (s[i] * s[j]));
+        let x = lyap(&a, &q).unwrap();
+        let r = &a * &x + &x * a.transpose() + &q;
+        let rb = DMatrix::from_fn(n, n, |i, j| r[(i, j)] * s[i] * s[j]);
+        let xb = DMatrix::from_fn(n, n, |i, j| x[(i, j)] * s[i] * s[j]);
+        let res = rb.norm() / (a0.norm() * xb.norm());
+        assert!(res < 1e-13, "residual {res:e}");
+        let x0 = lyap_sign(&a0, &q0).unwrap();
+        let d = (&xb - &x0).norm() / x0.norm();
+        assert!(d < 1e-9, "against the sign iteration on A0: {d:e}");
     }
 
     #[test]

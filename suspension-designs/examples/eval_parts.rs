@@ -64,6 +64,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         res(&xd),
         ss.spectral_radius()
     );
+    let sc = synthesize_design(Design::Passenger, Kind::Continuous, &w, kw1, None)?;
+    time("continuous_stats (continuous loop)", 3, || {
+        suspension_designs::analysis::continuous_stats(&eval, &sc.implemented, true)
+    })?;
     let plants = time("EvaluationPlants::new (1 thread)", 1, || {
         EvaluationPlants::new(&w, dt, 1)
     })?;
