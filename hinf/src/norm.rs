@@ -625,9 +625,6 @@ mod tests {
         assert!((2.0..=3.0).contains(&fm), "{fm}");
     }
 
-    /// P11 = [a/(s+1); b], P12 = [0; 1], P21 = 1: z₁ = a/(s+1)·w is out of the
-    /// controller's reach, so the bound is max_ω |a/(jω+1)| = a (at ω = 0); with z₂ alone
-    /// (P12 and P21 square, everything reachable) there is no bound.
     /// A nearly undamped pole gives two candidates 1e-14 apart (its natural frequency and
     /// its imaginary part): the bound samples them as one, and neither is the other's
     /// neighbour, so the bracket around a peak there reaches the next candidate.
@@ -654,6 +651,9 @@ mod tests {
         );
     }
 
+    /// P11 = [a/(s+1); b], P12 = [0; 1], P21 = 1: z₁ = a/(s+1)·w is out of the
+    /// controller's reach, so the bound is max_ω |a/(jω+1)| = a (at ω = 0); with z₂ alone
+    /// (P12 and P21 square, everything reachable) there is no bound.
     #[test]
     fn parrott_bound_of_an_unreachable_output() {
         let (a, b) = (3.0, 0.5);

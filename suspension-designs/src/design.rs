@@ -5,7 +5,7 @@ use crate::analysis::{
     band_mean, continuous_stats, evaluation_system, sampled_spectral_radius, SampledLoop,
     SampledPlant, Stats,
 };
-use crate::parallel::run_indexed;
+use crate::parallel::run_all;
 use crate::plant::{generalized_continuous, generalized_discrete_with_delay, Design, DESIGN_DELAY};
 use crate::robustness::{
     car_grid, dc_gain, grid_from_radii, loop_radii, CornerStats, DelayStats, GridStats, CORNERS,
@@ -302,23 +302,23 @@ impl EvaluationPlants {
             .map(|c| (c.name.clone(), index(c.params, false)))
             .collect();
         let wk = wk()?;
-        let plants = run_indexed(specs.len(), threads, &|i| {
-            let (p, full) = &specs[i];
-            if *full {
-                SampledPlant::new(&evaluation_system(p, w, Some(&wk))?, dt)
-            } else {
-                SampledPlant::dynamics(&evaluation_system(p, w, None)?, dt)
-            }
-        })
-        .into_iter()
-        .map(|r| {
-            r.unwrap_or_else(|| {
-                Err(HinfError::InvalidArgument(
+        let plants = run_all(
+            specs.len(),
+            threads,
+            &|i| {
+                let (p, full) = &specs[i];
+                if *full {
+                    SampledPlant::new(&evaluation_system(p, w, Some(&wk))?, dt)
+                } else {
+                    SampledPlant::dynamics(&evaluation_system(p, w, None)?, dt)
+                }
+            },
+            || {
+                HinfError::InvalidArgument(
                     "evaluation plants: a plant was not sampled (worker thread failed)".into(),
-                ))
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+                )
+            },
+        )?;
         Ok(EvaluationPlants {
             weights: *w,
             dt,
@@ -359,20 +359,6 @@ pub fn evaluate(s: Synthesized, w: &Weights) -> Result<DesignRecord, HinfError> 
     }
 }
 
-/// What one job of a sampled evaluation computes.
-enum EvalJob {
-    /// Radius and Wk statistics of the loop on plant `.0` at delay `.1`.
-    Stats(usize, usize),
-    /// Radii of the dynamics-only plant `.0` at [`DELAYS`].
-    Radii(usize),
-}
-
-/// The result of an [`EvalJob`].
-enum EvalOut {
-    Stats(f64, Option<Stats>),
-    Radii(Vec<f64>),
-}
-
 /// [`evaluate`] of a sampled design with evaluation plants sampled already (their weights and
 /// period must be the design's), its loops on up to `threads` threads. A continuous design is
 /// evaluated as by [`evaluate`] with the plants' weights.
@@ -396,53 +382,47 @@ pub fn evaluate_with(
         )));
     }
     let k = &s.implemented;
-    // every distinct loop once: (plant, delay) with statistics, then the grid's radii
-    let mut jobs: Vec<EvalJob> = vec![];
-    let mut stats_job = |plant: usize, delay: usize| -> usize {
-        jobs.iter()
-            .position(|j| matches!(j, EvalJob::Stats(p, d) if *p == plant && *d == delay))
+    // every distinct loop with statistics once, as (plant, delay)
+    let mut loops: Vec<(usize, usize)> = vec![];
+    let mut job = |plant: usize, delay: usize| -> usize {
+        loops
+            .iter()
+            .position(|&l| l == (plant, delay))
             .unwrap_or_else(|| {
-                jobs.push(EvalJob::Stats(plant, delay));
-                jobs.len() - 1
+                loops.push((plant, delay));
+                loops.len() - 1
             })
     };
-    let nominal = stats_job(plants.nominal, DESIGN_DELAY);
-    let subjects = plants
-        .subjects
-        .map(|row| row.map(|p| stats_job(p, DESIGN_DELAY)));
-    let delays: Vec<usize> = DELAYS
-        .iter()
-        .map(|&d| stats_job(plants.nominal, d))
-        .collect();
+    let nominal = job(plants.nominal, DESIGN_DELAY);
+    let subjects = plants.subjects.map(|row| row.map(|p| job(p, DESIGN_DELAY)));
+    let delays: Vec<usize> = DELAYS.iter().map(|&d| job(plants.nominal, d)).collect();
     let corners: Vec<usize> = plants
         .corners
         .iter()
-        .map(|(_, p)| stats_job(*p, DESIGN_DELAY))
+        .map(|(_, p)| job(*p, DESIGN_DELAY))
         .collect();
-    let grid0 = jobs.len();
-    jobs.extend(plants.grid.iter().map(|(_, p)| EvalJob::Radii(*p)));
-    let out = run_indexed(jobs.len(), threads, &|i| match jobs[i] {
-        EvalJob::Stats(p, d) => {
-            let (rho, st) = SampledLoop::close(&plants.plants[p], k, d)?.radius_and_stats(true)?;
-            Ok(EvalOut::Stats(rho, st))
-        }
-        EvalJob::Radii(p) => Ok(EvalOut::Radii(loop_radii(&plants.plants[p], k, &DELAYS)?)),
-    })
-    .into_iter()
-    .map(|r| {
-        r.unwrap_or_else(|| {
-            Err(HinfError::InvalidArgument(
-                "evaluation: a loop was not evaluated (worker thread failed)".into(),
-            ))
-        })
-    })
-    .collect::<Result<Vec<_>, HinfError>>()?;
-    let stats = |i: usize| -> (f64, Option<&Stats>) {
-        match &out[i] {
-            EvalOut::Stats(rho, st) => (*rho, st.as_ref()),
-            EvalOut::Radii(_) => (f64::NAN, None),
-        }
+    let not_evaluated = || {
+        HinfError::InvalidArgument(
+            "evaluation: a loop was not evaluated (worker thread failed)".into(),
+        )
     };
+    let out = run_all(
+        loops.len(),
+        threads,
+        &|i| {
+            let (p, d) = loops[i];
+            SampledLoop::close(&plants.plants[p], k, d)?.radius_and_stats(true)
+        },
+        not_evaluated,
+    )?;
+    // the grid's radii at every delay, dynamics only
+    let radii = run_all(
+        plants.grid.len(),
+        threads,
+        &|i| loop_radii(&plants.plants[plants.grid[i].1], k, &DELAYS),
+        not_evaluated,
+    )?;
+    let stats = |i: usize| -> (f64, Option<&Stats>) { (out[i].0, out[i].1.as_ref()) };
     let (rho, nominal_stats) = stats(nominal);
     let Some(nominal_stats) = nominal_stats.cloned() else {
         return Err(HinfError::Unstable(format!(
@@ -484,13 +464,6 @@ pub fn evaluate_with(
             CornerStats::from_loop(name, rho, st)
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let radii: Vec<Vec<f64>> = out[grid0..]
-        .iter()
-        .map(|o| match o {
-            EvalOut::Radii(r) => r.clone(),
-            EvalOut::Stats(..) => vec![],
-        })
-        .collect();
     let names: Vec<&str> = plants.grid.iter().map(|(n, _)| n.as_str()).collect();
     let grid = grid_from_radii(&names, &radii, &DELAYS);
     let lp = SampledLoop::close(plants.nominal(), k, DESIGN_DELAY)?;
@@ -611,14 +584,9 @@ impl TuneStart {
         }
     }
 
-    /// Start at the K_w1 of a tuned record (for instance the continuous design, for the
-    /// sampled one), with the local slope and γ_opt/K_w1 ratio its tuning measured.
-    pub fn from_record(r: &DesignRecord) -> Self {
-        Self::from_tuning(r.kw1, r.gamma_opt, &r.tuning)
-    }
-
     /// Start at K_w1 = `kw1` of a tuning that ended with γ_opt = `gamma_opt` after `steps`
-    /// (their last two give the slope).
+    /// (for instance the continuous design's, for the sampled one): the local slope from its
+    /// last two steps and its γ_opt/K_w1 ratio.
     pub fn from_tuning(kw1: f64, gamma_opt: f64, steps: &[TuningStep]) -> Self {
         let mut st = TuneStart::new(kw1);
         st.gamma_per_kw1 = Some(gamma_opt / kw1);
@@ -641,31 +609,14 @@ impl TuneStart {
 /// in K_w1 and slopes clamped to [0.05, 3]; once the root is bracketed, a step that leaves
 /// the bracket is replaced by the regula falsi point of the bracket (bisection if that
 /// repeats). During the search only the RMS force is evaluated (the Wk-free evaluation
-/// system); the full evaluation ([`evaluate`]) runs once, on the accepted design. Each
-/// synthesis gets a γ hint from the previous γ_opt/K_w1 ratio. `progress` receives one line
-/// per synthesis.
+/// system); the full evaluation ([`evaluate`], [`evaluate_with`]) runs on the synthesis
+/// returned, which comes with the steps that led to it. Each synthesis gets a γ hint from
+/// the previous γ_opt/K_w1 ratio. `progress` receives one line per synthesis.
 ///
 /// # Errors
 /// [`HinfError::InvalidArgument`] if K_w1 leaves [1e-3·start, 1e6·start] without reaching
 /// the target or `target`/`rel_tol`/`start` are not positive and finite;
 /// [`HinfError::NoConvergence`] after 30 syntheses; synthesis errors.
-pub fn tune(
-    design: Design,
-    kind: Kind,
-    w: &Weights,
-    target: f64,
-    rel_tol: f64,
-    start: TuneStart,
-    progress: &mut dyn FnMut(&str),
-) -> Result<DesignRecord, HinfError> {
-    let (s, steps) = tune_synthesis(design, kind, w, target, rel_tol, start, progress)?;
-    let mut r = evaluate(s, w)?;
-    r.tuning = steps;
-    Ok(r)
-}
-
-/// The K_w1 search of [`tune`] without the evaluation: the synthesis whose RMS force is within
-/// `rel_tol` of `target`, and the steps that led to it.
 pub fn tune_synthesis(
     design: Design,
     kind: Kind,

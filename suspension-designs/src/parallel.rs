@@ -38,3 +38,19 @@ pub fn run_indexed<T: Send, E: Send>(
         .map(|m| m.into_inner().ok().flatten())
         .collect()
 }
+
+/// [`run_indexed`] when every result is needed: the results in index order, or the first
+/// error in index order. An index that did not run (its worker panicked) gives `missing()`;
+/// the indices not started after a failure all come after the failed one, so its error is
+/// the one returned.
+pub fn run_all<T: Send, E: Send>(
+    n: usize,
+    threads: usize,
+    job: &(dyn Fn(usize) -> Result<T, E> + Sync),
+    missing: impl Fn() -> E,
+) -> Result<Vec<T>, E> {
+    run_indexed(n, threads, job)
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| Err(missing())))
+        .collect()
+}

@@ -7,7 +7,7 @@ use crate::design::{
     evaluate_with, synthesize_design, tune_synthesis, wk, DesignRecord, EvaluationPlants, Kind,
     Synthesized, TuneStart, TuningStep,
 };
-use crate::parallel::run_indexed;
+use crate::parallel::{run_all, run_indexed};
 use crate::plant::Design;
 use crate::weights::Weights;
 
@@ -20,19 +20,6 @@ pub const FORCE_REL_TOL: f64 = 0.005;
 /// of the three designs with the default weights (1.3e4..5.6e4), which saves syntheses.
 pub const KW1_START: f64 = 20000.0;
 
-/// Tunes one design: continuous from [`KW1_START`], then the sampled loop at `dt` starting
-/// from the continuous result (its K_w1, local slope and γ_opt/K_w1), and evaluates both.
-pub fn tune_design(
-    design: Design,
-    w: &Weights,
-    dt: f64,
-    progress: &mut dyn FnMut(&str),
-) -> Result<(DesignRecord, DesignRecord), String> {
-    let t = tune_design_syntheses(design, w, dt, progress)?;
-    let plants = EvaluationPlants::new(w, dt, 1).map_err(|e| e.to_string())?;
-    evaluate_tuned(t, &plants, 1)
-}
-
 /// A design's two syntheses tuned to the target force, not evaluated yet.
 pub struct Tuned {
     pub design: Design,
@@ -40,7 +27,9 @@ pub struct Tuned {
     pub sampled: (Synthesized, Vec<TuningStep>),
 }
 
-/// The K_w1 tunings of [`tune_design`] without the evaluation ([`tune_synthesis`]).
+/// Tunes one design ([`tune_synthesis`]): continuous from [`KW1_START`], then the sampled
+/// loop at `dt` starting from the continuous result (its K_w1, local slope and γ_opt/K_w1);
+/// [`evaluate_tuned`] evaluates the two.
 pub fn tune_design_syntheses(
     design: Design,
     w: &Weights,
@@ -278,10 +267,9 @@ pub fn occupants_tradeoff(
         ));
         Ok(p)
     };
-    run_indexed(TRADEOFF_POINTS, threads, &point)
-        .into_iter()
-        .map(|r| r.unwrap_or_else(|| Err("occupants trade-off: a point was not computed".into())))
-        .collect()
+    run_all(TRADEOFF_POINTS, threads, &point, || {
+        "occupants trade-off: a point was not computed".into()
+    })
 }
 
 #[cfg(test)]
