@@ -210,6 +210,23 @@ fn solve_small(mut mm: [f64; 16], m: usize, mut b: [f64; 4], smin: f64) -> ([f64
     (x, scale, perturbed)
 }
 
+/// [`solve_small`] for m = 1: `m0 x = scale·b` with the pivot `m0` replaced by `smin` when
+/// smaller (reported by the flag) and `scale ≤ 1` against overflow, in the same arithmetic.
+fn solve_scalar(m0: f64, b: f64, smin: f64) -> (f64, f64, bool) {
+    let (p, perturbed) = if m0.abs() < smin {
+        (smin, true)
+    } else {
+        (m0, false)
+    };
+    let (b, scale) = if SMLNUM * b.abs() > p.abs() {
+        let scale = 1.0 / b.abs();
+        (b * scale, scale)
+    } else {
+        (b, 1.0)
+    };
+    (b * (1.0 / p), scale, perturbed)
+}
+
 /// Solves `op(TL)·X + sgn·X·TR = scale·B` for X (n1×n2, n1, n2 ∈ {1, 2}) as in LAPACK
 /// DLASY2 (op(TL) = TLᵀ if `trans_l`). TL and TR are read from column-major slices with
 /// leading dimensions `ldl`, `ldr`; B and the returned X use leading dimension 2.
@@ -855,8 +872,12 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// small system `T_KKᵀ Y_KL T_LL − Y_KL = C_KL − T_KKᵀ W_K − Σ_{I<K} T_IKᵀ V_I`, where
 /// `V_I = W_I + Y_IL T_LL` is kept for the rows already solved in the current column
 /// block. The small systems (order 1, 2 or 4, the Kronecker form `(T_LLᵀ ⊗ T_KKᵀ − I)`)
-/// are solved by Gaussian elimination with complete pivoting as in LAPACK DLASY2. Every
-/// inner loop runs over contiguous columns. Cost about 2n³ flops.
+/// are solved by Gaussian elimination with complete pivoting as in LAPACK DLASY2 (a 1×1
+/// system by one division with the same pivot threshold and overflow scaling). Every inner
+/// loop runs over contiguous columns. When C is exactly symmetric so is Y: a block above
+/// the diagonal (K < L) is copied from the transpose of the block (L, K) solved before it
+/// instead of solved, and a diagonal 2×2 block is symmetrized, so that Y is symmetric to
+/// the last bit. Cost about 2n³ flops (1.5n³ for a symmetric C).
 ///
 /// # References
 /// SLICOT SB03MX; A. Y. Barraud, "A numerical algorithm to solve AᵀXA − X = Q", IEEE TAC
@@ -877,6 +898,7 @@ pub fn stein_quasi_triangular(t: &DMatrix<f64>, c: &mut DMatrix<f64>) -> Result<
     if n == 0 {
         return Ok(());
     }
+    let symmetric = (0..n).all(|j| (0..j).all(|i| c[(i, j)] == c[(j, i)]));
     let ts = t.as_slice();
     let cs = c.as_mut_slice();
     // W(:, q) and V(:, q) of the current column block, column-major with leading dimension n
@@ -884,15 +906,28 @@ pub fn stein_quasi_triangular(t: &DMatrix<f64>, c: &mut DMatrix<f64>) -> Result<
     let mut v = vec![0.0f64; 2 * n];
     for &(l0, nl) in &blocks {
         // W(:, q) = Σ_{j<l0} Y(:, j) T(j, l0+q)   (columns 0..l0 of C already hold Y)
-        for q in 0..nl {
-            let wq = &mut w[q * n..(q + 1) * n];
-            wq.iter_mut().for_each(|x| *x = 0.0);
-            let tcol = &ts[(l0 + q) * n..(l0 + q) * n + l0];
-            for (j, &tjq) in tcol.iter().enumerate() {
-                if tjq != 0.0 {
+        let (w0, w1) = w.split_at_mut(n);
+        w0.iter_mut().for_each(|x| *x = 0.0);
+        let t0 = &ts[l0 * n..l0 * n + l0];
+        if nl == 1 {
+            for (j, &tj0) in t0.iter().enumerate() {
+                if tj0 != 0.0 {
                     let yj = &cs[j * n..(j + 1) * n];
-                    for (wi, &yi) in wq.iter_mut().zip(yj) {
-                        *wi += yi * tjq;
+                    for (wi, &yi) in w0.iter_mut().zip(yj) {
+                        *wi += yi * tj0;
+                    }
+                }
+            }
+        } else {
+            // both columns in one pass over Y
+            w1.iter_mut().for_each(|x| *x = 0.0);
+            let t1 = &ts[(l0 + 1) * n..(l0 + 1) * n + l0];
+            for (j, (&tj0, &tj1)) in t0.iter().zip(t1).enumerate() {
+                if tj0 != 0.0 || tj1 != 0.0 {
+                    let yj = &cs[j * n..(j + 1) * n];
+                    for ((a, b), &yi) in w0.iter_mut().zip(w1.iter_mut()).zip(yj) {
+                        *a += yi * tj0;
+                        *b += yi * tj1;
                     }
                 }
             }
@@ -918,6 +953,24 @@ pub fn stein_quasi_triangular(t: &DMatrix<f64>, c: &mut DMatrix<f64>) -> Result<
                     0.0
                 },
             ];
+            if symmetric && k0 < l0 {
+                // Y_KL = Y_LKᵀ (column block K is solved), then V_K = W_K + Y_KL T_LL
+                for q in 0..nl {
+                    for p in 0..nk {
+                        cs[(k0 + p) + (l0 + q) * n] = cs[(l0 + q) + (k0 + p) * n];
+                    }
+                }
+                for q in 0..nl {
+                    for p in 0..nk {
+                        let mut s = w[k0 + p + q * n];
+                        for bb in 0..nl {
+                            s += cs[(k0 + p) + (l0 + bb) * n] * tl[bb + 2 * q];
+                        }
+                        v[k0 + p + q * n] = s;
+                    }
+                }
+                continue;
+            }
             // rhs = C(K, L) − T_KKᵀ W_K − T(0..k0, K)ᵀ V(0..k0, L)
             let mut b = [0.0f64; 4];
             for q in 0..nl {
@@ -934,6 +987,20 @@ pub fn stein_quasi_triangular(t: &DMatrix<f64>, c: &mut DMatrix<f64>) -> Result<
             }
             // (T_LLᵀ ⊗ T_KKᵀ − I) vec Y_KL = vec rhs, vec over Y_KL column-major (nk × nl)
             let m = nk * nl;
+            if m == 1 {
+                let m0 = tk[0] * tl[0] - 1.0;
+                let smin = (EPS * m0.abs().max(1.0)).max(SMLNUM);
+                let (x, scale, perturbed) = solve_scalar(m0, b[0], smin);
+                small_solve_ok(
+                    t,
+                    (WHO, "Tᵀ Y T − Y = C", "λ_i λ_j ≈ 1"),
+                    (perturbed, scale, smin),
+                    (k0, l0),
+                )?;
+                cs[k0 + l0 * n] = x;
+                v[k0] = w[k0] + x * tl[0];
+                continue;
+            }
             let mut mm = [0.0f64; 16];
             let mut rhs = [0.0f64; 4];
             for j in 0..nl {
@@ -951,13 +1018,19 @@ pub fn stein_quasi_triangular(t: &DMatrix<f64>, c: &mut DMatrix<f64>) -> Result<
             // DLASY2's threshold: eps times the largest entry of the small operator
             let mmax = mm.iter().fold(1.0f64, |s, x| s.max(x.abs()));
             let smin = (EPS * mmax).max(SMLNUM);
-            let (x, scale, perturbed) = solve_small(mm, m, rhs, smin);
+            let (mut x, scale, perturbed) = solve_small(mm, m, rhs, smin);
             small_solve_ok(
                 t,
                 (WHO, "Tᵀ Y T − Y = C", "λ_i λ_j ≈ 1"),
                 (perturbed, scale, smin),
                 (k0, l0),
             )?;
+            if symmetric && k0 == l0 && m == 4 {
+                // a diagonal 2×2 block of the symmetric Y, symmetric to the last bit
+                let s = 0.5 * (x[1] + x[2]);
+                x[1] = s;
+                x[2] = s;
+            }
             for q in 0..nl {
                 for p in 0..nk {
                     cs[(k0 + p) + (l0 + q) * n] = x[p + q * nk];
@@ -1457,6 +1530,22 @@ mod tests {
         stein_quasi_triangular(&t, &mut y).unwrap();
         let r = t.transpose() * &y * &t - &y - &c0;
         assert!(r.norm() < 1e-13 * y.norm(), "residual {:e}", r.norm());
+        // a symmetric C (the half-solved path) gives the symmetric Y of the general path
+        let cs = &c0 + c0.transpose();
+        let mut ys = cs.clone();
+        stein_quasi_triangular(&t, &mut ys).unwrap();
+        assert_eq!(ys, ys.transpose());
+        let mut cg = cs.clone();
+        cg[(0, n - 1)] += 1e-300; // not exactly symmetric: every block solved
+        stein_quasi_triangular(&t, &mut cg).unwrap();
+        let d = (&ys - &cg).norm() / cg.norm();
+        assert!(d < 1e-14, "symmetric path against the general one: {d:e}");
+        let r = t.transpose() * &ys * &t - &ys - &cs;
+        assert!(
+            r.norm() < 1e-13 * ys.norm(),
+            "symmetric residual {:e}",
+            r.norm()
+        );
         let singular = |blocks: &[(f64, f64)]| {
             let t = quasi_tri(blocks, &mut 9u64);
             let mut c = DMatrix::from_element(t.nrows(), t.nrows(), 1.0);
