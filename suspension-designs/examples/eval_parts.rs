@@ -1,6 +1,7 @@
 //! Where the evaluation of a sampled design goes: the parts of one loop of the shipped
 //! Passenger design at 1 ms (minimum of 5 runs each), the Stein equation by the Schur method
-//! against the doubling iteration (with their agreement), and one whole evaluation.
+//! (the whole solution and the output covariance alone) against the doubling iteration (with
+//! their agreement), and one whole evaluation.
 //!
 //! `cargo run --release -p suspension-designs --example eval_parts`
 use std::time::Instant;
@@ -54,6 +55,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     })?;
     let ss = time("SteinSchur::new", 5, || hinf::SteinSchur::new(&lp.a))?;
     let x = time("SteinSchur::solve", 5, || ss.solve(&lp.q))?;
+    let c = nalgebra::DMatrix::from_fn(lp.c_f.nrows() + lp.c_s.nrows(), lp.a.nrows(), |i, j| {
+        if i < 4 {
+            lp.c_f[(i, j)]
+        } else {
+            lp.c_s[(i - 4, j)]
+        }
+    });
+    let cov = time("SteinSchur::output_covariance", 5, || {
+        ss.output_covariance(&lp.q, &c)
+    })?;
+    let cov_x = &c * &x * c.transpose();
+    println!(
+        "output covariance ({} outputs) against C X Cᵀ: {:.1e} relative",
+        c.nrows(),
+        (&cov - &cov_x).norm() / cov_x.norm()
+    );
     let xd = time("dlyap_doubling", 5, || hinf::dlyap_doubling(&lp.a, &lp.q))?;
     let res =
         |x: &nalgebra::DMatrix<f64>| (&lp.a * x * lp.a.transpose() - x + &lp.q).norm() / x.norm();

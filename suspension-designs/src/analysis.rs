@@ -59,19 +59,12 @@ pub fn evaluation_system(
     g.series(&block)
 }
 
-fn stats_from(
-    p: &DMatrix<f64>,
-    c_f: &DMatrix<f64>,
-    c_s: &DMatrix<f64>,
-    n_sig: usize,
-    weighted: bool,
-) -> Stats {
-    let cov_f = c_f * p * c_f.transpose();
-    let cov_s = c_s * p * c_s.transpose();
-    let rms_f: [f64; 4] = std::array::from_fn(|i| cov_f[(i, i)].max(0.0).sqrt());
-    let mean_sq = (0..4).map(|i| cov_f[(i, i)]).sum::<f64>() / 4.0;
-    let all: Vec<f64> = (0..cov_s.nrows())
-        .map(|i| cov_s[(i, i)].max(0.0).sqrt())
+/// The statistics from the covariance `cov` of the outputs `[F (4 forces); signals]`.
+fn stats_from(cov: &DMatrix<f64>, n_sig: usize, weighted: bool) -> Stats {
+    let rms_f: [f64; 4] = std::array::from_fn(|i| cov[(i, i)].max(0.0).sqrt());
+    let mean_sq = (0..4).map(|i| cov[(i, i)]).sum::<f64>() / 4.0;
+    let all: Vec<f64> = (4..cov.nrows())
+        .map(|i| cov[(i, i)].max(0.0).sqrt())
         .collect();
     let (rms, wrms) = if weighted {
         (all[..n_sig].to_vec(), all[n_sig..].to_vec())
@@ -83,7 +76,7 @@ fn stats_from(
         rms_force_n: mean_sq.max(0.0).sqrt(),
         rms,
         weighted_rms: wrms,
-        corr_f1_f2: cov_f[(0, 1)] / (rms_f[0] * rms_f[1]).max(f64::MIN_POSITIVE),
+        corr_f1_f2: cov[(0, 1)] / (rms_f[0] * rms_f[1]).max(f64::MIN_POSITIVE),
     }
 }
 
@@ -118,9 +111,12 @@ pub fn continuous_stats(
     }
     let q = &cla.b * cla.b.transpose();
     let p = lyap(&cla.a, &q)?;
-    let c_f = cla.c.rows(ns, 4).into_owned();
-    let c_s = cla.c.rows(0, ns).into_owned();
-    Ok(stats_from(&p, &c_f, &c_s, SIGNALS.len(), weighted))
+    let c = hinf::linalg::vstack(&[
+        &cla.c.rows(ns, 4).into_owned(),
+        &cla.c.rows(0, ns).into_owned(),
+    ])?;
+    let cov = &c * p * c.transpose();
+    Ok(stats_from(&cov, SIGNALS.len(), weighted))
 }
 
 /// Van Loan's method: the covariance of the state increment of `ẋ = A x + B w` over `dt` for
@@ -279,8 +275,9 @@ impl SampledLoop {
         if rho >= 1.0 {
             return Ok((rho, None));
         }
-        let p = s.solve(&self.q)?;
-        let st = stats_from(&p, &self.c_f, &self.c_s, SIGNALS.len(), weighted);
+        let c = hinf::linalg::vstack(&[&self.c_f, &self.c_s])?;
+        let cov = s.output_covariance(&self.q, &c)?;
+        let st = stats_from(&cov, SIGNALS.len(), weighted);
         Ok((rho, Some(st)))
     }
 

@@ -261,8 +261,12 @@ pub struct EvaluationPlants {
     subjects: [[usize; 4]; 2],
     /// The first [`CORNERS`] cars of [`car_grid`].
     corners: Vec<(String, usize)>,
-    /// Every car of [`car_grid`], dynamics only.
-    grid: Vec<(String, usize)>,
+    /// Every car of [`car_grid`], dynamics only, with the index of the same car with Wk if
+    /// it is one of the nominal, subject or corner plants.
+    grid: Vec<(String, usize, Option<usize>)>,
+    /// Spectral radius of the sampled Wk filters, `max exp(Re λ·dt)` over their poles: a
+    /// loop with Wk has the eigenvalues of the loop without them and these poles.
+    wk_radius: f64,
 }
 
 impl EvaluationPlants {
@@ -297,11 +301,19 @@ impl EvaluationPlants {
             .take(CORNERS)
             .map(|c| (c.name.clone(), index(c.params, true)))
             .collect();
-        let grid = cars
+        let grid: Vec<(String, usize, PlantParams)> = cars
             .iter()
-            .map(|c| (c.name.clone(), index(c.params, false)))
+            .map(|c| (c.name.clone(), index(c.params, false), c.params))
+            .collect();
+        let grid = grid
+            .into_iter()
+            .map(|(name, i, p)| (name, i, specs.iter().position(|s| *s == (p, true))))
             .collect();
         let wk = wk()?;
+        let wk_radius = hinf::decomp::eigvals(&wk.a)?
+            .iter()
+            .map(|z| (z.re * dt).exp())
+            .fold(0.0, f64::max);
         let plants = run_all(
             specs.len(),
             threads,
@@ -327,6 +339,7 @@ impl EvaluationPlants {
             subjects,
             corners,
             grid,
+            wk_radius,
         })
     }
 
@@ -415,11 +428,44 @@ pub fn evaluate_with(
         },
         not_evaluated,
     )?;
-    // the grid's radii at every delay, dynamics only
+    // The grid's radii at every delay, dynamics only. A car with a statistics loop at the
+    // design delay has its radius there when it exceeds the Wk filters' (the loop with Wk
+    // has both loops' eigenvalues).
+    let known: Vec<Option<f64>> = plants
+        .grid
+        .iter()
+        .map(|&(_, _, with_wk)| {
+            let j = loops
+                .iter()
+                .position(|&l| Some(l) == with_wk.map(|p| (p, DESIGN_DELAY)))?;
+            let rho = out[j].0;
+            (rho > plants.wk_radius * (1.0 + 1e-9)).then_some(rho)
+        })
+        .collect();
     let radii = run_all(
         plants.grid.len(),
         threads,
-        &|i| loop_radii(&plants.plants[plants.grid[i].1], k, &DELAYS),
+        &|i| {
+            let plant = &plants.plants[plants.grid[i].1];
+            match known[i] {
+                None => loop_radii(plant, k, &DELAYS),
+                Some(rho) => {
+                    let rest: Vec<usize> =
+                        DELAYS.into_iter().filter(|&d| d != DESIGN_DELAY).collect();
+                    let mut r = loop_radii(plant, k, &rest)?.into_iter();
+                    Ok(DELAYS
+                        .iter()
+                        .map(|&d| {
+                            if d == DESIGN_DELAY {
+                                rho
+                            } else {
+                                r.next().unwrap_or(f64::NAN)
+                            }
+                        })
+                        .collect())
+                }
+            }
+        },
         not_evaluated,
     )?;
     let stats = |i: usize| -> (f64, Option<&Stats>) { (out[i].0, out[i].1.as_ref()) };
@@ -464,7 +510,7 @@ pub fn evaluate_with(
             CornerStats::from_loop(name, rho, st)
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let names: Vec<&str> = plants.grid.iter().map(|(n, _)| n.as_str()).collect();
+    let names: Vec<&str> = plants.grid.iter().map(|(n, _, _)| n.as_str()).collect();
     let grid = grid_from_radii(&names, &radii, &DELAYS);
     let lp = SampledLoop::close(plants.nominal(), k, DESIGN_DELAY)?;
     let psd = band_mean(&lp, 3, 4.0, 7.0)?;

@@ -86,18 +86,19 @@ pub fn evaluate_tuned(
 /// How long the phases of [`build_designs`] took.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PipelineTimes {
-    /// The K_w1 tunings (or the syntheses at a fixed K_w1).
+    /// The K_w1 tunings (or the syntheses at a fixed K_w1), with the evaluation plants
+    /// sampled beside them.
     pub tuning: std::time::Duration,
-    /// Sampling the evaluation plants and evaluating every design.
+    /// Evaluating every design.
     pub evaluation: std::time::Duration,
     /// Number of syntheses.
     pub syntheses: usize,
 }
 
 /// Every design of `designs` tuned to [`TARGET_RMS_FORCE_N`] (or synthesized at `fixed_kw1`)
-/// and evaluated, on `threads` threads: first the tunings, one design per thread
-/// ([`run_designs`]); then the evaluation plants ([`EvaluationPlants`], shared by every
-/// design) and the evaluation of each design with its loops spread over all threads.
+/// and evaluated, on `threads` threads: first the tunings, one design per thread, with the
+/// evaluation plants ([`EvaluationPlants`], shared by every design) sampled as one more job
+/// beside them; then the evaluation of each design with its loops spread over all threads.
 pub fn build_designs(
     designs: &[Design],
     w: &Weights,
@@ -106,29 +107,59 @@ pub fn build_designs(
     fixed_kw1: Option<f64>,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<(Vec<(DesignRecord, DesignRecord)>, PipelineTimes), String> {
+    /// A result of the first phase.
+    enum Built {
+        Tuned(Box<Tuned>),
+        Plants(Box<EvaluationPlants>),
+    }
     let t0 = std::time::Instant::now();
-    let tuned = run_designs(designs, threads, progress, &|d, pr| match fixed_kw1 {
-        None => tune_design_syntheses(d, w, dt, pr),
-        Some(k) => {
-            let syn = |kind: Kind| {
-                synthesize_design(d, kind, w, k, None)
-                    .map(|s| (s, vec![]))
-                    .map_err(|e| format!("{} {}: {e}", d.key(), kind.key()))
-            };
-            Ok(Tuned {
-                design: d,
-                continuous: syn(Kind::Continuous)?,
-                sampled: syn(Kind::Sampled { dt })?,
-            })
+    let tune = |d: Design| -> Result<Tuned, String> {
+        let mut pr = |s: &str| progress(s);
+        match fixed_kw1 {
+            None => tune_design_syntheses(d, w, dt, &mut pr),
+            Some(k) => {
+                let syn = |kind: Kind| {
+                    synthesize_design(d, kind, w, k, None)
+                        .map(|s| (s, vec![]))
+                        .map_err(|e| format!("{} {}: {e}", d.key(), kind.key()))
+                };
+                Ok(Tuned {
+                    design: d,
+                    continuous: syn(Kind::Continuous)?,
+                    sampled: syn(Kind::Sampled { dt })?,
+                })
+            }
         }
-    })?;
+    };
+    // the plants' job last: it is shorter than a tuning
+    let n = designs.len();
+    let first = run_indexed(n + 1, threads, &|i| match designs.get(i) {
+        Some(&d) => tune(d).map(|t| Built::Tuned(Box::new(t))),
+        None => EvaluationPlants::new(w, dt, 1)
+            .map(|p| Built::Plants(Box::new(p)))
+            .map_err(|e| e.to_string()),
+    });
+    let mut tuned = Vec::with_capacity(n);
+    let mut plants = None;
+    for (i, r) in first.into_iter().enumerate() {
+        let what = || match designs.get(i) {
+            Some(d) => d.key().to_string(),
+            None => "the evaluation plants".to_string(),
+        };
+        match r {
+            Some(Ok(Built::Tuned(t))) => tuned.push(*t),
+            Some(Ok(Built::Plants(p))) => plants = Some(*p),
+            Some(Err(e)) => return Err(e),
+            None => return Err(format!("{}: not built (worker thread failed)", what())),
+        }
+    }
+    let plants = plants.ok_or("the evaluation plants: not sampled")?;
     let tuning = t0.elapsed();
     let syntheses = tuned
         .iter()
         .map(|t| t.continuous.1.len().max(1) + t.sampled.1.len().max(1))
         .sum();
     let t1 = std::time::Instant::now();
-    let plants = EvaluationPlants::new(w, dt, threads).map_err(|e| e.to_string())?;
     let records = tuned
         .into_iter()
         .map(|t| evaluate_tuned(t, &plants, threads))

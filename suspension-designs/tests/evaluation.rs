@@ -91,10 +91,24 @@ fn shared_plants_give_the_per_loop_results() {
         r.loop_delays.as_ref().unwrap(),
         &delay_stats(&eval, &k, DT, &DELAYS).unwrap()
     );
-    assert_eq!(
-        r.car_grid.as_ref().unwrap(),
-        &grid_stability(&w, &k, DT, &DELAYS).unwrap()
-    );
+    // the grid: at the design delay a car's radius comes from its statistics loop (with the
+    // Wk filters, whose poles lie further in), i.e. the same eigenvalues from another
+    // matrix's Schur form: equal to a few ulps (3e-15 relative measured), the rest exact
+    let own = grid_stability(&w, &k, DT, &DELAYS).unwrap();
+    let grid = r.car_grid.as_ref().unwrap();
+    assert_eq!(grid.len(), own.len());
+    for (g, o) in grid.iter().zip(&own) {
+        assert_eq!(
+            (g.delay, &g.worst_car, &g.unstable),
+            (o.delay, &o.worst_car, &o.unstable)
+        );
+        close(
+            g.worst_spectral_radius,
+            o.worst_spectral_radius,
+            1e-12,
+            &format!("grid radius at delay {}", g.delay),
+        );
+    }
     assert_eq!(
         r.car_corners.as_ref().unwrap(),
         &corner_stats(&w, &wk, &k, DT).unwrap()
