@@ -4,7 +4,8 @@ use crate::decomp::{balance, complex_schur};
 use crate::error::HinfError;
 use crate::linalg::{self, from_faer, inv, norm1_c, normf, to_faer, C64, EPS};
 use crate::schur::{
-    lyapunov_quasi_triangular, real_schur, schur_eigenvalues, stein_quasi_triangular, RealSchur,
+    lyapunov_quasi_triangular, real_schur, real_schur_blocks, schur_eigenvalues,
+    stein_quasi_triangular, RealSchur,
 };
 use crate::ss::StateSpace;
 use nalgebra::DMatrix;
@@ -17,7 +18,7 @@ use nalgebra::DMatrix;
 ///
 /// # Method
 /// Bartels–Stewart on the real Schur form of the balanced matrix `Â = D⁻¹ A D` ([`balance`],
-/// D of powers of 2): `Âᵀ = Z T Zᵀ` ([`real_schur`]), `Tᵀ Y + Y T = −Zᵀ Q̂ Z` with
+/// D of powers of 2): `Âᵀ = Z T Zᵀ` ([`real_schur_blocks`]), `Tᵀ Y + Y T = −Zᵀ Q̂ Z` with
 /// `Q̂ = D⁻¹ Q D⁻¹` by block back substitution over the 1×1/2×2 blocks
 /// ([`lyapunov_quasi_triangular`]), `X = D Z Y Zᵀ D`, one step of iterative refinement when
 /// the residual exceeds 1e-14·(2‖Â‖_F‖X̂‖_F + ‖Q̂‖_F). A need not be Hurwitz, only
@@ -343,7 +344,8 @@ fn dlyap_smith(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, HinfE
 ///
 /// # Method
 /// Bartels–Stewart for the discrete equation (Barraud 1977, Kitagawa 1977) on the balanced
-/// matrix `Â = D⁻¹ A D` ([`balance`], D of powers of 2): `Âᵀ = Z T Zᵀ` ([`real_schur`]),
+/// matrix `Â = D⁻¹ A D` ([`balance`], D of powers of 2): `Âᵀ = Z T Zᵀ` ([`real_schur_blocks`]:
+/// the Schur forms of the diagonal blocks of Â's block triangular form, when it has one),
 /// `Tᵀ Y T − Y = −Zᵀ Q̂ Z` with `Q̂ = D⁻¹ Q D⁻¹` by block forward substitution
 /// ([`stein_quasi_triangular`]), `X̂ = Z Y Zᵀ`, `X = D X̂ D`; one step of iterative
 /// refinement on the residual `R = Â X̂ Âᵀ − X̂ + Q̂` with the same factorization when
@@ -365,7 +367,7 @@ impl SteinSchur {
     /// Balances and factorizes A.
     ///
     /// # Errors
-    /// [`HinfError::Dimension`] for a non-square A, the errors of [`real_schur`] (non-finite
+    /// [`HinfError::Dimension`] for a non-square A, the errors of [`real_schur_blocks`] (non-finite
     /// entries, no convergence).
     pub fn new(a: &DMatrix<f64>) -> Result<Self, HinfError> {
         BalancedSchur::new(a, "SteinSchur").map(SteinSchur)
@@ -448,7 +450,7 @@ impl BalancedSchur {
             )));
         }
         let (ab, d) = balance(a);
-        let schur = real_schur(&ab.transpose())?;
+        let schur = real_schur_blocks(&ab.transpose())?;
         Ok(BalancedSchur { ab, d, schur })
     }
 

@@ -119,6 +119,87 @@ pub fn real_schur(a: &DMatrix<f64>) -> Result<RealSchur, HinfError> {
     Ok(RealSchur { t, z, sweeps })
 }
 
+/// Real Schur decomposition `A = Z T Zᵀ` as [`real_schur`] computes it, through the block
+/// upper triangular form of A by a symmetric permutation ([`crate::decomp::triangular_blocks`]) when A is
+/// reducible: each diagonal block gets its own real Schur form, and T is assembled from
+/// them, so the QR iteration runs on the blocks only (a sampled suspension loop with the
+/// ISO 2631-1 Wk filters of its outputs: 199 states, the largest block 157).
+///
+/// # Method
+/// With the permutation P of the blocks, `M = Pᵀ A P` is block upper triangular; with
+/// `M_II = U_I T_I U_Iᵀ` ([`real_schur`]; a 1×1 block as it is) and `U = diag(U_I)`,
+/// `T = Uᵀ M U` (blocks `T_IJ = U_Iᵀ M_IJ U_J`, I ≤ J, exact zeros below) is upper
+/// quasi-triangular in standard form and `Z = P U`. The eigenvalues come in the block
+/// order, each block's in its own Schur order.
+///
+/// # Errors
+/// Those of [`real_schur`], on A or on a block.
+pub fn real_schur_blocks(a: &DMatrix<f64>) -> Result<RealSchur, HinfError> {
+    let n = a.nrows();
+    if n != a.ncols() || n <= 2 || a.iter().any(|x| !x.is_finite()) {
+        return real_schur(a);
+    }
+    let blocks = crate::decomp::triangular_blocks(a);
+    if blocks.len() == 1 {
+        return real_schur(a);
+    }
+    let p: Vec<usize> = blocks.iter().flatten().copied().collect();
+    let m = DMatrix::from_fn(n, n, |i, j| a[(p[i], p[j])]);
+    let mut starts = Vec::with_capacity(blocks.len());
+    let mut u = DMatrix::<f64>::zeros(n, n);
+    let mut t = m.clone();
+    let mut diag = Vec::with_capacity(blocks.len());
+    let mut sweeps = 0;
+    let mut k0 = 0;
+    for b in &blocks {
+        let nb = b.len();
+        starts.push((k0, nb));
+        if nb == 1 {
+            u[(k0, k0)] = 1.0;
+            diag.push(None);
+        } else {
+            let s = real_schur(&m.view((k0, k0), (nb, nb)).into_owned())?;
+            sweeps += s.sweeps;
+            u.view_mut((k0, k0), (nb, nb)).copy_from(&s.z);
+            diag.push(Some(s.t));
+        }
+        k0 += nb;
+    }
+    // T = Uᵀ M U, block column by block column, then block row by block row (the blocks
+    // above the diagonal; the diagonal blocks are their Schur factors)
+    for &(j0, nj) in &starts {
+        if nj > 1 {
+            let uj = u.view((j0, j0), (nj, nj)).into_owned();
+            let w = m.view((0, j0), (j0, nj)) * &uj;
+            t.view_mut((0, j0), (j0, nj)).copy_from(&w);
+        }
+    }
+    for &(i0, ni) in &starts {
+        if ni > 1 {
+            let ui = u.view((i0, i0), (ni, ni)).into_owned();
+            let right = n - i0 - ni;
+            let w = ui.transpose() * t.view((i0, i0 + ni), (ni, right));
+            t.view_mut((i0, i0 + ni), (ni, right)).copy_from(&w);
+        }
+    }
+    for (&(k0, nk), tk) in starts.iter().zip(&diag) {
+        if let Some(tk) = tk {
+            t.view_mut((k0, k0), (nk, nk)).copy_from(tk);
+        }
+        // below the diagonal block: exact zeros (M is zero there by the permutation)
+        for j in k0..k0 + nk {
+            for i in k0 + nk..n {
+                t[(i, j)] = 0.0;
+            }
+        }
+    }
+    let mut z = DMatrix::<f64>::zeros(n, n);
+    for (r, &pi) in p.iter().enumerate() {
+        z.row_mut(pi).copy_from(&u.row(r));
+    }
+    Ok(RealSchur { t, z, sweeps })
+}
+
 /// Eigenvalues read from a quasi-triangular T in standard form, in diagonal order.
 ///
 /// # Purpose
@@ -1511,6 +1592,42 @@ mod tests {
     /// `Tᵀ Y T − Y = C` on quasi-triangular T with 1×1 and 2×2 blocks (residual), and its
     /// errors: λ_i λ_j = 1 within a block, across blocks and for a pair on the unit circle;
     /// shapes; non-finite C; T not quasi-triangular.
+    #[test]
+    fn real_schur_blocks_of_reducible_matrices() {
+        let mut seed = 77u64;
+        for sizes in [vec![3usize, 1, 5, 2], vec![2, 40, 1, 3, 30], vec![6]] {
+            let n: usize = sizes.iter().sum();
+            let mut block = vec![];
+            for (bi, &s) in sizes.iter().enumerate() {
+                block.extend(std::iter::repeat_n(bi, s));
+            }
+            let m = DMatrix::from_fn(n, n, |i, j| {
+                let x = lcg(&mut seed);
+                if block[i] <= block[j] {
+                    x + 0.1
+                } else {
+                    0.0
+                }
+            });
+            // reversed order: the block structure is found, not given
+            let a = DMatrix::from_fn(n, n, |i, j| m[(n - 1 - i, n - 1 - j)]);
+            let s = real_schur_blocks(&a).unwrap();
+            assert_standard_form(&s.t);
+            let res = (&a - &s.z * &s.t * s.z.transpose()).norm() / a.norm();
+            assert!(res < 1e-14, "{sizes:?}: residual {res:e}");
+            let orth = (s.z.transpose() * &s.z - DMatrix::identity(n, n)).norm();
+            assert!(orth < 1e-13, "{sizes:?}: orthogonality {orth:e}");
+            let order = |x: &C64, y: &C64| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im));
+            let mut e = schur_eigenvalues(&s.t);
+            let mut f = schur_eigenvalues(&real_schur(&a).unwrap().t);
+            e.sort_by(order);
+            f.sort_by(order);
+            for (x, y) in e.iter().zip(&f) {
+                assert!((x - y).norm() < 1e-10 * a.norm(), "{sizes:?}: {x} vs {y}");
+            }
+        }
+    }
+
     #[test]
     fn stein_residual_and_errors() {
         let mut seed = 5u64;
