@@ -16,8 +16,9 @@ pub const TARGET_RMS_FORCE_N: f64 = 1000.0;
 /// Relative tolerance on the RMS force of a tuned design.
 pub const FORCE_REL_TOL: f64 = 0.005;
 /// First K_w1 of the continuous tunings. Any positive value works (the tuning brackets
-/// the root from anywhere in 1e-3..1e6 times it); this one lies between the tuned values
-/// of the three designs with the default weights (1.3e4..5.6e4), which saves syntheses.
+/// the root from anywhere in 1e-3..1e6 times it); this one lies in the range of the tuned
+/// values of the four designs with the default weights (1.7e4..1.4e5). Starting from 4e4,
+/// 5e4 or 6e4 instead saves one or two of the 29 syntheses (measured with the binary).
 pub const KW1_START: f64 = 20000.0;
 
 /// A design's two syntheses tuned to the target force, not evaluated yet.
