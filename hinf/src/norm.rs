@@ -270,12 +270,13 @@ pub(crate) fn brent_max(f: impl Fn(f64) -> f64, a: f64, b: f64, c: f64, fb: f64)
     (fx, x.exp())
 }
 
-/// Candidate peak frequencies of a transfer function with the given poles: 0, the
-/// natural frequencies of the 12 least damped poles, the imaginary parts of 12 poles and
-/// a 16-point log grid from a tenth of the smallest to ten times the largest |λ|.
+/// Candidate peak frequencies of a transfer function with the given poles: 0, the natural
+/// frequencies and imaginary parts of the 12 least damped poles (largest `|Im/Re|/|λ|`, ties
+/// by modulus), and a 16-point log grid from a tenth of the smallest to ten times the
+/// largest |λ|. The set depends on the poles only, not on the order they come in.
 fn candidate_frequencies(poles: &[crate::linalg::C64]) -> Vec<f64> {
     let mut cands: Vec<f64> = vec![0.0];
-    let mut pm: Vec<(f64, f64)> = poles
+    let mut pm: Vec<(f64, f64, f64)> = poles
         .iter()
         .filter(|z| z.im >= 0.0)
         .map(|z| {
@@ -287,15 +288,20 @@ fn candidate_frequencies(poles: &[crate::linalg::C64]) -> Vec<f64> {
                     (z.im / z.re).abs() / r.max(1e-300)
                 },
                 r,
+                z.im,
             )
         })
         .collect();
-    pm.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap_or(std::cmp::Ordering::Equal));
-    for &(_, r) in pm.iter().take(12) {
+    pm.sort_by(|a, b| {
+        b.0.total_cmp(&a.0)
+            .then(a.1.total_cmp(&b.1))
+            .then(a.2.total_cmp(&b.2))
+    });
+    for &(_, r, im) in pm.iter().take(12) {
         cands.push(r);
-    }
-    for z in poles.iter().filter(|z| z.im > 0.0).take(12) {
-        cands.push(z.im);
+        if im > 0.0 {
+            cands.push(im);
+        }
     }
     let rmin = poles
         .iter()
@@ -623,6 +629,36 @@ mod tests {
         assert_eq!(brent_max(|w| w, 2.0, 1.0, 3.0, 1.0), (1.0, 1.0));
         let (fm, _) = brent_max(|w| w, 1.0, 2.0, 3.0, 2.0);
         assert!((2.0..=3.0).contains(&fm), "{fm}");
+    }
+
+    /// The candidates are those of the 12 least damped poles whatever order the poles come
+    /// in (an eigenvalue routine's order is arbitrary): 30 lightly damped pairs at 1..30 rad/s
+    /// and 30 well damped ones, the lightest at 72 rad/s, shuffled.
+    #[test]
+    fn candidate_frequencies_do_not_depend_on_the_pole_order() {
+        use crate::linalg::C64;
+        let mut poles = vec![];
+        for k in 1..=30 {
+            let w = k as f64;
+            for (zeta, w) in [(0.3, w), (0.9, 100.0 + w)] {
+                let re = -zeta * w;
+                let im = w * (1.0f64 - zeta * zeta).sqrt();
+                poles.push(C64::new(re, im));
+                poles.push(C64::new(re, -im));
+            }
+        }
+        poles.push(C64::new(-1e-3, 72.0));
+        poles.push(C64::new(-1e-3, -72.0));
+        let sorted = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        let want = sorted(candidate_frequencies(&poles));
+        assert!(want.contains(&72.0), "the lightest pole's frequency");
+        let mut shuffled = poles.clone();
+        shuffled.reverse();
+        shuffled.rotate_left(17);
+        assert_eq!(sorted(candidate_frequencies(&shuffled)), want);
     }
 
     /// A nearly undamped pole gives two candidates 1e-14 apart (its natural frequency and
