@@ -48,7 +48,8 @@ pub mod synth;
 
 pub use balance::balance_states;
 pub use convert::{
-    bilinear, c2d_tustin, c2d_zoh, d2c_tustin, unit_bilinear_c2d, unit_bilinear_d2c,
+    bilinear, c2d_tustin, c2d_zoh, d2c_tustin, expm_block_upper, unit_bilinear_c2d,
+    unit_bilinear_d2c,
 };
 pub use error::HinfError;
 pub use freq::FreqResponse;

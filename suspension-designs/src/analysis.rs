@@ -122,17 +122,16 @@ pub fn continuous_stats(
 /// Van Loan's method: the covariance of the state increment of `ẋ = A x + B w` over `dt` for
 /// unit white noise w, `Q_d = ∫₀^dt e^{Aτ} B B' e^{A'τ} dτ` (C. Van Loan, "Computing
 /// integrals involving the matrix exponential", IEEE TAC 23, 1978).
-pub fn van_loan(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> DMatrix<f64> {
-    let n = a.nrows();
-    let mut m = DMatrix::zeros(2 * n, 2 * n);
-    m.view_mut((0, 0), (n, n)).copy_from(&(-a));
-    m.view_mut((0, n), (n, n)).copy_from(&(b * b.transpose()));
-    m.view_mut((n, n), (n, n)).copy_from(&a.transpose());
-    let e = (m * dt).exp();
-    let phi_t = e.view((n, n), (n, n)).into_owned();
-    let f12 = e.view((0, n), (n, n)).into_owned();
+/// `exp([[−A, B Bᵀ], [0, Aᵀ]]·dt) = [[·, F12], [0, Φᵀ]]` gives `Q_d = Φ F12`; the
+/// exponential keeps the block structure ([`hinf::expm_block_upper`]).
+///
+/// # Errors
+/// Those of [`hinf::expm_block_upper`] (non-finite entries, overflow).
+pub fn van_loan(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> Result<DMatrix<f64>, HinfError> {
+    let (_, f12, phi_t) =
+        hinf::expm_block_upper(&(a * -dt), &(b * b.transpose() * dt), &(a.transpose() * dt))?;
     let q = phi_t.transpose() * f12;
-    (&q + q.transpose()) * 0.5
+    Ok((&q + q.transpose()) * 0.5)
 }
 
 /// The evaluation system sampled at period `dt`, the part of a [`SampledLoop`] that does not
@@ -155,7 +154,7 @@ impl SampledPlant {
     /// Samples `eval` at `dt` (two matrix exponentials).
     pub fn new(eval: &StateSpace, dt: f64) -> Result<Self, HinfError> {
         let mut p = Self::dynamics(eval, dt)?;
-        p.q = Some(van_loan(&eval.a, &eval.b.columns(0, 4).into_owned(), dt));
+        p.q = Some(van_loan(&eval.a, &eval.b.columns(0, 4).into_owned(), dt)?);
         Ok(p)
     }
 
