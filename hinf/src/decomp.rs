@@ -170,19 +170,44 @@ pub fn hessenberg(a: &DMatrix<f64>, want_q: bool) -> (DMatrix<f64>, Option<DMatr
 /// so that `a_{p(k), p(l)} = 0` whenever k lies in a later block than l.
 ///
 /// # Method
-/// Tarjan's algorithm (iterative, O(n + nnz)), which emits a component after every
-/// component it reaches; the emission order reversed is a topological order of the
-/// components. Duff & Reid, "An implementation of Tarjan's algorithm for the block
+/// One block at once when every sub- and superdiagonal entry is nonzero (a path through all
+/// vertices both ways); otherwise Tarjan's algorithm (iterative, O(n + nnz)), which emits a
+/// component after every component it reaches; the emission order reversed is a
+/// topological order of the components. Duff & Reid, "An implementation of Tarjan's algorithm for the block
 /// triangularization of a matrix", ACM TOMS 4 (1978) 137–147.
 ///
 /// # Errors
 /// None; a non-square matrix gives one block of its leading square part.
 pub fn triangular_blocks(a: &DMatrix<f64>) -> Vec<Vec<usize>> {
     let n = a.nrows().min(a.ncols());
-    // successors of each vertex (row i: the columns j ≠ i with a_ij ≠ 0)
-    let succ: Vec<Vec<usize>> = (0..n)
-        .map(|i| (0..n).filter(|&j| j != i && a[(i, j)] != 0.0).collect())
-        .collect();
+    // nonzero sub- and superdiagonals: the path 0 → 1 → … → n−1 → … → 0 joins every vertex
+    if n > 0 && (0..n - 1).all(|i| a[(i, i + 1)] != 0.0 && a[(i + 1, i)] != 0.0) {
+        return vec![(0..n).collect()];
+    }
+    // successors of each vertex (row i: the columns j ≠ i with a_ij ≠ 0) in compressed
+    // rows, from one pass down the columns (contiguous in memory)
+    let mut count = vec![0usize; n + 1];
+    for j in 0..n {
+        for (i, &x) in a.column(j).iter().take(n).enumerate() {
+            if x != 0.0 && i != j {
+                count[i + 1] += 1;
+            }
+        }
+    }
+    for i in 0..n {
+        count[i + 1] += count[i];
+    }
+    let mut fill = count.clone();
+    let mut cols = vec![0usize; count[n]];
+    for j in 0..n {
+        for (i, &x) in a.column(j).iter().take(n).enumerate() {
+            if x != 0.0 && i != j {
+                cols[fill[i]] = j;
+                fill[i] += 1;
+            }
+        }
+    }
+    let succ = |v: usize| &cols[count[v]..count[v + 1]];
     const NONE: usize = usize::MAX;
     let mut index = vec![NONE; n];
     let mut low = vec![0usize; n];
@@ -203,7 +228,7 @@ pub fn triangular_blocks(a: &DMatrix<f64>) -> Vec<Vec<usize>> {
         stack.push(root);
         on_stack[root] = true;
         while let Some(&mut (v, ref mut pos)) = calls.last_mut() {
-            if let Some(&w) = succ[v].get(*pos) {
+            if let Some(&w) = succ(v).get(*pos) {
                 *pos += 1;
                 if index[w] == NONE {
                     index[w] = next;
@@ -310,16 +335,21 @@ pub fn balance_leading(m: &mut DMatrix<f64>, k: usize, norm: BalanceNorm) -> Vec
     for _sweep in 0..100 {
         let mut noconv = false;
         for i in 0..k {
-            let mut c = 0.0f64;
-            let mut r = 0.0f64;
-            for j in 0..k {
-                if j != i {
-                    c = acc(c, m[(j, i)]);
-                    r = acc(r, m[(i, j)]);
-                }
-            }
-            let c_rest = (k..nr).fold(0.0, |s, j| acc(s, m[(j, i)]));
-            let r_rest = (k..nc).fold(0.0, |s, j| acc(s, m[(i, j)]));
+            // the same sums in the same order over slices: column i is contiguous, row i
+            // has stride nr
+            let (c, r, c_rest, r_rest) = {
+                let ms = m.as_slice();
+                let col = &ms[i * nr..(i + 1) * nr];
+                let c = col[..i]
+                    .iter()
+                    .chain(&col[i + 1..k])
+                    .fold(0.0, |s, &x| acc(s, x));
+                let c_rest = col[k..].iter().fold(0.0, |s, &x| acc(s, x));
+                let row = |j: usize| ms[j * nr + i];
+                let r = (0..i).chain(i + 1..k).fold(0.0, |s, j| acc(s, row(j)));
+                let r_rest = (k..nc).fold(0.0, |s, j| acc(s, row(j)));
+                (c, r, c_rest, r_rest)
+            };
             let (c, r) = (c + c_rest, r + r_rest);
             let (mut c, mut r) = match norm {
                 BalanceNorm::One => (c, r),
