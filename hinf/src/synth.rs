@@ -811,12 +811,15 @@ pub fn synthesize_at(
 ///    ([`crate::norm::parrott_lower_bound`]: every controller has
 ///    σ̄(T_zw(jω)) ≥ max(σ̄(Π₁₂P11), σ̄(P11Π₂₁)), the projectors onto the complements of the
 ///    range of P12 and the row space of P21); if it is above max(2γ₀, 1) (γ₀ the D11
-///    bound) and, with `opts.gamma_hint`, at least half the hint: test γ_P(1 + tol/2), then
-///    γ_P(1 − tol/2) (on the paper's plants the bound is attained within 1e-5 and these
-///    two tests end the search); if the first is infeasible, test the hint next and widen
-///    from it by 1.01, 1.01², 1.01⁴, … (without a hint by 2, 2², 2⁴, …). Without a usable
-///    bound, start at max(2γ₀, 1) and multiply up / divide down by 10 to get an
-///    infeasible/feasible pair (or start at the hint and widen by 1.01, 1.01², 1.01⁴, …).
+///    bound) and, with `opts.gamma_hint`, at least a quarter of the hint: test
+///    γ_P(1 + tol/2), then γ_P(1 − tol/2) (on the paper's plants the bound is attained
+///    within 1e-5 and these
+///    two tests end the search); if the first is infeasible, test the hint γ_h next (if it
+///    is feasible, then just below it, γ_h(1 − tol/2), and down from it by 1.01, 1.01², …;
+///    if not, up from it by 1.01, 1.01², 1.01⁴, …; without a hint by 2, 2², 2⁴, …). Without
+///    a usable bound, start at max(2γ₀, 1) and multiply up / divide down by 10 to get an
+///    infeasible/feasible pair (or start at the hint, and if it is feasible test
+///    γ_h(1 − tol/2) next; widen by 1.01, 1.01², 1.01⁴, …).
 ///    The bound only places tests; every bracket end is a tested γ.
 ///    Then, until `(γ_hi − γ_lo) ≤ tol·γ_hi`: tests just above the
 ///    boundary estimated by extrapolating the margins of the feasible tests closest to it
@@ -918,14 +921,17 @@ pub fn synthesize(
     // otherwise on by 2, 2², 2⁴, ... (on random plants the bound was 0.03–0.5 of γ_opt).
     // The bound only chooses the test points (a test decides every step), so an
     // inaccurate bound costs tests, not accuracy.
-    // With a hint the bound is used as well when it is at least half the hint (a bound
-    // that far below would be loose; a tight one ends the search in two tests, as without
-    // a hint); if the test at the bound is infeasible, the hint is tested next.
+    // With a hint the bound is used as well when it is at least a quarter of the hint (a
+    // bound further below would be loose; a tight one ends the search in two tests, as
+    // without a hint); if the test at the bound is infeasible, the hint is tested next.
+    // A hint can be far off: the controller FMU's SeatPosition synthesis at 5 ms (the
+    // design's own sensor-noise weight) has γ_opt = 0.41 times its hint (the 1 ms design's
+    // γ_opt) and a bound attained to 1e-5; from the hint it took 13 tests, from the bound 2.
     let parrott = parrott_bound(&pr.nz);
     let from_bound = parrott.is_finite()
         && parrott * (1.0 + 0.5 * opts.tol) > (2.0 * g0).max(1.0)
         && parrott * (1.0 + 0.5 * opts.tol) <= opts.gamma_max
-        && hint.is_none_or(|h| parrott >= 0.5 * h);
+        && hint.is_none_or(|h| parrott >= 0.25 * h);
     let (start, mut f, square) = match hint {
         _ if from_bound => (parrott * (1.0 + 0.5 * opts.tol), 2.0, true),
         Some(h) => (h, 1.01_f64, true),
@@ -935,24 +941,29 @@ pub fn synthesize(
     if test(start, &mut iters) {
         hi = start;
         lo = g0;
+        // from a hint: first just below it (a hint can be a neighbouring problem's γ_opt to a
+        // few digits), then down by 1.01, 1.01², …
+        let from_hint = !from_bound && hint.is_some();
         for step in 0..200 {
             // down by f, or, once two feasible tests estimate the boundary, to just below it
-            // (from the Parrott bound: first just below the bound)
+            // (from the Parrott bound or a hint: first just below it)
+            let first_below = (from_bound || from_hint) && step == 0;
             let gn = match boundary_estimate(&feasible_points.borrow(), g0, hi) {
-                _ if from_bound && step == 0 => parrott * (1.0 - 0.5 * opts.tol),
+                _ if first_below && from_bound => parrott * (1.0 - 0.5 * opts.tol),
+                _ if first_below => start * (1.0 - 0.5 * opts.tol),
                 Some((e, _, _)) => e * (1.0 - 0.4 * opts.tol),
                 None => hi / f,
             };
             if gn <= g0 * (1.0 + opts.tol) || gn < 1e-12 {
                 break;
             }
-            // (just below the Parrott bound the test is expected to be infeasible)
-            if !test_expecting(gn, !(from_bound && step == 0), &mut iters) {
+            // (just below the Parrott bound or a hint the test is expected to be infeasible)
+            if !test_expecting(gn, !first_below, &mut iters) {
                 lo = gn;
                 break;
             }
             hi = gn;
-            if square {
+            if square && !first_below {
                 f *= f;
             }
         }
@@ -960,13 +971,18 @@ pub fn synthesize(
         lo = start;
         // infeasible at the bound: the hint next (then widening from it as from a hint)
         let mut hint_next = hint.filter(|&h| from_bound && h > lo * (1.0 + opts.tol));
+        let mut at_hint;
         loop {
             let gn = match hint_next.take() {
                 Some(h) => {
                     f = 1.01;
+                    at_hint = true;
                     h
                 }
-                None => (lo * f).min(opts.gamma_max),
+                None => {
+                    at_hint = false;
+                    (lo * f).min(opts.gamma_max)
+                }
             };
             if gn <= lo {
                 return Err(infeasible_up_to_max(&iters));
@@ -977,6 +993,22 @@ pub fn synthesize(
             }
             lo = gn;
             if square {
+                f *= f;
+            }
+        }
+        // feasible at the hint: just below it (a hint from a neighbouring problem can be its
+        // γ_opt to a few digits: the controller FMU's noise scales 1, 2 and 3 of
+        // SeatPosition at 5 ms have the same γ_opt), then down from it by 1.01, 1.01², …
+        if at_hint {
+            let mut gn = hi * (1.0 - 0.5 * opts.tol);
+            let mut f = 1.01_f64;
+            while gn > lo * (1.0 + opts.tol) && gn < hi {
+                if !test_expecting(gn, false, &mut iters) {
+                    lo = gn;
+                    break;
+                }
+                hi = gn;
+                gn = (hi / f).max(lo * (1.0 + 2.0 * opts.tol));
                 f *= f;
             }
         }

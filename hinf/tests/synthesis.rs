@@ -97,8 +97,10 @@ fn general_d11_d22_random() {
 }
 
 /// The γ search's claim, checked test by test: the reported γ_opt is feasible and
-/// γ_opt·(1 − tol) is not, cold and warm-started (a hint above, a hint below, a hint far
-/// off), on random plants and on the scalar problem with γ_opt = 1 + √3.
+/// γ_opt·(1 − tol) is not, cold and warm-started (the exact γ_opt, a hint above, a hint
+/// below, a hint far off), on random plants and on the scalar problem with γ_opt = 1 + √3.
+/// The exact hint takes fewer tests than the cold search: the hint (after the Parrott bound
+/// when that is tested first), then just below it (2–5 tests against 9).
 #[test]
 fn gamma_search_brackets_the_optimum() {
     let mut seed = 7u64;
@@ -108,7 +110,7 @@ fn gamma_search_brackets_the_optimum() {
     }
     for (p, ny, nu) in &plants {
         let cold = synthesize(p, *ny, *nu, &Options::default()).unwrap();
-        for hint in [None, Some(1.1), Some(0.93), Some(40.0)] {
+        for hint in [None, Some(1.0), Some(1.1), Some(0.93), Some(40.0)] {
             let opts = Options {
                 gamma_hint: hint.map(|h| h * cold.gamma_opt),
                 ..Options::default()
@@ -134,6 +136,14 @@ fn gamma_search_brackets_the_optimum() {
                 p.nstates(),
                 sol.iterations.len()
             );
+            if hint == Some(1.0) {
+                assert!(
+                    sol.iterations.len() < cold.iterations.len(),
+                    "exact hint: {} tests, cold {}",
+                    sol.iterations.len(),
+                    cold.iterations.len()
+                );
+            }
         }
     }
 }

@@ -182,6 +182,10 @@ pub fn synthesize_checked(
     let mut unstable: Vec<(Checked, bool)> = Vec::new();
     let mut kept: Option<Checked> = None;
     let mut error = None;
+    // each scale's γ hint: the γ_opt of the scale before it (γ_opt changes little from one
+    // scale to the next: 1614, 1614, 1614, 3092 for SeatPosition at 5 ms), the first
+    // `gamma_hint`
+    let mut hint = gamma_hint;
     for &scale in scales {
         let ws = w.with_sensor_noise_scaled(design, scale);
         let s = match crate::design::synthesize_loop(
@@ -190,10 +194,13 @@ pub fn synthesize_checked(
             delay,
             &ws,
             kw1,
-            gamma_hint,
+            hint,
             false,
         ) {
-            Ok(s) => s,
+            Ok(s) => {
+                hint = Some(s.solution.gamma_opt);
+                s
+            }
             Err(e) => {
                 error.get_or_insert(e);
                 continue;
