@@ -695,12 +695,39 @@ pub fn eigvals_robust(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
     Ok((0..t.nrows()).map(|i| t[(i, i)]).collect())
 }
 
+/// Eigenvalues of a real square matrix, block by block when it is reducible: the diagonal
+/// blocks of its block triangular form by a symmetric permutation ([`triangular_blocks`]),
+/// each by [`eigvals`]; the eigenvalues come block by block. The QR iteration then runs on
+/// the blocks only: a sampled suspension loop of 143 states has a largest block of 119, and
+/// its eigenvalues take 1.9 ms instead of 2.7 ms. [`spectral_radius`] and
+/// [`spectral_abscissa`] use it. Not [`eigvals`] itself: a block's eigenvalues can lie a
+/// little further from the imaginary axis than the whole matrix's, and the H∞ tests that
+/// compare eigenvalues with the axis were measured on the whole matrix (an infeasible test
+/// of the Passenger plant at 1 ms then passes the axis test and pays a doubling run, 20 ms
+/// instead of 7 ms).
+///
+/// # Errors
+/// Those of [`eigvals`].
+pub fn eigvals_blocks(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
+    let n = a.nrows();
+    if n != a.ncols() || n <= 2 {
+        return eigvals(a);
+    }
+    let blocks = triangular_blocks(a);
+    if blocks.len() == 1 {
+        return eigvals(a);
+    }
+    let mut out = Vec::with_capacity(n);
+    for b in &blocks {
+        let sub = DMatrix::from_fn(b.len(), b.len(), |i, j| a[(b[i], b[j])]);
+        out.extend(eigvals(&sub)?);
+    }
+    Ok(out)
+}
+
 /// Eigenvalues of a general real square matrix.
 ///
-/// Method: a reducible matrix is split into the diagonal blocks of its block triangular form
-/// ([`triangular_blocks`]; the eigenvalues come block by block), each block as follows
-/// (a sampled suspension loop of 143 states: largest block 119, 2.7 → 1.9 ms).
-/// [`balance`] (powers of 2, LAPACK xGEBAL), Householder reduction to upper Hessenberg
+/// Method: [`balance`] (powers of 2, LAPACK xGEBAL), Householder reduction to upper Hessenberg
 /// form ([`hessenberg`]), then the Francis implicit double-shift QR iteration of LAPACK
 /// DLAHQR with WANTT = WANTZ = .FALSE. (the transformations applied to the active block
 /// only; the kernel of [`crate::schur::real_schur`]): Ahues–Tisseur deflation, exceptional
@@ -739,16 +766,6 @@ pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
     }
     if n == 1 {
         return Ok(vec![C64::new(a[(0, 0)], 0.0)]);
-    }
-    // a reducible matrix: the eigenvalues of its diagonal blocks
-    let blocks = triangular_blocks(a);
-    if blocks.len() > 1 {
-        let mut out = Vec::with_capacity(n);
-        for b in &blocks {
-            let sub = DMatrix::from_fn(b.len(), b.len(), |i, j| a[(b[i], b[j])]);
-            out.extend(eigvals(&sub)?);
-        }
-        return Ok(out);
     }
     let (m, _) = balance(a);
     let (h, _) = hessenberg(&m, false);
@@ -949,20 +966,23 @@ fn hqr(h: DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
     Ok((1..=n).map(|i| C64::new(wr[i], wi[i])).collect())
 }
 
-/// Spectral radius ρ(A) = max |λ_i(A)| (0 for an empty matrix), from [`eigvals`].
+/// Spectral radius ρ(A) = max |λ_i(A)| (0 for an empty matrix), from [`eigvals_blocks`].
 ///
 /// # Errors
 /// As [`eigvals`].
 pub fn spectral_radius(a: &DMatrix<f64>) -> Result<f64, HinfError> {
-    Ok(eigvals(a)?.iter().map(|z| z.norm()).fold(0.0, f64::max))
+    Ok(eigvals_blocks(a)?
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max))
 }
 
-/// Spectral abscissa max Re λ_i(A) (−∞ for an empty matrix), from [`eigvals`].
+/// Spectral abscissa max Re λ_i(A) (−∞ for an empty matrix), from [`eigvals_blocks`].
 ///
 /// # Errors
 /// As [`eigvals`].
 pub fn spectral_abscissa(a: &DMatrix<f64>) -> Result<f64, HinfError> {
-    Ok(eigvals(a)?
+    Ok(eigvals_blocks(a)?
         .iter()
         .map(|z| z.re)
         .fold(f64::NEG_INFINITY, f64::max))
@@ -1235,7 +1255,7 @@ mod tests {
                 }
             }
             // the eigenvalues are the blocks', and those of a similar irreducible matrix
-            let mut e = eigvals(&a).unwrap();
+            let mut e = eigvals_blocks(&a).unwrap();
             let q = DMatrix::from_fn(n, n, |_, _| lcg(&mut seed)).qr().q();
             let mut f = eigvals(&(q.transpose() * &a * &q)).unwrap();
             let order = |x: &C64, y: &C64| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im));
