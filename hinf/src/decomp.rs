@@ -698,8 +698,9 @@ pub fn eigvals_robust(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
 /// Eigenvalues of a real square matrix, block by block when it is reducible: the diagonal
 /// blocks of its block triangular form by a symmetric permutation ([`triangular_blocks`]),
 /// each by [`eigvals`]; the eigenvalues come block by block. The QR iteration then runs on
-/// the blocks only: a sampled suspension loop of 143 states has a largest block of 119, and
-/// its eigenvalues take 1.9 ms instead of 2.7 ms. [`spectral_radius`] and
+/// the blocks only: the spectral radius of the 199-state sampled Passenger loop (largest
+/// block 151) takes 3.1 ms instead of 6.2 ms (`cargo run --release -p suspension-designs
+/// --example eval_parts`, 2-vCPU AMD EPYC VM). [`spectral_radius`] and
 /// [`spectral_abscissa`] use it. Not [`eigvals`] itself: a block's eigenvalues can lie a
 /// little further from the imaginary axis than the whole matrix's, and the H∞ tests that
 /// compare eigenvalues with the axis were measured on the whole matrix (an infeasible test

@@ -122,8 +122,10 @@ pub fn real_schur(a: &DMatrix<f64>) -> Result<RealSchur, HinfError> {
 /// Real Schur decomposition `A = Z T Zᵀ` as [`real_schur`] computes it, through the block
 /// upper triangular form of A by a symmetric permutation ([`crate::decomp::triangular_blocks`]) when A is
 /// reducible: each diagonal block gets its own real Schur form, and T is assembled from
-/// them, so the QR iteration runs on the blocks only (a sampled suspension loop with the
-/// ISO 2631-1 Wk filters of its outputs: 199 states, the largest block 157).
+/// them, so the QR iteration runs on the blocks only (the sampled Passenger loop with the
+/// ISO 2631-1 Wk filters of its outputs: 199 states, the largest block 151; its
+/// `SteinSchur::new` takes 6.6 ms instead of 9.8 ms, `cargo run --release -p
+/// suspension-designs --example eval_parts`, 2-vCPU AMD EPYC VM).
 ///
 /// # Method
 /// With the permutation P of the blocks, `M = Pᵀ A P` is block upper triangular; with

@@ -123,7 +123,9 @@ pub fn continuous_stats(
 /// unit white noise w, `Q_d = ∫₀^dt e^{Aτ} B B' e^{A'τ} dτ` (C. Van Loan, "Computing
 /// integrals involving the matrix exponential", IEEE TAC 23, 1978).
 /// `exp([[−A, B Bᵀ], [0, Aᵀ]]·dt) = [[·, F12], [0, Φᵀ]]` gives `Q_d = Φ F12`; the
-/// exponential keeps the block structure ([`hinf::expm_block_upper`]).
+/// exponential keeps the block structure ([`hinf::expm_block_upper`]): `SampledPlant::new`
+/// of the 106-state evaluation system takes 9.3 ms against 14.4 ms with nalgebra's `exp()`
+/// of the whole matrix (`cargo run --release -p suspension-designs --example eval_parts`).
 ///
 /// # Errors
 /// Those of [`hinf::expm_block_upper`] (non-finite entries, overflow).
