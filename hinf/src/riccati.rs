@@ -19,6 +19,39 @@ use nalgebra::DMatrix;
 /// 1 − 2⁻³⁴ (eigenvalues 1e-10·|λ| from the axis).
 const DOUBLING_STEPS: usize = 40;
 
+/// Doubling steps that cost about as much as the ordered Schur method (with its Newton
+/// step): with more expected ([`doubling_steps_expected`]) [`care`] goes to the Schur method
+/// directly. Measured on the paper's plants (n = 57, 65, 73; `CareDiagnostics` timed per
+/// call in `cargo run --release -p hinf --example paper_timing`, 2-vCPU AMD EPYC VM): the
+/// Schur path took 6.3, 8.2–9.9 and 11–12 ms, the doubling path with 21 steps 6.0, 10.4 and
+/// 10.7 ms. An equation whose Hamiltonian has an eigenvalue within ~1e-11·‖H‖ of the axis
+/// (a γ test next to γ_opt) expects 35–38 steps and ran into the step cap.
+const DOUBLING_WORTH: f64 = 24.0;
+
+/// The number of doubling steps [`crate::doubling::sda_care`] needs with Cayley parameter
+/// τ: its error is O(ρ^(2^k)) with ρ = max |(λ + τ)/(λ − τ)| over the stable eigenvalues λ
+/// (taken with Re λ ≤ 0), and it stops at a relative change of 4·eps, so
+/// k = log2(ln(4 eps)/ln ρ) (∞ for ρ ≥ 1). On the paper's plants it predicted the steps
+/// taken to within one (20.4 for 21, 8.6 for 9), on small random equations to within 1.5.
+pub fn doubling_steps_expected(ev: impl Iterator<Item = C64>, tau: f64) -> f64 {
+    let rho2 = ev
+        .map(|z| {
+            let re = -z.re.abs();
+            let p = (re + tau) * (re + tau) + z.im * z.im;
+            let m = (re - tau) * (re - tau) + z.im * z.im;
+            p / m
+        })
+        .fold(0.0, f64::max);
+    let ln_rho = 0.5 * rho2.ln();
+    if ln_rho.is_nan() || ln_rho >= 0.0 {
+        return f64::INFINITY;
+    }
+    if ln_rho == f64::NEG_INFINITY {
+        return 1.0;
+    }
+    ((4.0 * f64::EPSILON).ln() / ln_rho).log2().max(1.0)
+}
+
 /// Options of [`care`].
 #[derive(Debug, Clone)]
 pub struct CareOptions {
@@ -143,14 +176,23 @@ pub struct CareDiagnostics {
 /// 1. Scaling `H_σ = [A σR; −Q/σ −A']`, σ = sqrt(‖Q‖_F/‖R‖_F) (similar to H, X = σX̃),
 ///    then diagonal balancing `H_b = D⁻¹ H_σ D` ([`balance`]; not symplectic, which is
 ///    irrelevant since only the invariant subspace is used).
-/// 2. Complex Schur form `H_b = W T Wᴴ` ([`crate::decomp::complex_schur`]), reordered so that the n
-///    eigenvalues with Re λ < 0 lead ([`reorder_schur`]).
-/// 3. The stable invariant subspace of H_σ is spanned by `D W[:, 0..n]`; an orthonormal
+/// 2. With `opts.cayley` (a nearby equation's τ): the doubling algorithm
+///    ([`crate::doubling::sda_care`]), accepted only after the residual, stability and
+///    graph checks of the Schur path.
+/// 3. The eigenvalues of H_b (no vectors): the imaginary-axis test, then the doubling
+///    algorithm with the τ that is best for them ([`best_cayley`]) if it is expected to
+///    take at most 24 steps ([`doubling_steps_expected`]; beyond that the Schur method is
+///    cheaper).
+/// 4. Otherwise the ordered Schur method: real Schur form `H_b = Z T Zᵀ`
+///    ([`crate::schur::real_schur`]), reordered so that the n eigenvalues with Re λ < 0
+///    lead ([`reorder_real_schur`]); the complex Schur form if the real QR iteration does
+///    not converge or a block swap is refused.
+/// 5. The stable invariant subspace of H_σ is spanned by `D Z[:, 0..n]`; an orthonormal
 ///    basis `[U1; U2]` is taken by QR, and `X̃ = U2 U1⁻¹` by an LU solve with U1ᵀ
 ///    (no explicit inverse). X = σ·Re X̃, symmetrised.
-/// 4. Up to `opts.newton_steps` Newton (Kleinman) steps `X ← X + Δ` with
+/// 6. Up to `opts.newton_steps` Newton (Kleinman) steps `X ← X + Δ` with
 ///    `(A+RX)'Δ + Δ(A+RX) + F(X) = 0`, `F(X) = A'X + XA + XRX + Q`, solved by
-///    Bartels–Stewart on the complex Schur form of A + RX; a step is accepted only if it
+///    Bartels–Stewart on the real Schur form of A + RX; a step is accepted only if it
 ///    decreases the relative residual.
 ///
 /// # References
@@ -252,8 +294,15 @@ pub fn care(
     if let Ok(ev) = eigvals(&hb) {
         axis_test(&ev, n, nhb, opts.jw_tol, &mut diag)?;
         if opts.doubling {
-            let tau = best_cayley(ev.iter().copied().filter(|z| z.re < 0.0));
-            if hinted.is_none_or(|h| (tau / h - 1.0).abs() > 0.05) {
+            let stable = || ev.iter().copied().filter(|z| z.re < 0.0);
+            let tau = best_cayley(stable());
+            let expected = doubling_steps_expected(stable(), tau);
+            if expected > DOUBLING_WORTH {
+                diag.doubling_rejected = format!(
+                    "doubling skipped: {expected:.1} steps expected at tau = {tau:.3e} \
+                     (the Schur method costs about {DOUBLING_WORTH:.0})"
+                );
+            } else if hinted.is_none_or(|h| (tau / h - 1.0).abs() > 0.05) {
                 let cap = opts.doubling_steps.max(DOUBLING_STEPS);
                 match care_doubling(a, r, q, sigma, nhb, tau, cap, opts, &mut diag) {
                     Ok(x) => return Ok((x, diag)),
@@ -737,6 +786,52 @@ mod tests {
             assert!(dh.doubling_steps <= dd.doubling_steps + 1, "{dh:?} {dd:?}");
             assert!((&xh - &xs).norm() <= 1e-7 * xs.norm());
         }
+    }
+
+    /// The expected step count matches the steps the doubling algorithm takes (within 1.5
+    /// steps: 4.98 expected, 6 taken at n = 4) on random LQ equations, and an equation whose Hamiltonian has an eigenvalue
+    /// 1e-7 from the axis (a lightly damped oscillator, nearly no weight on it) is solved
+    /// by the Schur method without a doubling run: 28 steps are expected.
+    #[test]
+    fn doubling_is_skipped_when_it_would_take_long() {
+        let mut seed = 5u64;
+        for n in [4usize, 12, 30] {
+            let (a, r, q) = lq_data(n, 2, &mut seed);
+            let (_, d) = care(&a, &r, &q, &CareOptions::default()).unwrap();
+            assert_eq!(d.method, "doubling", "n={n} {d:?}");
+            let h = crate::linalg::block(&[&[&a, &r], &[&(-&q), &(-a.transpose())]]).unwrap();
+            let ev = eigvals(&h).unwrap();
+            let stable = || ev.iter().copied().filter(|z| z.re < 0.0);
+            let expected = doubling_steps_expected(stable(), best_cayley(stable()));
+            assert!(
+                (expected - d.doubling_steps as f64).abs() <= 1.5,
+                "n={n}: expected {expected:.2}, took {}",
+                d.doubling_steps
+            );
+        }
+        let zeta = 1e-7;
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1.0, -2.0 * zeta]);
+        let r = DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, -1.0]);
+        let q = DMatrix::from_row_slice(2, 2, &[1e-20, 0.0, 0.0, 0.0]);
+        let (x, d) = care(&a, &r, &q, &CareOptions::default()).unwrap();
+        assert_eq!(d.method, "schur", "{d:?}");
+        assert_eq!(d.doubling_steps, 0);
+        assert!(
+            d.doubling_rejected.starts_with("doubling skipped: 28."),
+            "{d:?}"
+        );
+        assert!(
+            d.residual_rel < 1e-14 && d.closed_loop_abscissa < 0.0,
+            "{d:?} {x}"
+        );
+        // without eigenvalues there is nothing to converge, one step; a unit circle
+        // contraction never converges
+        assert_eq!(doubling_steps_expected(std::iter::empty(), 1.0), 1.0);
+        let on_axis = [C64::new(0.0, 2.0)];
+        assert_eq!(
+            doubling_steps_expected(on_axis.into_iter(), 1.0),
+            f64::INFINITY
+        );
     }
 
     /// A hint that cannot converge in its step cap (τ far off, one step allowed) falls
