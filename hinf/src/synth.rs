@@ -88,6 +88,10 @@ pub struct HinfSolution {
     pub controller: StateSpace,
     /// Smallest feasible γ found by the bisection (within `tol`).
     pub gamma_opt: f64,
+    /// The largest γ known to be infeasible: the largest infeasible test, or the Parrott
+    /// lower bound when the search ended at a feasible test just above it (step 5 of
+    /// [`synthesize`]); γ_opt lies in `(gamma_lower, gamma_opt]`.
+    pub gamma_lower: f64,
     /// γ at which the returned controller was computed (`margin · gamma_opt`).
     pub gamma: f64,
     /// Verified closed-loop H∞ norm ‖F_l(P, K)‖∞.
@@ -812,15 +816,17 @@ pub fn synthesize_at(
 ///    σ̄(T_zw(jω)) ≥ max(σ̄(Π₁₂P11), σ̄(P11Π₂₁)), the projectors onto the complements of the
 ///    range of P12 and the row space of P21); if it is above max(2γ₀, 1) (γ₀ the D11
 ///    bound) and, with `opts.gamma_hint`, at least a quarter of the hint: test
-///    γ_P(1 + tol/2), then γ_P(1 − tol/2) (on the paper's plants the bound is attained
-///    within 1e-5 and these
-///    two tests end the search); if the first is infeasible, test the hint γ_h next (if it
+///    γ_P(1 + tol/2); if it is feasible, γ_opt ∈ [γ_P, γ_P(1 + tol/2)] and the search ends
+///    (the bound is the lower end: no γ ≤ γ_P is feasible, so no test is made below it; on
+///    the paper's plants the bound is attained within 1e-5 and this one test is the whole
+///    search, `gamma_lower` = γ_P); if it is infeasible, test the hint γ_h next (if it
 ///    is feasible, then just below it, γ_h(1 − tol/2), and down from it by 1.01, 1.01², …;
 ///    if not, up from it by 1.01, 1.01², 1.01⁴, …; without a hint by 2, 2², 2⁴, …). Without
 ///    a usable bound, start at max(2γ₀, 1) and multiply up / divide down by 10 to get an
 ///    infeasible/feasible pair (or start at the hint, and if it is feasible test
 ///    γ_h(1 − tol/2) next; widen by 1.01, 1.01², 1.01⁴, …).
-///    The bound only places tests; every bracket end is a tested γ.
+///    Apart from that lower end the bound only places tests; every other bracket end is a
+///    tested γ.
 ///    Then, until `(γ_hi − γ_lo) ≤ tol·γ_hi`: tests just above the
 ///    boundary estimated by extrapolating the margins of the feasible tests closest to it
 ///    (γ − √ρ(XY), 1/λmax(X)², 1/λmax(Y)², and the squared distances of the Hamiltonians'
@@ -916,17 +922,22 @@ pub fn synthesize(
     // changes: without a hint from max(2γ₀, 1) by 2, with one from the hint by 1.01, 1.01²,
     // 1.01⁴, ... (f squared after every step)
     // without a hint, from the frequency-wise (Parrott) lower bound γ_P when that is above
-    // max(2γ₀, 1): first γ_P(1 + tol/2), then (if feasible) γ_P(1 − tol/2) — on the paper's
-    // plants the bound is attained within 1e-5 and these two tests end the search —
-    // otherwise on by 2, 2², 2⁴, ... (on random plants the bound was 0.03–0.5 of γ_opt).
-    // The bound only chooses the test points (a test decides every step), so an
-    // inaccurate bound costs tests, not accuracy.
+    // max(2γ₀, 1): first γ_P(1 + tol/2); if that is feasible, γ_opt lies in
+    // [γ_P, γ_P(1 + tol/2)] and the search ends with that one test (on the paper's plants the
+    // bound is attained within 1e-5); otherwise on by 2, 2², 2⁴, ... (on random plants the
+    // bound was 0.03–0.5 of γ_opt). The bound is a theorem (σ̄ of the projected P11 at
+    // frequencies, each a value no controller can go below), so it stands in for an
+    // infeasible test at the lower end; evaluated in floating point it is accurate to far
+    // better than tol/2 (the frequency responses are backward stable), while a Riccati test
+    // just below γ_opt has Hamiltonian eigenvalues within rounding of the axis and cost up to
+    // 50 ms on the paper's discrete Passenger plant (a doubling run to its step cap, then
+    // the Schur method). Away from that one end the bound only chooses the test points.
     // With a hint the bound is used as well when it is at least a quarter of the hint (a
-    // bound further below would be loose; a tight one ends the search in two tests, as
+    // bound further below would be loose; a tight one ends the search in one test, as
     // without a hint); if the test at the bound is infeasible, the hint is tested next.
     // A hint can be far off: the controller FMU's SeatPosition synthesis at 5 ms (the
     // design's own sensor-noise weight) has γ_opt = 0.41 times its hint (the 1 ms design's
-    // γ_opt) and a bound attained to 1e-5; from the hint it took 13 tests, from the bound 2.
+    // γ_opt) and a bound attained to 1e-5; from the hint it took 13 tests, from the bound 1.
     let parrott = parrott_bound(&pr.nz);
     let from_bound = parrott.is_finite()
         && parrott * (1.0 + 0.5 * opts.tol) > (2.0 * g0).max(1.0)
@@ -941,30 +952,36 @@ pub fn synthesize(
     if test(start, &mut iters) {
         hi = start;
         lo = g0;
-        // from a hint: first just below it (a hint can be a neighbouring problem's γ_opt to a
-        // few digits), then down by 1.01, 1.01², …
-        let from_hint = !from_bound && hint.is_some();
-        for step in 0..200 {
-            // down by f, or, once two feasible tests estimate the boundary, to just below it
-            // (from the Parrott bound or a hint: first just below it)
-            let first_below = (from_bound || from_hint) && step == 0;
-            let gn = match boundary_estimate(&feasible_points.borrow(), g0, hi) {
-                _ if first_below && from_bound => parrott * (1.0 - 0.5 * opts.tol),
-                _ if first_below => start * (1.0 - 0.5 * opts.tol),
-                Some((e, _, _)) => e * (1.0 - 0.4 * opts.tol),
-                None => hi / f,
-            };
-            if gn <= g0 * (1.0 + opts.tol) || gn < 1e-12 {
-                break;
-            }
-            // (just below the Parrott bound or a hint the test is expected to be infeasible)
-            if !test_expecting(gn, !first_below, &mut iters) {
-                lo = gn;
-                break;
-            }
-            hi = gn;
-            if square && !first_below {
-                f *= f;
+        if from_bound {
+            // feasible just above the Parrott bound: the bound is the lower end, without a
+            // test below it (every controller has ‖T_zw‖∞ ≥ γ_P, so no γ ≤ γ_P is feasible),
+            // and γ_P(1 + tol/2) − γ_P ≤ tol·γ_P(1 + tol/2) ends the search
+            lo = parrott;
+        } else {
+            // from a hint: first just below it (a hint can be a neighbouring problem's γ_opt
+            // to a few digits), then down by 1.01, 1.01², …
+            let from_hint = hint.is_some();
+            for step in 0..200 {
+                // down by f, or, once two feasible tests estimate the boundary, to just
+                // below it (from a hint: first just below it)
+                let first_below = from_hint && step == 0;
+                let gn = match boundary_estimate(&feasible_points.borrow(), g0, hi) {
+                    _ if first_below => start * (1.0 - 0.5 * opts.tol),
+                    Some((e, _, _)) => e * (1.0 - 0.4 * opts.tol),
+                    None => hi / f,
+                };
+                if gn <= g0 * (1.0 + opts.tol) || gn < 1e-12 {
+                    break;
+                }
+                // (just below a hint the test is expected to be infeasible)
+                if !test_expecting(gn, !first_below, &mut iters) {
+                    lo = gn;
+                    break;
+                }
+                hi = gn;
+                if square && !first_below {
+                    f *= f;
+                }
             }
         }
     } else {
@@ -1102,7 +1119,7 @@ pub fn synthesize(
             }
         }
     }
-    let gamma_opt = hi;
+    let (gamma_opt, gamma_lower) = (hi, lo);
     let (controller, gamma, closed_loop_norm, peak_frequency) = final_controller(
         plant,
         nmeas,
@@ -1116,6 +1133,7 @@ pub fn synthesize(
     Ok(HinfSolution {
         controller,
         gamma_opt,
+        gamma_lower,
         gamma,
         closed_loop_norm,
         peak_frequency,

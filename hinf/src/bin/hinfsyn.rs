@@ -130,6 +130,7 @@ fn run() -> Result<(), String> {
         synthesize(&plant, nmeas, ncon, &opts).map_err(|e| format!("synthesis failed: {e}"))?;
     let res = json!({
         "gamma_opt": sol.gamma_opt,
+        "gamma_lower": sol.gamma_lower,
         "gamma": sol.gamma,
         "controller": ss_to_json(&sol.controller),
         "closed_loop_norm": sol.closed_loop_norm,
