@@ -21,7 +21,7 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 use suspension_designs::output::{AS_SYNTHESIZED, RESOURCE_FORMAT, SCHUR};
-use suspension_designs::robustness::{synthesize_checked, NOISE_SCALES};
+use suspension_designs::robustness::{first_noise_scale, synthesize_checked, NOISE_SCALES};
 use suspension_designs::{Design, Weights, DESIGN_DELAY, MAX_DELAY};
 // the step kernel (plain slices, AVX2 + FMA dispatched at run time), shared with the plant
 use vehicle_model::kernel::Fused;
@@ -429,10 +429,13 @@ impl Controller {
         let w = &self.res.weights;
         // The master's delay is known (loop_delay set): exactly its loop. Assumed (the default
         // Jacobi delay): the first noise weight that is also stable at delays 0 and 2.
-        let scales: &[f64] = if delay == DESIGN_DELAY {
-            &NOISE_SCALES
+        let (scales, start): (&[f64], usize) = if delay == DESIGN_DELAY {
+            (
+                &NOISE_SCALES,
+                first_noise_scale(&NOISE_SCALES, t, self.res.sample_period),
+            )
         } else {
-            &NOISE_SCALES[..1]
+            (&NOISE_SCALES[..1], 0)
         };
         let c = synthesize_checked(
             d,
@@ -443,6 +446,10 @@ impl Controller {
             shipped.gamma_opt,
             &checked_delays(delay),
             scales,
+            start,
+            // the candidates two at a time on two threads where there are two cores (the
+            // result is the same on one)
+            std::thread::available_parallelism().map_or(1, |n| n.get().min(2)),
         )
         .map_err(failed)?;
         let f = c.rms_force_n;

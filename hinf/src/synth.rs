@@ -38,6 +38,13 @@ pub struct Options {
     /// geometrically from a factor 1.01 (squared at each step) instead of doubling from 1;
     /// a wrong hint costs a few extra tests, never a wrong result. Default `None`.
     pub gamma_hint: Option<f64>,
+    /// A γ at or below which the problem is known to be infeasible (γ_opt ≥ it), for
+    /// instance the `gamma_lower` of a problem that this one is at least as hard as (the
+    /// controller FMU's sensor-noise scales: a disturbance input scaled up cannot lower
+    /// γ_opt). The search makes no test at or below it, so with a hint just above it one
+    /// feasible test can end the search. A floor that is too high costs optimality (γ_opt is
+    /// then the smallest feasible γ tested above it), never feasibility. Default `None`.
+    pub gamma_floor: Option<f64>,
     /// Verify the returned controller's closed loop (default true). With `false` the
     /// search and the controller are the same, but the closed loop is not formed:
     /// `closed_loop_norm` and `peak_frequency` are NaN and the controller is unchecked
@@ -64,6 +71,7 @@ impl Default for Options {
             gamma_max: 1e12,
             rank_tol: 1e-9,
             gamma_hint: None,
+            gamma_floor: None,
             verify: true,
             closed_loop_norm: true,
         }
@@ -825,8 +833,9 @@ pub fn synthesize_at(
 ///    a usable bound, start at max(2γ₀, 1) and multiply up / divide down by 10 to get an
 ///    infeasible/feasible pair (or start at the hint, and if it is feasible test
 ///    γ_h(1 − tol/2) next; widen by 1.01, 1.01², 1.01⁴, …).
-///    Apart from that lower end the bound only places tests; every other bracket end is a
-///    tested γ.
+///    Apart from that lower end and `opts.gamma_floor` (a γ the caller knows infeasible:
+///    no test is made at or below it, and it is the lower end until a test above it is
+///    infeasible) the bound only places tests; every other bracket end is a tested γ.
 ///    Then, until `(γ_hi − γ_lo) ≤ tol·γ_hi`: tests just above the
 ///    boundary estimated by extrapolating the margins of the feasible tests closest to it
 ///    (γ − √ρ(XY), 1/λmax(X)², 1/λmax(Y)², and the squared distances of the Hamiltonians'
@@ -915,9 +924,15 @@ pub fn synthesize(
             iters.last().map(|r| r.reason.clone()).unwrap_or_default()
         ))
     };
-    let hint = opts
-        .gamma_hint
-        .filter(|h| h.is_finite() && *h > g0 * (1.0 + opts.tol) && *h <= opts.gamma_max);
+    let floor = opts
+        .gamma_floor
+        .filter(|f| f.is_finite() && *f > g0 && *f < opts.gamma_max);
+    let hint = opts.gamma_hint.filter(|h| {
+        h.is_finite()
+            && *h > g0 * (1.0 + opts.tol)
+            && *h <= opts.gamma_max
+            && floor.is_none_or(|f| *h > f)
+    });
     // from the start, divide (feasible) or multiply (infeasible) by f until the feasibility
     // changes: without a hint from max(2γ₀, 1) by 2, with one from the hint by 1.01, 1.01²,
     // 1.01⁴, ... (f squared after every step)
@@ -942,16 +957,24 @@ pub fn synthesize(
     let from_bound = parrott.is_finite()
         && parrott * (1.0 + 0.5 * opts.tol) > (2.0 * g0).max(1.0)
         && parrott * (1.0 + 0.5 * opts.tol) <= opts.gamma_max
-        && hint.is_none_or(|h| parrott >= 0.25 * h);
+        && hint.is_none_or(|h| parrott >= 0.25 * h)
+        // (a floor above the test point makes that test infeasible for certain)
+        && floor.is_none_or(|fl| parrott * (1.0 + 0.5 * opts.tol) > fl);
     let (start, mut f, square) = match hint {
         _ if from_bound => (parrott * (1.0 + 0.5 * opts.tol), 2.0, true),
         Some(h) => (h, 1.01_f64, true),
-        None => ((2.0 * g0).max(1.0), 10.0, false),
+        None => (
+            (2.0 * g0)
+                .max(1.0)
+                .max(floor.map_or(0.0, |fl| fl * (1.0 + opts.tol))),
+            10.0,
+            false,
+        ),
     };
     let (mut lo, mut hi);
     if test(start, &mut iters) {
         hi = start;
-        lo = g0;
+        lo = floor.map_or(g0, |fl| fl.max(g0));
         if from_bound {
             // feasible just above the Parrott bound: the bound is the lower end, without a
             // test below it (every controller has ‖T_zw‖∞ ≥ γ_P, so no γ ≤ γ_P is feasible),
@@ -962,6 +985,10 @@ pub fn synthesize(
             // to a few digits), then down by 1.01, 1.01², …
             let from_hint = hint.is_some();
             for step in 0..200 {
+                // (a floor within tol below the hint ends the search at the hint)
+                if hi - lo <= opts.tol * hi {
+                    break;
+                }
                 // down by f, or, once two feasible tests estimate the boundary, to just
                 // below it (from a hint: first just below it)
                 let first_below = from_hint && step == 0;
@@ -970,7 +997,7 @@ pub fn synthesize(
                     Some((e, _, _)) => e * (1.0 - 0.4 * opts.tol),
                     None => hi / f,
                 };
-                if gn <= g0 * (1.0 + opts.tol) || gn < 1e-12 {
+                if gn <= g0 * (1.0 + opts.tol) || gn <= lo || gn < 1e-12 {
                     break;
                 }
                 // (just below a hint the test is expected to be infeasible)
@@ -985,7 +1012,7 @@ pub fn synthesize(
             }
         }
     } else {
-        lo = start;
+        lo = floor.map_or(start, |fl| fl.max(start));
         // infeasible at the bound: the hint next (then widening from it as from a hint)
         let mut hint_next = hint.filter(|&h| from_bound && h > lo * (1.0 + opts.tol));
         let mut at_hint;

@@ -148,6 +148,46 @@ fn gamma_search_brackets_the_optimum() {
     }
 }
 
+/// A floor (`Options::gamma_floor`, a γ known infeasible) with the exact hint ends the search
+/// in one test when they are within tol of each other, with γ_opt within tol of the cold
+/// search and `gamma_lower` = the floor; a floor too high (above γ_opt) gives a controller
+/// that is still verified, at a γ_opt no lower than the floor.
+#[test]
+fn a_floor_below_the_hint_ends_the_search() {
+    let mut seed = 17u64;
+    let mut plants: Vec<(StateSpace, usize, usize)> = vec![(scalar_dgkf(1.0), 1, 1)];
+    for (n, nw, nz, nu, ny) in [(9, 3, 4, 2, 2), (20, 4, 4, 2, 2)] {
+        plants.push((random_plant(n, nw, nz, nu, ny, &mut seed), ny, nu));
+    }
+    for (p, ny, nu) in &plants {
+        let cold = synthesize(p, *ny, *nu, &Options::default()).unwrap();
+        assert!(cold.gamma_lower < cold.gamma_opt);
+        let opts = Options {
+            gamma_hint: Some(cold.gamma_opt),
+            gamma_floor: Some(cold.gamma_lower),
+            ..Options::default()
+        };
+        let sol = synthesize(p, *ny, *nu, &opts).unwrap();
+        assert_eq!(sol.iterations.len(), 1, "{:?}", sol.iterations);
+        assert_eq!(sol.gamma_lower, cold.gamma_lower);
+        assert!((sol.gamma_opt / cold.gamma_opt - 1.0).abs() <= opts.tol);
+        assert!(sol.closed_loop_norm <= sol.gamma * (1.0 + 1e-6));
+        // a wrong floor: feasible at 1.2 γ_opt, nothing tested below it
+        let high = Options {
+            gamma_hint: Some(1.5 * cold.gamma_opt),
+            gamma_floor: Some(1.2 * cold.gamma_opt),
+            ..Options::default()
+        };
+        let sol = synthesize(p, *ny, *nu, &high).unwrap();
+        assert!(sol.gamma_opt > 1.2 * cold.gamma_opt, "{}", sol.gamma_opt);
+        assert!(sol
+            .iterations
+            .iter()
+            .all(|r| r.gamma > 1.2 * cold.gamma_opt));
+        assert!(sol.closed_loop_norm <= sol.gamma * (1.0 + 1e-6));
+    }
+}
+
 /// Near γ_opt (a Hamiltonian eigenvalue pair about to meet on the imaginary axis, or
 /// ρ(XY) → γ², X large): the doubling path and the ordered real Schur path agree on
 /// feasibility just above and just below γ_opt, on random plants and on the 65-state

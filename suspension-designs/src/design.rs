@@ -174,12 +174,14 @@ pub fn synthesize_design_with_delay(
     kw1: f64,
     gamma_hint: Option<f64>,
 ) -> Result<Synthesized, HinfError> {
-    synthesize_loop(design, kind, delay, w, kw1, gamma_hint, true)
+    synthesize_loop(design, kind, delay, w, kw1, gamma_hint, None, true)
 }
 
 /// [`synthesize_design_with_delay`], with the closed-loop verification of the synthesis
 /// left to [`verify_design`] when `verify` is false (for candidates most of which are
-/// rejected on other grounds).
+/// rejected on other grounds), and with a γ floor (`hinf::Options::gamma_floor`) beside the
+/// hint.
+#[allow(clippy::too_many_arguments)]
 pub fn synthesize_loop(
     design: Design,
     kind: Kind,
@@ -187,11 +189,13 @@ pub fn synthesize_loop(
     w: &Weights,
     kw1: f64,
     gamma_hint: Option<f64>,
+    gamma_floor: Option<f64>,
     verify: bool,
 ) -> Result<Synthesized, HinfError> {
     let plant = generalized_with_delay(design, kind, delay, w, kw1)?;
     let opts = Options {
         gamma_hint,
+        gamma_floor,
         verify,
         ..Options::default()
     };

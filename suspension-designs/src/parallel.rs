@@ -29,13 +29,33 @@ pub fn run_indexed<T: Send, E: Send>(
     };
     std::thread::scope(|sc| {
         for _ in 1..threads.clamp(1, n.max(1)) {
-            sc.spawn(worker);
+            // a thread the system cannot create leaves its jobs to the others (this one
+            // runs them all if need be)
+            if std::thread::Builder::new()
+                .spawn_scoped(sc, worker)
+                .is_err()
+            {
+                break;
+            }
         }
         worker();
     });
     slots
         .into_iter()
         .map(|m| m.into_inner().ok().flatten())
+        .collect()
+}
+
+/// `job(i)` for every i in 0..n on up to `threads` worker threads (scoped), failures or
+/// not, each result at its index (`None` for one whose worker panicked).
+pub fn run_each<T: Send, E: Send>(
+    n: usize,
+    threads: usize,
+    job: &(dyn Fn(usize) -> Result<T, E> + Sync),
+) -> Vec<Option<Result<T, E>>> {
+    run_indexed(n, threads, &|i| Ok::<_, ()>(job(i)))
+        .into_iter()
+        .map(|r| r.and_then(Result::ok))
         .collect()
 }
 

@@ -134,18 +134,37 @@ impl Checked {
 
 /// Synthesizes `design` for sample period `dt` and loop delay `delay` at `kw1` (the γ hint as
 /// in [`crate::design::synthesize_design`]) and checks its loop on the nominal car at each of
-/// `check` ([`delay_radii`]), with the RMS force of the loop it is synthesized for; with the
-/// design's sensor-noise weight times each of `scales` in turn, it returns the first controller stable at every checked delay, or, if none is, the
-/// first one synthesized (its radii say where it is unstable). Method: synthesis against
-/// several delay models with a check on each (the sampled loops of [`loop_dynamics`]); the
-/// candidates are synthesized without the closed-loop verification of [`hinf::synthesize`],
-/// which runs on the controller returned ([`crate::design::verify_design`]), so a rejected
-/// noise scale does not pay for it.
+/// `check` ([`delay_radii`]), with the RMS force of the loop it is synthesized for. With the
+/// design's sensor-noise weight times each of `scales` (ascending) it returns the smallest
+/// scale whose controller is stable at every checked delay, or, if none is, the first one
+/// (its radii say where it is unstable).
+///
+/// # Method
+/// Synthesis against several delay models with a check on each (the sampled loops of
+/// [`loop_dynamics`]). The candidates are synthesized in rounds of two, on up to `threads`
+/// threads (one round after the other; a round's two syntheses on two threads or one after
+/// the other give the same controllers, so the result does not depend on `threads`). The
+/// first round is the first scale and `scales[start]`, a guess of the answer (the controller
+/// FMU's, [`first_noise_scale`]: the smallest scale ≥ its sample period over the shipped
+/// one's). Each later round is the lowest two scales not tried between the largest scale
+/// known unstable and the smallest known stable (or above the largest unstable if none is
+/// stable). The search settles on the smallest stable scale whose neighbour below is
+/// unstable: two rounds when the guess is right or one above it, instead of one synthesis
+/// per scale up to the answer. This finds the smallest stable scale when the stability is
+/// monotone in the scale (more noise, lower gain, more delay margin), as in every case
+/// measured (`NOISE_SCALES`); `start = 0` is the plain ascending search. A scale whose
+/// synthesis fails counts as unstable. Each synthesis is hinted with the γ_opt of the
+/// nearest scale below it synthesized in an earlier round (the first round with
+/// `gamma_hint`). The candidates are synthesized without the closed-loop verification of
+/// [`hinf::synthesize`]; it runs on the scale the search settles on
+/// ([`crate::design::verify_design`]), and a verification that fails or leaves the loop
+/// unstable makes that scale count as unstable.
 ///
 /// # Errors
 /// The first synthesis error if no scale gives a controller; [`HinfError::Unstable`] if the
 /// controller returned is unstable at its own `delay` (the synthesis' verification and the
-/// evaluation plant disagree).
+/// evaluation plant disagree); [`HinfError::InvalidArgument`] for no scales or `start`
+/// beyond them.
 #[allow(clippy::too_many_arguments)]
 pub fn synthesize_checked(
     design: crate::Design,
@@ -156,7 +175,15 @@ pub fn synthesize_checked(
     gamma_hint: Option<f64>,
     check: &[usize],
     scales: &[f64],
+    start: usize,
+    threads: usize,
 ) -> Result<Checked, HinfError> {
+    if start >= scales.len() {
+        return Err(HinfError::InvalidArgument(format!(
+            "synthesize_checked: start {start} with {} noise scales",
+            scales.len()
+        )));
+    }
     // the nominal car sampled once for every candidate's checks and the final statistics
     let plant = SampledPlant::new(&evaluation_system(&PlantParams::default(), w, None)?, dt)?;
     let radii = |k: &StateSpace| -> Result<Vec<(usize, f64)>, HinfError> {
@@ -167,7 +194,7 @@ pub fn synthesize_checked(
             .collect())
     };
     // candidates are synthesized without the closed-loop verification, which runs only on
-    // the one kept (the others are rejected by their delay radii)
+    // the ones stable at every checked delay and on the one returned
     let verified = |mut c: Checked| -> Result<Checked, HinfError> {
         let ws = w.with_sensor_noise_scaled(design, c.noise_scale);
         if crate::design::verify_design(&mut c.synthesized, &ws)? {
@@ -176,60 +203,123 @@ pub fn synthesize_checked(
         }
         Ok(c)
     };
-    // unstable at a checked delay, in the order of the scales, each with whether it is
-    // verified already (the first one that passes the verification is returned if no
-    // scale is stable)
-    let mut unstable: Vec<(Checked, bool)> = Vec::new();
-    let mut kept: Option<Checked> = None;
+    // what is known of each scale: whether its candidate is stable at every checked delay
+    // (None: not synthesized yet; a failed synthesis counts as unstable) and the candidate
+    // itself, with whether it is verified. The candidates are synthesized in rounds of two
+    // (on two threads if `threads` allows, one after the other otherwise: the same
+    // syntheses with the same hints, so the same result), and a stable one is verified only
+    // once the search settles on it; a verification that fails or gives an unstable
+    // controller makes it count as unstable and the search goes on above it.
+    let n = scales.len();
+    let mut state: Vec<Option<bool>> = vec![None; n];
+    let mut cand: Vec<Option<(Checked, bool)>> = (0..n).map(|_| None).collect();
     let mut error = None;
-    // each scale's γ hint: the γ_opt of the scale before it (γ_opt changes little from one
-    // scale to the next: 1614, 1614, 1614, 3092 for SeatPosition at 5 ms), the first
-    // `gamma_hint`
-    let mut hint = gamma_hint;
-    for &scale in scales {
-        let ws = w.with_sensor_noise_scaled(design, scale);
-        let s = match crate::design::synthesize_loop(
-            design,
-            crate::design::Kind::Sampled { dt },
-            delay,
-            &ws,
-            kw1,
-            hint,
-            false,
-        ) {
-            Ok(s) => {
-                hint = Some(s.solution.gamma_opt);
-                s
-            }
-            Err(e) => {
-                error.get_or_insert(e);
-                continue;
-            }
+    // the first round: the first scale (the design's own weight, and what is returned if no
+    // scale is stable) and the guess
+    let mut round: Vec<usize> = if start > 0 { vec![0, start] } else { vec![0] };
+    let kept = loop {
+        // each scale's γ hint: the γ_opt of the nearest scale below it synthesized in an
+        // earlier round (γ_opt does not decrease with the noise weight, and it is often the
+        // same from one scale to the next: 1614, 1614, 1614, 3092 for SeatPosition at 5 ms;
+        // a hint from above is far off then, and its search took 15 tests instead of 2),
+        // else `gamma_hint`
+        // and its floor: the largest `gamma_lower` below it (no γ at or below it is feasible
+        // for the smaller scale, so none is for this one), with which a hint from the
+        // scale below ends the search in one test when their γ_opt agree
+        let hints: Vec<(Option<f64>, Option<f64>)> = round
+            .iter()
+            .map(|&i| {
+                let below = || {
+                    cand[..i]
+                        .iter()
+                        .flatten()
+                        .map(|(c, _)| &c.synthesized.solution)
+                };
+                let hint = below().next_back().map(|s| s.gamma_opt).or(gamma_hint);
+                let floor = below().map(|s| s.gamma_lower).reduce(f64::max);
+                (hint, floor)
+            })
+            .collect();
+        let job = |k: usize| -> Result<Checked, HinfError> {
+            let i = round[k];
+            let ws = w.with_sensor_noise_scaled(design, scales[i]);
+            let s = crate::design::synthesize_loop(
+                design,
+                crate::design::Kind::Sampled { dt },
+                delay,
+                &ws,
+                kw1,
+                hints[k].0,
+                hints[k].1,
+                false,
+            )?;
+            Ok(Checked {
+                radii: radii(&s.implemented)?,
+                synthesized: s,
+                noise_scale: scales[i],
+                rms_force_n: f64::NAN,
+            })
         };
-        let c = Checked {
-            radii: radii(&s.implemented)?,
-            synthesized: s,
-            noise_scale: scale,
-            rms_force_n: f64::NAN,
+        let results = crate::parallel::run_each(round.len(), threads, &job);
+        for (&i, r) in round.iter().zip(results) {
+            match r {
+                Some(Ok(c)) => {
+                    state[i] = Some(c.stable());
+                    cand[i] = Some((c, false));
+                }
+                Some(Err(e)) => {
+                    state[i] = Some(false);
+                    error.get_or_insert(e);
+                }
+                None => {
+                    state[i] = Some(false);
+                    error.get_or_insert(HinfError::InvalidArgument(format!(
+                        "synthesize_checked: the synthesis for noise scale {} did not finish",
+                        scales[i]
+                    )));
+                }
+            }
+        }
+        // the next round, or the scale settled on
+        let settled = loop {
+            // the smallest scale known stable, and the unknown ones between it and the
+            // largest known unstable below it
+            let stable = state.iter().position(|s| *s == Some(true));
+            let top = stable.unwrap_or(n);
+            let floor = state[..top].iter().rposition(|s| *s == Some(false));
+            let open: Vec<usize> = (floor.map_or(0, |f| f + 1)..top)
+                .filter(|&j| state[j].is_none())
+                .collect();
+            if !open.is_empty() {
+                // the lowest two of them (the smallest stable scale is wanted)
+                round = open.into_iter().take(2).collect();
+                break None;
+            }
+            // none stable above the largest unstable scale: nothing left to try
+            let Some(i) = stable else {
+                break Some(None);
+            };
+            // settled on scale i: verify it (a verification that fails counts as a failed
+            // synthesis, as with verify = true)
+            if let Some((c, _)) = cand[i].take() {
+                match verified(c) {
+                    Ok(c) if c.stable() => break Some(Some(c)),
+                    Ok(c) => cand[i] = Some((c, true)),
+                    Err(e) => {
+                        error.get_or_insert(e);
+                    }
+                }
+            }
+            state[i] = Some(false);
         };
-        if !c.stable() {
-            unstable.push((c, false));
-            continue;
+        if let Some(kept) = settled {
+            break kept;
         }
-        // a verification that fails counts as a failed synthesis, as with verify = true
-        match verified(c) {
-            Ok(c) if c.stable() => {
-                kept = Some(c);
-                break;
-            }
-            Ok(c) => unstable.push((c, true)),
-            Err(e) => {
-                error.get_or_insert(e);
-            }
-        }
-    }
+    };
+    // no scale stable: the first one synthesized from the bottom that passes the
+    // verification
     let first = kept.or_else(|| {
-        unstable.into_iter().find_map(|(c, done)| {
+        cand.into_iter().flatten().find_map(|(c, done)| {
             if done {
                 return Some(c);
             }
@@ -241,7 +331,7 @@ pub fn synthesize_checked(
         (None, Some(e)) => return Err(e),
         (None, None) => {
             return Err(HinfError::InvalidArgument(
-                "synthesize_checked: no noise scale given".into(),
+                "synthesize_checked: no noise scale gave a controller".into(),
             ))
         }
     };
@@ -254,6 +344,19 @@ pub fn synthesize_checked(
         .stats(false)?
         .rms_force_n;
     Ok(c)
+}
+
+/// The index of the first of `scales` (ascending) that [`synthesize_checked`] tries for
+/// sample period `dt` when the shipped controllers are for `shipped_dt`: the smallest scale
+/// ≥ dt/shipped_dt (the last if none is). A loop delay of one sample is dt of dead time, and
+/// the measured answers grow with it (`NOISE_SCALES`: 2 at 2 ms, 3–30 at 5 ms, 10–30 at
+/// 10 ms).
+pub fn first_noise_scale(scales: &[f64], dt: f64, shipped_dt: f64) -> usize {
+    let ratio = dt / shipped_dt;
+    scales
+        .iter()
+        .position(|&s| s >= ratio * (1.0 - 1e-9))
+        .unwrap_or(scales.len().saturating_sub(1))
 }
 
 /// The controller's DC gain from each measurement (column) to each force (row)
@@ -435,6 +538,21 @@ pub fn corner_stats(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The guess is the smallest scale at or above the ratio of the periods, the last one
+    /// beyond them, the first at or below the shipped period.
+    #[test]
+    fn first_noise_scale_follows_the_sample_period() {
+        let at = |dt: f64| NOISE_SCALES[first_noise_scale(&NOISE_SCALES, dt, 1e-3)];
+        assert_eq!(at(1e-3), 1.0);
+        assert_eq!(at(0.5e-3), 1.0);
+        assert_eq!(at(2e-3), 2.0);
+        assert_eq!(at(2.5e-3), 3.0);
+        assert_eq!(at(5e-3), 10.0);
+        assert_eq!(at(10e-3), 10.0);
+        assert_eq!(at(0.1), 30.0);
+        assert_eq!(first_noise_scale(&[], 1e-3, 1e-3), 0);
+    }
 
     #[test]
     fn dc_gain_of_known_systems() {

@@ -25,6 +25,7 @@ fn nearby_kw1_take_the_same_gamma_tests() {
             &w,
             kw1,
             Some(hint),
+            None,
             false,
         )
         .unwrap();
