@@ -193,6 +193,12 @@ pub fn synthesize_checked(
             .zip(loop_radii(&plant, k, check)?)
             .collect())
     };
+    // the stationary RMS force of the loop the controller is synthesized for
+    let rms_force = |k: &StateSpace| -> Result<f64, HinfError> {
+        Ok(SampledLoop::close(&plant, k, delay)?
+            .stats(false)?
+            .rms_force_n)
+    };
     // candidates are synthesized without the closed-loop verification, which runs only on
     // the ones stable at every checked delay and on the one returned
     let verified = |mut c: Checked| -> Result<Checked, HinfError> {
@@ -302,8 +308,44 @@ pub fn synthesize_checked(
             // settled on scale i: verify it (a verification that fails counts as a failed
             // synthesis, as with verify = true)
             if let Some((c, _)) = cand[i].take() {
-                match verified(c) {
-                    Ok(c) if c.stable() => break Some(Some(c)),
+                // the verification and the RMS force of the loop (the record of the controller
+                // if it passes unchanged) side by side
+                let gamma = c.synthesized.solution.gamma;
+                let k = c.synthesized.implemented.clone();
+                let slot = std::sync::Mutex::new(Some(c));
+                let (v, f) = (std::cell::OnceCell::new(), std::cell::OnceCell::new());
+                let parts = crate::parallel::run_each(2, threads, &|j| {
+                    if j == 0 {
+                        let c = slot.lock().ok().and_then(|mut c| c.take());
+                        Ok(Part::Verified(Box::new(c.map(verified))))
+                    } else {
+                        Ok::<_, ()>(Part::Force(rms_force(&k)))
+                    }
+                });
+                for p in parts.into_iter().flatten().flatten() {
+                    match p {
+                        Part::Verified(r) => {
+                            let _ = v.set(*r);
+                        }
+                        Part::Force(r) => {
+                            let _ = f.set(r);
+                        }
+                    }
+                }
+                let verified_c = v.into_inner().flatten().unwrap_or_else(|| {
+                    Err(HinfError::InvalidArgument(
+                        "synthesize_checked: the verification did not finish".into(),
+                    ))
+                });
+                match verified_c {
+                    Ok(mut c) if c.stable() => {
+                        if c.synthesized.solution.gamma == gamma {
+                            if let Some(Ok(force)) = f.into_inner() {
+                                c.rms_force_n = force;
+                            }
+                        }
+                        break Some(Some(c));
+                    }
                     Ok(c) => cand[i] = Some((c, true)),
                     Err(e) => {
                         error.get_or_insert(e);
@@ -340,10 +382,16 @@ pub fn synthesize_checked(
             "the loop it was synthesized for (loop delay {delay}) has spectral radius {r}"
         )));
     }
-    c.rms_force_n = SampledLoop::close(&plant, &c.synthesized.implemented, delay)?
-        .stats(false)?
-        .rms_force_n;
+    if c.rms_force_n.is_nan() {
+        c.rms_force_n = rms_force(&c.synthesized.implemented)?;
+    }
     Ok(c)
+}
+
+/// A part of the settling step of [`synthesize_checked`].
+enum Part {
+    Verified(Box<Option<Result<Checked, HinfError>>>),
+    Force(Result<f64, HinfError>),
 }
 
 /// The index of the first of `scales` (ascending) that [`synthesize_checked`] tries for
