@@ -34,15 +34,8 @@ const DOUBLING_WORTH: f64 = 24.0;
 /// k = log2(ln(4 eps)/ln ρ) (∞ for ρ ≥ 1). On the paper's plants it predicted the steps
 /// taken to within one (20.4 for 21, 8.6 for 9), on small random equations to within 1.5.
 pub fn doubling_steps_expected(ev: impl Iterator<Item = C64>, tau: f64) -> f64 {
-    let rho2 = ev
-        .map(|z| {
-            let re = -z.re.abs();
-            let p = (re + tau) * (re + tau) + z.im * z.im;
-            let m = (re - tau) * (re - tau) + z.im * z.im;
-            p / m
-        })
-        .fold(0.0, f64::max);
-    let ln_rho = 0.5 * rho2.ln();
+    let ev: Vec<C64> = ev.map(|z| C64::new(-z.re.abs(), z.im)).collect();
+    let ln_rho = 0.5 * contraction_squared(&ev, tau).ln();
     if ln_rho.is_nan() || ln_rho >= 0.0 {
         return f64::INFINITY;
     }
@@ -554,17 +547,7 @@ pub fn best_cayley(ev: impl Iterator<Item = C64>) -> f64 {
     let (lo, hi) = ev.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), z| {
         (lo.min(z.norm()), hi.max(z.norm()))
     });
-    // contraction in log form: max over λ of ln|λ+τ|² − ln|λ−τ|² (≤ 0)
-    let f = |lt: f64| {
-        let t = lt.exp();
-        ev.iter()
-            .map(|z| {
-                let p = (z.re + t) * (z.re + t) + z.im * z.im;
-                let m = (z.re - t) * (z.re - t) + z.im * z.im;
-                p / m
-            })
-            .fold(0.0, f64::max)
-    };
+    let f = |lt: f64| contraction_squared(&ev, lt.exp());
     let (a, b) = (lo.ln(), hi.ln().max(lo.ln() + 1e-12));
     let k = 48;
     let mut best = (f64::INFINITY, a);
@@ -588,6 +571,18 @@ pub fn best_cayley(ev: impl Iterator<Item = C64>) -> f64 {
         }
     }
     (0.5 * (l + u)).exp()
+}
+
+/// ρ² = max |(λ + τ)/(λ − τ)|² over `ev` (Re λ ≤ 0): the squared contraction factor of one
+/// doubling step with Cayley parameter τ (0 for no eigenvalues).
+fn contraction_squared(ev: &[C64], tau: f64) -> f64 {
+    ev.iter()
+        .map(|z| {
+            let p = (z.re + tau) * (z.re + tau) + z.im * z.im;
+            let m = (z.re - tau) * (z.re - tau) + z.im * z.im;
+            p / m
+        })
+        .fold(0.0, f64::max)
 }
 
 struct Newton {

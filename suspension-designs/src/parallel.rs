@@ -46,6 +46,39 @@ pub fn run_indexed<T: Send, E: Send>(
         .collect()
 }
 
+/// `(a(), b())`, with `b` on a second scoped thread when `threads` ≥ 2 and the system can
+/// create one (else one after the other); a panic in `b` is resumed here.
+pub fn join<A, B: Send>(
+    threads: usize,
+    a: impl FnOnce() -> A,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    if threads < 2 {
+        return (a(), b());
+    }
+    let b = Mutex::new(Some(b));
+    let run_b = || b.lock().ok().and_then(|mut f| f.take()).map(|f| f());
+    std::thread::scope(|sc| {
+        let handle = std::thread::Builder::new().spawn_scoped(sc, run_b).ok();
+        let ra = a();
+        let rb = match handle.map(|h| h.join()) {
+            Some(Ok(Some(rb))) => rb,
+            Some(Err(panic)) => std::panic::resume_unwind(panic),
+            // not spawned: `b` is still in its slot
+            _ => match b.lock().ok().and_then(|mut f| f.take()) {
+                Some(f) => f(),
+                None => unreachable_b(),
+            },
+        };
+        (ra, rb)
+    })
+}
+
+/// The slot of [`join`]'s `b` is empty only once `b` has run on the spawned thread.
+fn unreachable_b() -> ! {
+    std::panic::resume_unwind(Box::new("parallel::join: b neither ran nor waits"))
+}
+
 /// `job(i)` for every i in 0..n on up to `threads` worker threads (scoped), failures or
 /// not, each result at its index (`None` for one whose worker panicked).
 pub fn run_each<T: Send, E: Send>(
@@ -73,4 +106,19 @@ pub fn run_all<T: Send, E: Send>(
         .into_iter()
         .map(|r| r.unwrap_or_else(|| Err(missing())))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Both results come back, on one thread and on two, with a value moved into `b`.
+    #[test]
+    fn join_runs_both() {
+        for threads in [1, 2] {
+            let v = [1, 2, 3];
+            let (a, b) = join(threads, || 40 + 2, move || v.iter().sum::<i32>());
+            assert_eq!((a, b), (42, 6));
+        }
+    }
 }

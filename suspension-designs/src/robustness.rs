@@ -144,9 +144,9 @@ impl Checked {
 /// [`loop_dynamics`]). The candidates are synthesized in rounds of two, on up to `threads`
 /// threads (one round after the other; a round's two syntheses on two threads or one after
 /// the other give the same controllers, so the result does not depend on `threads`). The
-/// first round is the first scale and `scales[start]`, a guess of the answer (the controller
+/// search opens with the first scale and `scales[start]`, a guess of the answer (the controller
 /// FMU's, [`first_noise_scale`]: the smallest scale ≥ its sample period over the shipped
-/// one's). Each later round is the lowest two scales not tried between the largest scale
+/// one's). Every round after that is the lowest two scales not tried between the largest scale
 /// known unstable and the smallest known stable (or above the largest unstable if none is
 /// stable). The search settles on the smallest stable scale whose neighbour below is
 /// unstable: two rounds when the guess is right or one above it, instead of one synthesis
@@ -154,7 +154,7 @@ impl Checked {
 /// monotone in the scale (more noise, lower gain, more delay margin), as in every case
 /// measured (`NOISE_SCALES`); `start = 0` is the plain ascending search. A scale whose
 /// synthesis fails counts as unstable. Each synthesis is hinted with the γ_opt of the
-/// nearest scale below it synthesized in an earlier round (the first round with
+/// nearest scale below it synthesized in a preceding round (the opening round with
 /// `gamma_hint`). The candidates are synthesized without the closed-loop verification of
 /// [`hinf::synthesize`]; it runs on the scale the search settles on
 /// ([`crate::design::verify_design`]), and a verification that fails or leaves the loop
@@ -220,12 +220,12 @@ pub fn synthesize_checked(
     let mut state: Vec<Option<bool>> = vec![None; n];
     let mut cand: Vec<Option<(Checked, bool)>> = (0..n).map(|_| None).collect();
     let mut error = None;
-    // the first round: the first scale (the design's own weight, and what is returned if no
+    // the opening round: the first scale (the design's own weight, and what is returned if no
     // scale is stable) and the guess
     let mut round: Vec<usize> = if start > 0 { vec![0, start] } else { vec![0] };
     let kept = loop {
         // each scale's γ hint: the γ_opt of the nearest scale below it synthesized in an
-        // earlier round (γ_opt does not decrease with the noise weight, and it is often the
+        // preceding round (γ_opt does not decrease with the noise weight, and it is often the
         // same from one scale to the next: 1614, 1614, 1614, 3092 for SeatPosition at 5 ms;
         // a hint from above is far off then, and its search took 15 tests instead of 2),
         // else `gamma_hint`
@@ -312,35 +312,12 @@ pub fn synthesize_checked(
                 // if it passes unchanged) side by side
                 let gamma = c.synthesized.solution.gamma;
                 let k = c.synthesized.implemented.clone();
-                let slot = std::sync::Mutex::new(Some(c));
-                let (v, f) = (std::cell::OnceCell::new(), std::cell::OnceCell::new());
-                let parts = crate::parallel::run_each(2, threads, &|j| {
-                    if j == 0 {
-                        let c = slot.lock().ok().and_then(|mut c| c.take());
-                        Ok(Part::Verified(Box::new(c.map(verified))))
-                    } else {
-                        Ok::<_, ()>(Part::Force(rms_force(&k)))
-                    }
-                });
-                for p in parts.into_iter().flatten().flatten() {
-                    match p {
-                        Part::Verified(r) => {
-                            let _ = v.set(*r);
-                        }
-                        Part::Force(r) => {
-                            let _ = f.set(r);
-                        }
-                    }
-                }
-                let verified_c = v.into_inner().flatten().unwrap_or_else(|| {
-                    Err(HinfError::InvalidArgument(
-                        "synthesize_checked: the verification did not finish".into(),
-                    ))
-                });
+                let (verified_c, force) =
+                    crate::parallel::join(threads, || verified(c), || rms_force(&k));
                 match verified_c {
                     Ok(mut c) if c.stable() => {
                         if c.synthesized.solution.gamma == gamma {
-                            if let Some(Ok(force)) = f.into_inner() {
+                            if let Ok(force) = force {
                                 c.rms_force_n = force;
                             }
                         }
@@ -386,12 +363,6 @@ pub fn synthesize_checked(
         c.rms_force_n = rms_force(&c.synthesized.implemented)?;
     }
     Ok(c)
-}
-
-/// A part of the settling step of [`synthesize_checked`].
-enum Part {
-    Verified(Box<Option<Result<Checked, HinfError>>>),
-    Force(Result<f64, HinfError>),
 }
 
 /// The index of the first of `scales` (ascending) that [`synthesize_checked`] tries for
