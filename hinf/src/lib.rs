@@ -58,6 +58,6 @@ pub use norm::{hinf_norm, hinf_norm_below};
 pub use riccati::{care, CareDiagnostics, CareOptions};
 pub use ss::StateSpace;
 pub use synth::{
-    check_assumptions, hinf_feasible, synthesize, synthesize_at, verify_solution, HinfSolution,
-    IterRecord, Options,
+    check_assumptions, confirm_gamma_opt, hinf_feasible, synthesize, synthesize_at,
+    verify_closed_loop, verify_solution, HinfSolution, IterRecord, Options,
 };

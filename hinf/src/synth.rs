@@ -45,11 +45,28 @@ pub struct Options {
     /// feasible test can end the search. A floor that is too high costs optimality (γ_opt is
     /// then the smallest feasible γ tested above it), never feasibility. Default `None`.
     pub gamma_floor: Option<f64>,
+    /// Cayley parameters τ and doubling step counts of the X and Y equations from a nearby
+    /// synthesis (its [`HinfSolution::cayley`]; the controller FMU's sensor-noise scales):
+    /// every γ test expected to be feasible then starts with the doubling algorithm at τ,
+    /// capped a few steps above the count, instead of with the Hamiltonian's eigenvalues
+    /// (stage 2 of [`care`]), as the tests after the first feasible one of a search do. The
+    /// doubling result is accepted only after the checks of the Schur path; otherwise the
+    /// eigenvalues decide as without it, so a τ that does not fit costs time, never the
+    /// result. Default none.
+    pub cayley: [Option<(f64, usize)>; 2],
     /// Verify the returned controller's closed loop (default true). With `false` the
-    /// search and the controller are the same, but the closed loop is not formed:
-    /// `closed_loop_norm` and `peak_frequency` are NaN and the controller is unchecked
-    /// until [`verify_solution`] has run on it — for callers that try several plants and
-    /// reject most on other grounds before using one.
+    /// closed loop is not formed: `closed_loop_norm` and `peak_frequency` are NaN and the
+    /// controller is unchecked until [`verify_solution`] has run on it — for callers that
+    /// try several plants and reject most on other grounds before using one. A first test
+    /// that ends the search if it is feasible (step 5 of [`synthesize`]: γ_P(1 + tol/2)
+    /// above the Parrott bound γ_P, or a hint within tol above `gamma_floor`) is left to
+    /// [`verify_solution`] as well: the controller is computed at `margin` times that γ
+    /// straight away, which saves one solution of the two Riccati equations (about a third
+    /// of a synthesis of the paper's plants), and `gamma_opt_tested` is false. When that γ
+    /// is feasible (the bound attained, as on the paper's plants) this is the controller and
+    /// γ_opt of the search with `true`; when it is not, [`confirm_gamma_opt`] redoes the
+    /// search and replaces the controller. Other searches and their controllers are those
+    /// of `true`.
     pub verify: bool,
     /// Compute the closed loop's H∞ norm in the verification (default true). With `false`
     /// the verification certifies `‖F_l(P, K)‖∞ < γ(1 + 1e-6)` by one level-set test
@@ -72,6 +89,7 @@ impl Default for Options {
             rank_tol: 1e-9,
             gamma_hint: None,
             gamma_floor: None,
+            cayley: [None; 2],
             verify: true,
             closed_loop_norm: true,
         }
@@ -102,6 +120,15 @@ pub struct HinfSolution {
     pub gamma_lower: f64,
     /// γ at which the returned controller was computed (`margin · gamma_opt`).
     pub gamma: f64,
+    /// Whether `gamma_opt` is a tested γ. False only with `Options::verify = false` when the
+    /// test that would have ended the search was left to [`confirm_gamma_opt`]
+    /// ([`Options::verify`]): `gamma_opt` is then the γ of that test (γ_P(1 + tol/2) above
+    /// the Parrott bound, or the hint), the controller computed at `margin · gamma_opt` (the
+    /// result of the search when that γ is feasible), and the test has not been made.
+    pub gamma_opt_tested: bool,
+    /// The Cayley parameters and doubling step counts of the last γ tests whose X and Y
+    /// equations were solved by doubling, for [`Options::cayley`] of a nearby synthesis.
+    pub cayley: [Option<(f64, usize)>; 2],
     /// Verified closed-loop H∞ norm ‖F_l(P, K)‖∞.
     pub closed_loop_norm: f64,
     /// Frequency (rad/s) of the closed-loop peak.
@@ -402,6 +429,33 @@ fn d11_bound(nz: &Normalized) -> Result<f64, HinfError> {
     let top = nz.d11.rows(0, r0).into_owned(); // [D1111 D1112]
     let left = nz.d11.columns(0, c0).into_owned(); // [D1111; D1121]
     Ok(sigma_max(&top)?.max(sigma_max(&left)?))
+}
+
+/// The record of the γ test at `g` with outcome `r` ([`feasible_at`]).
+fn test_record(g: f64, r: &Result<Feasible, String>) -> IterRecord {
+    IterRecord {
+        gamma: g,
+        feasible: r.is_ok(),
+        reason: match r {
+                Ok(fe) => format!(
+                    "ok: rho(XY)/gamma^2 = {:.4}, Riccati X by {} ({} steps) Y by {} ({} steps), residuals X {:.1e} Y {:.1e}, eig X [{:.2e}, {:.2e}], eig Y [{:.2e}, {:.2e}], min|Re lambda(H)|/||H|| X {:.1e} Y {:.1e}",
+                    fe.rho / (g * g),
+                    fe.dx.method,
+                    fe.dx.doubling_steps,
+                    fe.dy.method,
+                    fe.dy.doubling_steps,
+                    fe.dx.residual_rel,
+                    fe.dy.residual_rel,
+                    fe.dx.min_eig,
+                    fe.dx.max_eig,
+                    fe.dy.min_eig,
+                    fe.dy.max_eig,
+                    fe.dx.min_real_rel,
+                    fe.dy.min_real_rel
+                ),
+                Err(s) => s.clone(),
+            },
+    }
 }
 
 struct Feasible {
@@ -728,7 +782,7 @@ pub fn hinf_feasible(
     opts: &Options,
 ) -> Result<Result<(), String>, HinfError> {
     let pr = prepare(plant, nmeas, ncon, opts)?;
-    Ok(feasible_at(&pr.nz, gamma, opts, &Cell::new([None; 2]), true).map(|_| ()))
+    Ok(feasible_at(&pr.nz, gamma, opts, &Cell::new(opts.cayley), true).map(|_| ()))
 }
 
 fn controller_at(
@@ -739,7 +793,18 @@ fn controller_at(
     cayley: &Cell<[Option<(f64, usize)>; 2]>,
 ) -> Result<StateSpace, HinfError> {
     let fe = feasible_at(&pr.nz, gamma, opts, cayley, true).map_err(HinfError::Infeasible)?;
-    let k0 = central_controller(&pr.nz, gamma, &fe)?;
+    controller_from(pr, gamma, &fe, dt)
+}
+
+/// The central controller at `gamma` from the Riccati solutions `fe` of the test at it, in
+/// the plant's coordinates and time domain.
+fn controller_from(
+    pr: &Prepared,
+    gamma: f64,
+    fe: &Feasible,
+    dt: Option<f64>,
+) -> Result<StateSpace, HinfError> {
+    let k0 = central_controller(&pr.nz, gamma, fe)?;
     let kc = finish_controller(&k0, &pr.nz, &pr.d22)?;
     let kc = balance_states(&kc)?.0;
     match dt {
@@ -794,7 +859,7 @@ pub fn synthesize_at(
     opts: &Options,
 ) -> Result<(StateSpace, f64, f64), HinfError> {
     let pr = prepare(plant, nmeas, ncon, opts)?;
-    let k = controller_at(&pr, gamma, opts, plant.dt, &Cell::new([None; 2]))?;
+    let k = controller_at(&pr, gamma, opts, plant.dt, &Cell::new(opts.cayley))?;
     let (g, w) = verify(plant, &k, nmeas, ncon, gamma, opts)?;
     Ok((k, g, w))
 }
@@ -827,7 +892,9 @@ pub fn synthesize_at(
 ///    γ_P(1 + tol/2); if it is feasible, γ_opt ∈ [γ_P, γ_P(1 + tol/2)] and the search ends
 ///    (the bound is the lower end: no γ ≤ γ_P is feasible, so no test is made below it; on
 ///    the paper's plants the bound is attained within 1e-5 and this one test is the whole
-///    search, `gamma_lower` = γ_P); if it is infeasible, test the hint γ_h next (if it
+///    search, `gamma_lower` = γ_P; with `opts.verify = false` this test, and a first test at a
+///    hint within tol above `opts.gamma_floor`, are left to [`verify_solution`],
+///    [`Options::verify`]); if it is infeasible, test the hint γ_h next (if it
 ///    is feasible, then just below it, γ_h(1 − tol/2), and down from it by 1.01, 1.01², …;
 ///    if not, up from it by 1.01, 1.01², 1.01⁴, …; without a hint by 2, 2², 2⁴, …). Without
 ///    a usable bound, start at max(2γ₀, 1) and multiply up / divide down by 10 to get an
@@ -871,6 +938,18 @@ pub fn synthesize(
     ncon: usize,
     opts: &Options,
 ) -> Result<HinfSolution, HinfError> {
+    synthesize_deferring(plant, nmeas, ncon, opts, !opts.verify)
+}
+
+/// [`synthesize`], with `defer`: the test that would end a search from the Parrott bound
+/// left to [`confirm_gamma_opt`] (see [`Options::verify`]).
+fn synthesize_deferring(
+    plant: &StateSpace,
+    nmeas: usize,
+    ncon: usize,
+    opts: &Options,
+    defer: bool,
+) -> Result<HinfSolution, HinfError> {
     let t0 = Instant::now();
     if !(opts.tol > 0.0 && opts.margin >= 1.0) {
         return Err(HinfError::InvalidArgument(format!(
@@ -881,39 +960,16 @@ pub fn synthesize(
     let pr = prepare(plant, nmeas, ncon, opts)?;
     let g0 = d11_bound(&pr.nz)?;
     let mut iters = Vec::new();
-    let cayley = Cell::new([None; 2]);
+    let cayley = Cell::new(opts.cayley);
     // the margins of the feasible tests, for the boundary estimate
     let feasible_points = std::cell::RefCell::new(Vec::<(f64, [f64; 5])>::new());
     let test_expecting = |g: f64, expect_feasible: bool, iters: &mut Vec<IterRecord>| -> bool {
         let r = feasible_at(&pr.nz, g, opts, &cayley, expect_feasible);
-        let ok = r.is_ok();
         if let Ok(fe) = &r {
             feasible_points.borrow_mut().push((g, margins(fe, g)));
         }
-        iters.push(IterRecord {
-            gamma: g,
-            feasible: ok,
-            reason: match r {
-                Ok(fe) => format!(
-                    "ok: rho(XY)/gamma^2 = {:.4}, Riccati X by {} ({} steps) Y by {} ({} steps), residuals X {:.1e} Y {:.1e}, eig X [{:.2e}, {:.2e}], eig Y [{:.2e}, {:.2e}], min|Re lambda(H)|/||H|| X {:.1e} Y {:.1e}",
-                    fe.rho / (g * g),
-                    fe.dx.method,
-                    fe.dx.doubling_steps,
-                    fe.dy.method,
-                    fe.dy.doubling_steps,
-                    fe.dx.residual_rel,
-                    fe.dy.residual_rel,
-                    fe.dx.min_eig,
-                    fe.dx.max_eig,
-                    fe.dy.min_eig,
-                    fe.dy.max_eig,
-                    fe.dx.min_real_rel,
-                    fe.dy.min_real_rel
-                ),
-                Err(s) => s,
-            },
-        });
-        ok
+        iters.push(test_record(g, &r));
+        r.is_ok()
     };
     let test = |g: f64, iters: &mut Vec<IterRecord>| -> bool { test_expecting(g, true, iters) };
     // bracket
@@ -971,8 +1027,43 @@ pub fn synthesize(
             false,
         ),
     };
+    // the lower end of the bracket if the test at `start` is feasible and ends the search:
+    // the Parrott bound, or a floor within tol below a hint
+    let ending = if from_bound {
+        Some(parrott)
+    } else {
+        floor
+            .map(|fl| fl.max(g0))
+            .filter(|lo| hint == Some(start) && start - lo <= opts.tol * start)
+    };
+    // that test deferred: the controller's γ, margin·start, first; feasible there, its
+    // controller is the one returned when `start` is feasible
+    let deferred = ending.filter(|_| defer);
+    if let Some(lower) = deferred {
+        let gc = opts.margin * start;
+        let r = feasible_at(&pr.nz, gc, opts, &cayley, true);
+        iters.push(test_record(gc, &r));
+        if let Ok(controller) =
+            r.and_then(|fe| controller_from(&pr, gc, &fe, plant.dt).map_err(|e| e.to_string()))
+        {
+            return Ok(HinfSolution {
+                controller,
+                gamma_opt: start,
+                gamma_lower: lower,
+                gamma: gc,
+                gamma_opt_tested: false,
+                cayley: cayley.get(),
+                closed_loop_norm: f64::NAN,
+                peak_frequency: f64::NAN,
+                iterations: iters,
+                elapsed: t0.elapsed(),
+            });
+        }
+        // infeasible at gc, so at `start`: on as after that test (the same search as
+        // without the deferral)
+    }
     let (mut lo, mut hi);
-    if test(start, &mut iters) {
+    if deferred.is_none() && test(start, &mut iters) {
         hi = start;
         lo = floor.map_or(g0, |fl| fl.max(g0));
         if from_bound {
@@ -1162,6 +1253,8 @@ pub fn synthesize(
         gamma_opt,
         gamma_lower,
         gamma,
+        gamma_opt_tested: true,
+        cayley: cayley.get(),
         closed_loop_norm,
         peak_frequency,
         iterations: iters,
@@ -1169,17 +1262,82 @@ pub fn synthesize(
     })
 }
 
-/// Verifies a solution of [`synthesize`] computed with `verify: false` (step 7 of its
-/// method): the closed loop `F_l(plant, K)` must be stable with `‖·‖∞ ≤ γ(1 + 1e-6)`;
-/// otherwise the controller is recomputed at 1.05·γ (recorded in `iterations`), up to three
-/// times. Fills in `closed_loop_norm` and `peak_frequency` (NaN if certified without the
-/// norm, `opts.closed_loop_norm = false`; and `controller`, `gamma` after a retry); `plant`, `nmeas`, `ncon` and `opts` must be those of the synthesis (`verify`
-/// aside). A solution already verified is checked again.
+/// Completes a solution of [`synthesize`] computed with `verify: false`: the test of
+/// `gamma_opt` if it was left ([`confirm_gamma_opt`]), then step 7 of the method, the
+/// closed-loop verification ([`verify_closed_loop`]). `plant`, `nmeas`, `ncon` and `opts`
+/// must be those of the synthesis (`verify` aside). A solution already verified is checked
+/// again.
+///
+/// # Errors
+/// Those of [`confirm_gamma_opt`] and [`verify_closed_loop`].
+pub fn verify_solution(
+    plant: &StateSpace,
+    sol: &mut HinfSolution,
+    nmeas: usize,
+    ncon: usize,
+    opts: &Options,
+) -> Result<(), HinfError> {
+    confirm_gamma_opt(plant, sol, nmeas, ncon, opts)?;
+    verify_closed_loop(plant, sol, nmeas, ncon, opts)
+}
+
+/// Makes the test of `gamma_opt` that a synthesis with `verify: false` left
+/// (`gamma_opt_tested` false; see [`Options::verify`]). Feasible: `gamma_opt` and the
+/// controller stand, and `gamma_opt_tested` becomes true. Infeasible (the Parrott bound not
+/// attained within tol/2, or the hint too low): the search of [`synthesize`] is made without the deferral and
+/// without the closed-loop verification, and its solution replaces `sol` (the iterations
+/// appended to `sol`'s). Returns whether the controller was replaced; a solution with
+/// `gamma_opt_tested` true is left as it is. `plant`, `nmeas`, `ncon` and `opts` must be
+/// those of the synthesis (`verify` aside).
+///
+/// # Errors
+/// Those of [`synthesize`] for the search that replaces the solution.
+pub fn confirm_gamma_opt(
+    plant: &StateSpace,
+    sol: &mut HinfSolution,
+    nmeas: usize,
+    ncon: usize,
+    opts: &Options,
+) -> Result<bool, HinfError> {
+    if sol.gamma_opt_tested {
+        return Ok(false);
+    }
+    let t0 = Instant::now();
+    let pr = prepare(plant, nmeas, ncon, opts)?;
+    let cayley = Cell::new(sol.cayley);
+    let r = feasible_at(&pr.nz, sol.gamma_opt, opts, &cayley, true);
+    sol.iterations.push(test_record(sol.gamma_opt, &r));
+    sol.cayley = cayley.get();
+    if r.is_ok() {
+        sol.gamma_opt_tested = true;
+        sol.elapsed += t0.elapsed();
+        return Ok(false);
+    }
+    let opts = &Options {
+        verify: false,
+        ..opts.clone()
+    };
+    let mut full = synthesize_deferring(plant, nmeas, ncon, opts, false)?;
+    let mut iters = std::mem::take(&mut sol.iterations);
+    iters.append(&mut full.iterations);
+    full.iterations = iters;
+    full.elapsed += sol.elapsed + t0.elapsed();
+    *sol = full;
+    Ok(true)
+}
+
+/// Step 7 of [`synthesize`] for a solution computed with `verify: false`: the closed loop
+/// `F_l(plant, K)` must be stable with `‖·‖∞ ≤ γ(1 + 1e-6)`; otherwise the controller is
+/// recomputed at 1.05·γ (recorded in `iterations`), up to three times. Fills in
+/// `closed_loop_norm` and `peak_frequency` (NaN if certified without the norm,
+/// `opts.closed_loop_norm = false`; and `controller`, `gamma` after a retry). It does not
+/// test an untested `gamma_opt` ([`verify_solution`] does both); `plant`, `nmeas`, `ncon`
+/// and `opts` must be those of the synthesis (`verify` aside).
 ///
 /// # Errors
 /// [`HinfError::VerificationFailed`] if no attempt passes; the errors of the Riccati
 /// solutions for a retry.
-pub fn verify_solution(
+pub fn verify_closed_loop(
     plant: &StateSpace,
     sol: &mut HinfSolution,
     nmeas: usize,
@@ -1191,8 +1349,9 @@ pub fn verify_solution(
         verify: true,
         ..opts.clone()
     };
-    let pr = prepare(plant, nmeas, ncon, opts)?;
-    let cayley = Cell::new([None; 2]);
+    // the plant prepared for a retry only
+    let pr = std::cell::RefCell::new(None);
+    let cayley = Cell::new(sol.cayley);
     let (k, gamma, gn, w) = final_controller(
         plant,
         nmeas,
@@ -1201,7 +1360,14 @@ pub fn verify_solution(
         sol.gamma,
         Some(sol.controller.clone()),
         &mut sol.iterations,
-        |g| controller_at(&pr, g, opts, plant.dt, &cayley),
+        |g| {
+            let mut pr = pr.borrow_mut();
+            let pr = match pr.take() {
+                Some(p) => pr.insert(p),
+                None => pr.insert(prepare(plant, nmeas, ncon, opts)?),
+            };
+            controller_at(pr, g, opts, plant.dt, &cayley)
+        },
     )?;
     sol.controller = k;
     sol.gamma = gamma;

@@ -188,6 +188,60 @@ fn a_floor_below_the_hint_ends_the_search() {
     }
 }
 
+/// Without the verification a hint within tol above the floor is not tested: the controller
+/// is computed at margin·hint straight away (one test, at that γ), and
+/// `confirm_gamma_opt` then tests the hint (feasible: the controller stands, with the γ and
+/// γ_opt of the verified search). With the Cayley parameters of the cold search
+/// (`Options::cayley`) both Riccati equations of that test are solved by the doubling
+/// algorithm from its first step, with the result of the search without them. The verified
+/// closed loops are within γ.
+#[test]
+fn a_hint_at_the_floor_is_tested_in_the_verification() {
+    let mut seed = 23u64;
+    for (n, nw, nz, nu, ny) in [(9, 3, 4, 2, 2), (20, 4, 4, 2, 2)] {
+        let p = random_plant(n, nw, nz, nu, ny, &mut seed);
+        let cold = synthesize(&p, ny, nu, &Options::default()).unwrap();
+        let warm = |cayley| Options {
+            gamma_hint: Some(cold.gamma_opt),
+            gamma_floor: Some(cold.gamma_lower),
+            cayley,
+            ..Options::default()
+        };
+        let verified = synthesize(&p, ny, nu, &warm([None; 2])).unwrap();
+        assert!(verified.gamma_opt_tested);
+        for cayley in [[None; 2], cold.cayley] {
+            let lazy_opts = Options {
+                verify: false,
+                ..warm(cayley)
+            };
+            let mut lazy = synthesize(&p, ny, nu, &lazy_opts).unwrap();
+            assert!(!lazy.gamma_opt_tested);
+            assert_eq!(lazy.iterations.len(), 1, "{:?}", lazy.iterations);
+            assert_eq!(lazy.iterations[0].gamma, lazy.gamma);
+            assert_eq!(lazy.gamma, verified.gamma);
+            if cayley[0].is_some() {
+                let reason = &lazy.iterations[0].reason;
+                assert!(
+                    reason.contains("X by doubling") && reason.contains("Y by doubling"),
+                    "{reason}"
+                );
+            }
+            let replaced = hinf::confirm_gamma_opt(&p, &mut lazy, ny, nu, &lazy_opts).unwrap();
+            assert!(!replaced && lazy.gamma_opt_tested);
+            assert_eq!(lazy.iterations.len(), 2);
+            assert_eq!(
+                (lazy.gamma_opt, lazy.gamma_lower),
+                (verified.gamma_opt, verified.gamma_lower)
+            );
+            hinf::verify_closed_loop(&p, &mut lazy, ny, nu, &lazy_opts).unwrap();
+            assert!(lazy.closed_loop_norm <= lazy.gamma * (1.0 + 1e-6));
+            // (the two controllers at γ come from other Riccati solutions; their closed
+            // loops' norms differed by 7e-6 relative on the 9-state plant)
+            assert!(lazy.closed_loop_norm >= lazy.gamma_opt * (1.0 - 2e-4));
+        }
+    }
+}
+
 /// Near γ_opt (a Hamiltonian eigenvalue pair about to meet on the imaginary axis, or
 /// ρ(XY) → γ², X large): the doubling path and the ordered real Schur path agree on
 /// feasibility just above and just below γ_opt, on random plants and on the 65-state
@@ -455,13 +509,18 @@ fn three_plants(seed: u64, decades: f64) -> [StateSpace; 3] {
     [p, disc, scaled]
 }
 
-/// `verify: false` gives the same search and controller without the closed loop (NaN norm);
-/// `verify_solution` then fills in what the verified synthesis reports, on a continuous and
-/// a discrete plant and on a badly scaled realization (states over 1e±8, the same γ_opt).
+/// `verify: false` gives the search and controller of `verify: true` without the closed loop
+/// (NaN norm); `verify_solution` then fills in what the verified synthesis reports, on a
+/// continuous and a discrete plant and on a badly scaled realization (states over 1e±8, the
+/// same γ_opt). Where the Parrott bound places the first test but is not attained, the
+/// deferred test is made at margin·γ_P(1 + tol/2) instead of γ_P(1 + tol/2): infeasible as
+/// well, but its X equation can leave another Cayley parameter for the next tests, whose
+/// Riccati solutions then differ in rounding (the γ tests agreed to 2e-13 relative here).
 #[test]
 fn verification_left_to_verify_solution() {
     let [p, disc, scaled] = three_plants(7, 8.0);
     let reference = synthesize(&p, 2, 2, &Options::default()).unwrap();
+    let close = |a: f64, b: f64, tol: f64| (a / b - 1.0).abs() <= tol;
     for plant in [&p, &disc, &scaled] {
         let full = synthesize(plant, 2, 2, &Options::default()).unwrap();
         let lazy_opts = Options {
@@ -470,11 +529,27 @@ fn verification_left_to_verify_solution() {
         };
         let mut lazy = synthesize(plant, 2, 2, &lazy_opts).unwrap();
         assert!(lazy.closed_loop_norm.is_nan() && lazy.peak_frequency.is_nan());
-        assert_eq!(lazy.gamma_opt, full.gamma_opt);
-        assert_eq!(lazy.controller.a, full.controller.a);
+        assert!(
+            lazy.gamma_opt_tested,
+            "the bound is not attained on these plants"
+        );
+        assert!(close(lazy.gamma_opt, full.gamma_opt, 1e-10));
+        assert_eq!(lazy.iterations.len(), full.iterations.len());
+        // a claimed γ_opt below the bound, left untested: the test replaces it by the search
+        let mut fake = lazy.clone();
+        fake.gamma_opt = 0.5 * full.gamma_opt;
+        fake.gamma_opt_tested = false;
+        assert!(hinf::confirm_gamma_opt(plant, &mut fake, 2, 2, &lazy_opts).unwrap());
+        assert!(fake.gamma_opt_tested && fake.closed_loop_norm.is_nan());
+        assert_eq!(fake.gamma_opt, full.gamma_opt);
+        assert_eq!(fake.controller.a, full.controller.a);
+        assert_eq!(
+            fake.iterations.len(),
+            lazy.iterations.len() + 1 + full.iterations.len()
+        );
         hinf::verify_solution(plant, &mut lazy, 2, 2, &lazy_opts).unwrap();
-        assert_eq!(lazy.gamma, full.gamma);
-        assert_eq!(lazy.closed_loop_norm, full.closed_loop_norm);
+        assert!(close(lazy.gamma, full.gamma, 1e-10));
+        assert!(close(lazy.closed_loop_norm, full.closed_loop_norm, 1e-8));
         assert!(full.closed_loop_norm <= full.gamma * (1.0 + 1e-6));
         assert!(full.closed_loop_norm >= full.gamma_opt * (1.0 - 2e-4));
     }

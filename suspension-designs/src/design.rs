@@ -174,32 +174,28 @@ pub fn synthesize_design_with_delay(
     kw1: f64,
     gamma_hint: Option<f64>,
 ) -> Result<Synthesized, HinfError> {
-    synthesize_loop(design, kind, delay, w, kw1, gamma_hint, None, true)
+    let opts = Options {
+        gamma_hint,
+        ..Options::default()
+    };
+    synthesize_loop(design, kind, delay, w, kw1, &opts)
 }
 
-/// [`synthesize_design_with_delay`], with the closed-loop verification of the synthesis
-/// left to [`verify_design`] when `verify` is false (for candidates most of which are
-/// rejected on other grounds), and with a γ floor (`hinf::Options::gamma_floor`) beside the
-/// hint.
-#[allow(clippy::too_many_arguments)]
+/// [`synthesize_design_with_delay`] with the synthesis options `opts` (`hinf::Options`):
+/// for candidates most of which are rejected on other grounds, `verify: false` leaves the
+/// closed-loop verification and the test of γ_opt that ends a search from the Parrott bound
+/// to [`verify_design`]; a neighbouring problem's γ_opt, `gamma_lower` and Cayley parameters
+/// go in `gamma_hint`, `gamma_floor` and `cayley`.
 pub fn synthesize_loop(
     design: Design,
     kind: Kind,
     delay: usize,
     w: &Weights,
     kw1: f64,
-    gamma_hint: Option<f64>,
-    gamma_floor: Option<f64>,
-    verify: bool,
+    opts: &Options,
 ) -> Result<Synthesized, HinfError> {
     let plant = generalized_with_delay(design, kind, delay, w, kw1)?;
-    let opts = Options {
-        gamma_hint,
-        gamma_floor,
-        verify,
-        ..Options::default()
-    };
-    let solution = hinf::synthesize(&plant, 4, 4, &opts)?;
+    let solution = hinf::synthesize(&plant, 4, 4, opts)?;
     let implemented = crate::plant::implemented_controller(&solution.controller, w, design)?;
     Ok(Synthesized {
         design,
@@ -211,18 +207,37 @@ pub fn synthesize_loop(
     })
 }
 
-/// Verifies a design synthesized by [`synthesize_loop`] without verification
-/// ([`hinf::verify_solution`], certifying ‖F_l(P, K)‖∞ < γ(1 + 1e-6) by one level-set test
-/// where it can, `hinf::Options::closed_loop_norm = false`: the solution's
+/// Verifies a design synthesized by [`synthesize_loop`] without verification: the test of
+/// γ_opt it left ([`confirm_design`]) and the closed loop ([`verify_design_loop`]). Returns
+/// whether the controller changed.
+pub fn verify_design(s: &mut Synthesized, w: &Weights) -> Result<bool, HinfError> {
+    let confirmed = confirm_design(s, w)?;
+    Ok(verify_design_loop(s, w)? || confirmed)
+}
+
+/// The test of γ_opt that [`synthesize_loop`] without verification left
+/// ([`hinf::confirm_gamma_opt`]); the implemented controller is recomputed if the search had
+/// to be redone. Returns whether it was (another controller).
+pub fn confirm_design(s: &mut Synthesized, w: &Weights) -> Result<bool, HinfError> {
+    let changed = hinf::confirm_gamma_opt(&s.plant, &mut s.solution, 4, 4, &Options::default())?;
+    if changed {
+        s.implemented = crate::plant::implemented_controller(&s.solution.controller, w, s.design)?;
+    }
+    Ok(changed)
+}
+
+/// The closed-loop verification of a design synthesized by [`synthesize_loop`] without
+/// verification ([`hinf::verify_closed_loop`], certifying ‖F_l(P, K)‖∞ < γ(1 + 1e-6) by one
+/// level-set test where it can, `hinf::Options::closed_loop_norm = false`: the solution's
 /// `closed_loop_norm` is then NaN); the implemented controller is recomputed if the
 /// verification had to raise γ. Returns whether it did (another controller).
-pub fn verify_design(s: &mut Synthesized, w: &Weights) -> Result<bool, HinfError> {
+pub fn verify_design_loop(s: &mut Synthesized, w: &Weights) -> Result<bool, HinfError> {
     let gamma = s.solution.gamma;
     let opts = Options {
         closed_loop_norm: false,
         ..Options::default()
     };
-    hinf::verify_solution(&s.plant, &mut s.solution, 4, 4, &opts)?;
+    hinf::verify_closed_loop(&s.plant, &mut s.solution, 4, 4, &opts)?;
     let changed = s.solution.gamma != gamma;
     if changed {
         s.implemented = crate::plant::implemented_controller(&s.solution.controller, w, s.design)?;

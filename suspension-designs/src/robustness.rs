@@ -156,9 +156,13 @@ impl Checked {
 /// synthesis fails counts as unstable. Each synthesis is hinted with the γ_opt of the
 /// nearest scale below it synthesized in a preceding round (the opening round with
 /// `gamma_hint`). The candidates are synthesized without the closed-loop verification of
-/// [`hinf::synthesize`]; it runs on the scale the search settles on
-/// ([`crate::design::verify_design`]), and a verification that fails or leaves the loop
-/// unstable makes that scale count as unstable.
+/// [`hinf::synthesize`] and without the test of γ_opt that ends a search from the Parrott
+/// bound (`hinf::Options::verify`: each candidate's controller is computed straight away at
+/// margin·γ_P(1 + tol/2), which the test confirms when the bound is attained, as on every
+/// plant of the designs measured). Both run on the scale the search settles on, side by
+/// side ([`crate::design::verify_design_loop`], [`crate::design::confirm_design`]); a
+/// verification that fails or leaves the loop unstable makes that scale count as unstable,
+/// and a test that redoes the search has its controller verified and checked in turn.
 ///
 /// # Errors
 /// The first synthesis error if no scale gives a controller; [`HinfError::Unstable`] if the
@@ -199,16 +203,24 @@ pub fn synthesize_checked(
             .stats(false)?
             .rms_force_n)
     };
-    // candidates are synthesized without the closed-loop verification, which runs only on
-    // the ones stable at every checked delay and on the one returned
-    let verified = |mut c: Checked| -> Result<Checked, HinfError> {
+    // candidates are synthesized without the closed-loop verification and the test of
+    // γ_opt (`hinf::Options::verify`), which run only on the one the search settles on and
+    // on the one returned if none is stable: both, or the closed loop alone (`whole`
+    // false, the test made beside it)
+    let verified_with = |mut c: Checked, whole: bool| -> Result<Checked, HinfError> {
         let ws = w.with_sensor_noise_scaled(design, c.noise_scale);
-        if crate::design::verify_design(&mut c.synthesized, &ws)? {
-            // the verification raised γ: another controller
+        let changed = if whole {
+            crate::design::verify_design(&mut c.synthesized, &ws)?
+        } else {
+            crate::design::verify_design_loop(&mut c.synthesized, &ws)?
+        };
+        if changed {
+            // another controller (γ raised, or the search redone)
             c.radii = radii(&c.synthesized.implemented)?;
         }
         Ok(c)
     };
+    let verified = |c: Checked| verified_with(c, true);
     // what is known of each scale: whether its candidate is stable at every checked delay
     // (None: not synthesized yet; a failed synthesis counts as unstable) and the candidate
     // itself, with whether it is verified. The candidates are synthesized in rounds of two
@@ -224,15 +236,16 @@ pub fn synthesize_checked(
     // scale is stable) and the guess
     let mut round: Vec<usize> = if start > 0 { vec![0, start] } else { vec![0] };
     let kept = loop {
-        // each scale's γ hint: the γ_opt of the nearest scale below it synthesized in an
+        // each scale's γ hint: the γ_opt of the nearest scale below it synthesized in a
         // preceding round (γ_opt does not decrease with the noise weight, and it is often the
         // same from one scale to the next: 1614, 1614, 1614, 3092 for SeatPosition at 5 ms;
         // a hint from above is far off then, and its search took 15 tests instead of 2),
-        // else `gamma_hint`
-        // and its floor: the largest `gamma_lower` below it (no γ at or below it is feasible
+        // else `gamma_hint`; its floor: the largest `gamma_lower` below it (no γ at or below it is feasible
         // for the smaller scale, so none is for this one), with which a hint from the
-        // scale below ends the search in one test when their γ_opt agree
-        let hints: Vec<(Option<f64>, Option<f64>)> = round
+        // scale below ends the search in one test when their γ_opt agree; and the Cayley
+        // parameters of the nearest scale below, with which its Riccati equations start with
+        // the doubling algorithm rather than the Hamiltonians' eigenvalues
+        let starts: Vec<hinf::Options> = round
             .iter()
             .map(|&i| {
                 let below = || {
@@ -241,9 +254,13 @@ pub fn synthesize_checked(
                         .flatten()
                         .map(|(c, _)| &c.synthesized.solution)
                 };
-                let hint = below().next_back().map(|s| s.gamma_opt).or(gamma_hint);
-                let floor = below().map(|s| s.gamma_lower).reduce(f64::max);
-                (hint, floor)
+                hinf::Options {
+                    gamma_hint: below().next_back().map(|s| s.gamma_opt).or(gamma_hint),
+                    gamma_floor: below().map(|s| s.gamma_lower).reduce(f64::max),
+                    cayley: below().next_back().map_or([None; 2], |s| s.cayley),
+                    verify: false,
+                    ..hinf::Options::default()
+                }
             })
             .collect();
         let job = |k: usize| -> Result<Checked, HinfError> {
@@ -255,9 +272,7 @@ pub fn synthesize_checked(
                 delay,
                 &ws,
                 kw1,
-                hints[k].0,
-                hints[k].1,
-                false,
+                &starts[k],
             )?;
             Ok(Checked {
                 radii: radii(&s.implemented)?,
@@ -308,16 +323,44 @@ pub fn synthesize_checked(
             // settled on scale i: verify it (a verification that fails counts as a failed
             // synthesis, as with verify = true)
             if let Some((c, _)) = cand[i].take() {
-                // the verification and the RMS force of the loop (the record of the controller
-                // if it passes unchanged) side by side
+                // the closed-loop verification beside the test of γ_opt and the RMS force of
+                // the loop (the record of the controller if both leave it as it is)
                 let gamma = c.synthesized.solution.gamma;
                 let k = c.synthesized.implemented.clone();
-                let (verified_c, force) =
-                    crate::parallel::join(threads, || verified(c), || rms_force(&k));
+                let mut pending = c.synthesized.clone();
+                let ws = w.with_sensor_noise_scaled(design, c.noise_scale);
+                // (the test's outcome: the redone synthesis if the bound is not attained,
+                // else the force of the controller as it is)
+                let (looped, confirmed) = crate::parallel::join(
+                    threads,
+                    || verified_with(c, false),
+                    || {
+                        crate::design::confirm_design(&mut pending, &ws).map(|redone| {
+                            if redone {
+                                (Some(pending), None)
+                            } else {
+                                (None, rms_force(&k).ok())
+                            }
+                        })
+                    },
+                );
+                let (verified_c, force) = match confirmed {
+                    // the search redone: its controller, verified
+                    Ok((Some(s), _)) => (
+                        looped.and_then(|mut c| {
+                            c.radii = radii(&s.implemented)?;
+                            c.synthesized = s;
+                            verified(c)
+                        }),
+                        None,
+                    ),
+                    Ok((None, force)) => (looped, force),
+                    Err(e) => (Err(e), None),
+                };
                 match verified_c {
                     Ok(mut c) if c.stable() => {
                         if c.synthesized.solution.gamma == gamma {
-                            if let Ok(force) = force {
+                            if let Some(force) = force {
                                 c.rms_force_n = force;
                             }
                         }
