@@ -208,11 +208,11 @@ pub fn synthesize_loop(
 }
 
 /// Verifies a design synthesized by [`synthesize_loop`] without verification: the test of
-/// γ_opt it left ([`confirm_design`]) and the closed loop ([`verify_design_loop`]). Returns
-/// whether the controller changed.
-pub fn verify_design(s: &mut Synthesized, w: &Weights) -> Result<bool, HinfError> {
+/// γ_opt it left ([`confirm_design`]) and the closed loop ([`verify_design_loop`], with the
+/// closed-loop norm computed if `norm`). Returns whether the controller changed.
+pub fn verify_design(s: &mut Synthesized, w: &Weights, norm: bool) -> Result<bool, HinfError> {
     let confirmed = confirm_design(s, w)?;
-    Ok(verify_design_loop(s, w)? || confirmed)
+    Ok(verify_design_loop(s, w, norm)? || confirmed)
 }
 
 /// The test of γ_opt that [`synthesize_loop`] without verification left
@@ -227,14 +227,15 @@ pub fn confirm_design(s: &mut Synthesized, w: &Weights) -> Result<bool, HinfErro
 }
 
 /// The closed-loop verification of a design synthesized by [`synthesize_loop`] without
-/// verification ([`hinf::verify_closed_loop`], certifying ‖F_l(P, K)‖∞ < γ(1 + 1e-6) by one
-/// level-set test where it can, `hinf::Options::closed_loop_norm = false`: the solution's
-/// `closed_loop_norm` is then NaN); the implemented controller is recomputed if the
+/// verification ([`hinf::verify_closed_loop`]: with `norm` the closed-loop norm computed as
+/// in a verified synthesis, else ‖F_l(P, K)‖∞ < γ(1 + 1e-6) certified by one level-set test
+/// where it can, `hinf::Options::closed_loop_norm = false`, and the solution's
+/// `closed_loop_norm` NaN then); the implemented controller is recomputed if the
 /// verification had to raise γ. Returns whether it did (another controller).
-pub fn verify_design_loop(s: &mut Synthesized, w: &Weights) -> Result<bool, HinfError> {
+pub fn verify_design_loop(s: &mut Synthesized, w: &Weights, norm: bool) -> Result<bool, HinfError> {
     let gamma = s.solution.gamma;
     let opts = Options {
-        closed_loop_norm: false,
+        closed_loop_norm: norm,
         ..Options::default()
     };
     hinf::verify_closed_loop(&s.plant, &mut s.solution, 4, 4, &opts)?;
@@ -676,7 +677,11 @@ impl TuneStart {
 /// repeats). During the search only the RMS force is evaluated (the Wk-free evaluation
 /// system); the full evaluation ([`evaluate`], [`evaluate_with`]) runs on the synthesis
 /// returned, which comes with the steps that led to it. Each synthesis gets a γ hint from
-/// the previous γ_opt/K_w1 ratio. `progress` receives one line per synthesis.
+/// the previous γ_opt/K_w1 ratio and runs without the closed-loop verification and with
+/// its last γ test deferred (`hinf::Options::verify = false`); the one within the tolerance
+/// is verified with its closed-loop norm ([`verify_design`]), and if that changes its
+/// controller, its force is computed again and the search goes on while it is outside the
+/// tolerance. `progress` receives one line per synthesis.
 ///
 /// # Errors
 /// [`HinfError::InvalidArgument`] if K_w1 leaves [1e-3·start, 1e6·start] without reaching
@@ -706,12 +711,20 @@ pub fn tune_synthesis(
     };
     let mut ratio = start.gamma_per_kw1;
     let mut steps: Vec<TuningStep> = vec![];
+    let force = |s: &Synthesized| match &sampled {
+        Some(p) => sampled_rms_force(p, &s.implemented),
+        None => rms_force(s, &eval_sys),
+    };
+    // each step's synthesis without the verification (`hinf::Options::verify`), which runs
+    // on the one within the tolerance
     let mut run = |k: f64, ratio: Option<f64>, steps: &mut Vec<TuningStep>| {
-        let s = synthesize_design(design, kind, w, k, ratio.map(|r| r * k))?;
-        let f = match &sampled {
-            Some(p) => sampled_rms_force(p, &s.implemented)?,
-            None => rms_force(&s, &eval_sys)?,
+        let opts = Options {
+            gamma_hint: ratio.map(|r| r * k),
+            verify: false,
+            ..Options::default()
         };
+        let s = synthesize_loop(design, kind, DESIGN_DELAY, w, k, &opts)?;
+        let f = force(&s)?;
         progress(&format!(
             "  {:<12} {:<10} K_w1 = {:>10.3}  γ_opt = {:>9.3}  RMS force = {:>7.1} N  ({} γ tests)",
             design.key(),
@@ -736,10 +749,22 @@ pub fn tune_synthesis(
     let mut x = start.kw1.ln();
     let mut last_bracket_side = 0i32;
     for _ in 0..30 {
-        let (s, f) = run(x.exp(), ratio, &mut steps)?;
+        let (mut s, mut f) = run(x.exp(), ratio, &mut steps)?;
         ratio = Some(s.solution.gamma_opt / s.kw1);
         if f.abs() <= rel_tol {
-            return Ok((s, steps));
+            // verified; a controller changed by it (the deferred γ test infeasible, or γ
+            // raised) has its force computed again, and the tuning goes on if that is off
+            if verify_design(&mut s, w, true)? {
+                f = (force(&s)? / target).ln();
+                if let Some(last) = steps.last_mut() {
+                    last.gamma_opt = s.solution.gamma_opt;
+                    last.rms_force_n = target * f.exp();
+                    last.gamma_tests = s.solution.iterations.len();
+                }
+            }
+            if f.abs() <= rel_tol {
+                return Ok((s, steps));
+            }
         }
         pts.push((x, f));
         let slope = match pts.as_slice() {

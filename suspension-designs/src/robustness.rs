@@ -210,9 +210,9 @@ pub fn synthesize_checked(
     let verified_with = |mut c: Checked, whole: bool| -> Result<Checked, HinfError> {
         let ws = w.with_sensor_noise_scaled(design, c.noise_scale);
         let changed = if whole {
-            crate::design::verify_design(&mut c.synthesized, &ws)?
+            crate::design::verify_design(&mut c.synthesized, &ws, false)?
         } else {
-            crate::design::verify_design_loop(&mut c.synthesized, &ws)?
+            crate::design::verify_design_loop(&mut c.synthesized, &ws, false)?
         };
         if changed {
             // another controller (γ raised, or the search redone)

@@ -95,7 +95,7 @@ fn deferred_test_gives_the_verified_controller() {
         let mut lazy = synthesize_loop(d, kind, 1, &w, kw1, &lazy_opts).unwrap();
         assert!(full.solution.gamma_opt_tested && !lazy.solution.gamma_opt_tested);
         assert_eq!(full.solution.iterations.len(), 1);
-        assert!(!suspension_designs::design::verify_design(&mut lazy, &w).unwrap());
+        assert!(!suspension_designs::design::verify_design(&mut lazy, &w, false).unwrap());
         let (f, l) = (&full.solution, &lazy.solution);
         assert!(l.gamma_opt_tested);
         assert_eq!(
