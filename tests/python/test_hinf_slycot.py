@@ -104,7 +104,7 @@ def random_plant(seed, shape, discrete=False):
     return A, B, C, D, dt
 
 
-def run_ours(tmp_path, A, B, C, D, dt, ny, nu):
+def run_ours(tmp_path, A, B, C, D, dt, ny, nu, extra=()):
     plant = {"A": A.tolist(), "B": B.tolist(), "C": C.tolist(), "D": D.tolist()}
     if dt is not None:
         plant["dt"] = dt
@@ -112,7 +112,8 @@ def run_ours(tmp_path, A, B, C, D, dt, ny, nu):
     f.write_text(json.dumps(plant))
     out = tmp_path / "out.json"
     r = subprocess.run(
-        [str(binary()), str(f), "--nmeas", str(ny), "--ncon", str(nu), "-o", str(out)],
+        [str(binary()), str(f), "--nmeas", str(ny), "--ncon", str(nu), "-o", str(out),
+         *extra],
         capture_output=True,
         text=True,
     )
@@ -295,3 +296,33 @@ def test_full_car_plant(tmp_path, size):
     gcl, _ = ab13dd_norm(Acl, Bcl, Ccl, Dcl, False)
     print(f"full car closed loop ab13dd={gcl:.10g} ours={res['closed_loop_norm']:.10g}")
     assert abs(gcl - res["closed_loop_norm"]) / gcl < 1e-6
+
+
+def test_random_200_where_the_slycot_bisection_ends_high(tmp_path):
+    """The 200-state random plant of bench/synthesis.py (`random_200`), where the sb10fd
+    bisection of the benchmark ends 2.3e-3 above our gamma_opt: between the two, SB10FD's
+    controllers fail the oracle's check (stable, norm below gamma). The bisection of this
+    file (to 1e-4) either agrees with ours to 1e-3, or ends above it; then our controller at
+    a gamma halfway between the two stabilises the loop with an ab13dd norm below the
+    bisection's gamma_opt, which is therefore not optimal, and ours is the closer one."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_synthesis", REPO / "bench" / "synthesis.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    p = bench.random_plant(200)
+    A, B, C, D = (np.asarray(p[k], dtype=float) for k in "ABCD")
+    g_ours = run_ours(tmp_path, A, B, C, D, None, 2, 2)["gamma_opt"]
+    g_ref = slycot_gamma_opt(A, B, C, D, 2, 2, g_ours, False, rtol=1e-4)
+    print(f"random_200 gamma_opt ours={g_ours:.8g} slycot bisection={g_ref:.8g}")
+    assert g_ref >= g_ours * (1 - 1e-3), (g_ours, g_ref)
+    if g_ref <= g_ours * (1 + 1e-3):
+        return
+    margin = 1 + 0.5 * (g_ref / g_ours - 1)
+    res = run_ours(tmp_path, A, B, C, D, None, 2, 2, extra=("--margin", f"{margin:.12g}"))
+    Acl, Bcl, Ccl, Dcl = closed_loop(A, B, C, D, res["controller"], 2, 2)
+    assert np.max(np.linalg.eigvals(Acl).real) < 0
+    gcl, _ = ab13dd_norm(Acl, Bcl, Ccl, Dcl, False)
+    print(f"   ours at {margin:.6f} gamma_opt: gamma {res['gamma']:.8g}, ab13dd {gcl:.8g}")
+    assert gcl <= res["gamma"] * (1 + 1e-6)
+    assert gcl < g_ref, (gcl, g_ref)
