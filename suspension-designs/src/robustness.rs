@@ -346,11 +346,15 @@ pub fn synthesize_checked(
                 );
                 let (verified_c, force) = match confirmed {
                     // the search redone: its controller, verified
+                    // (whatever the verification of the controller it replaces found)
                     Ok((Some(s), _)) => (
-                        looped.and_then(|mut c| {
-                            c.radii = radii(&s.implemented)?;
-                            c.synthesized = s;
-                            verified(c)
+                        radii(&s.implemented).and_then(|r| {
+                            verified(Checked {
+                                radii: r,
+                                synthesized: s,
+                                noise_scale: scales[i],
+                                rms_force_n: f64::NAN,
+                            })
                         }),
                         None,
                     ),
