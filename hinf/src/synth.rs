@@ -1284,9 +1284,9 @@ pub fn verify_solution(
 /// Makes the test of `gamma_opt` that a synthesis with `verify: false` left
 /// (`gamma_opt_tested` false; see [`Options::verify`]). Feasible: `gamma_opt` and the
 /// controller stand, and `gamma_opt_tested` becomes true. Infeasible (the Parrott bound not
-/// attained within tol/2, or the hint too low): the search of [`synthesize`] is made without the deferral and
-/// without the closed-loop verification, and its solution replaces `sol` (the iterations
-/// appended to `sol`'s). Returns whether the controller was replaced; a solution with
+/// attained within tol/2, or the hint too low): the search of [`synthesize`] is made
+/// without the deferral and without the closed-loop verification, and its solution
+/// replaces `sol` (the iterations appended to `sol`'s). Returns whether the controller was replaced; a solution with
 /// `gamma_opt_tested` true is left as it is. `plant`, `nmeas`, `ncon` and `opts` must be
 /// those of the synthesis (`verify` aside).
 ///

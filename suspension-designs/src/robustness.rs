@@ -155,7 +155,7 @@ impl Checked {
 /// measured (`NOISE_SCALES`); `start = 0` is the plain ascending search. A scale whose
 /// synthesis fails counts as unstable. Each synthesis is hinted with the γ_opt of the
 /// nearest scale below it synthesized in a preceding round (the opening round with
-/// `gamma_hint`). The candidates are synthesized without the closed-loop verification of
+/// `gamma_hint`) and starts from that scale's Cayley parameters (`hinf::Options::cayley`). The candidates are synthesized without the closed-loop verification of
 /// [`hinf::synthesize`] and without the test of γ_opt that ends a search from the Parrott
 /// bound (`hinf::Options::verify`: each candidate's controller is computed straight away at
 /// margin·γ_P(1 + tol/2), which the test confirms when the bound is attained, as on every
@@ -240,9 +240,9 @@ pub fn synthesize_checked(
         // preceding round (γ_opt does not decrease with the noise weight, and it is often the
         // same from one scale to the next: 1614, 1614, 1614, 3092 for SeatPosition at 5 ms;
         // a hint from above is far off then, and its search took 15 tests instead of 2),
-        // else `gamma_hint`; its floor: the largest `gamma_lower` below it (no γ at or below it is feasible
-        // for the smaller scale, so none is for this one), with which a hint from the
-        // scale below ends the search in one test when their γ_opt agree; and the Cayley
+        // else `gamma_hint`; its floor: the largest `gamma_lower` below it (no γ at or below
+        // it is feasible for the smaller scale, so none is for this one), with which a hint
+        // from the scale below ends the search in one test when their γ_opt agree; and the Cayley
         // parameters of the nearest scale below, with which its Riccati equations start with
         // the doubling algorithm rather than the Hamiltonians' eigenvalues
         let starts: Vec<hinf::Options> = round
