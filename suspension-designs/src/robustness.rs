@@ -155,7 +155,8 @@ impl Checked {
 /// measured (`NOISE_SCALES`); `start = 0` is the plain ascending search. A scale whose
 /// synthesis fails counts as unstable. Each synthesis is hinted with the γ_opt of the
 /// nearest scale below it synthesized in a preceding round (the opening round with
-/// `gamma_hint`) and starts from that scale's Cayley parameters (`hinf::Options::cayley`). The candidates are synthesized without the closed-loop verification of
+/// `gamma_hint`) and starts from that scale's Cayley parameters (`hinf::Options::cayley`).
+/// The candidates are synthesized without the closed-loop verification of
 /// [`hinf::synthesize`] and without the test of γ_opt that ends a search from the Parrott
 /// bound (`hinf::Options::verify`: each candidate's controller is computed straight away at
 /// margin·γ_P(1 + tol/2), which the test confirms when the bound is attained, as on every
