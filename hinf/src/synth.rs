@@ -1287,8 +1287,8 @@ pub fn verify_solution(
 /// attained within tol/2, or the hint too low): the search of [`synthesize`] is made
 /// without the deferral and without the closed-loop verification, and its solution
 /// replaces `sol` (the iterations appended to `sol`'s). Returns whether the controller was
-/// replaced; a solution with `gamma_opt_tested` true is left as it is. `plant`, `nmeas`, `ncon` and `opts` must be
-/// those of the synthesis (`verify` aside).
+/// replaced; a solution with `gamma_opt_tested` true is left as it is. `plant`, `nmeas`,
+/// `ncon` and `opts` must be those of the synthesis (`verify` aside).
 ///
 /// # Errors
 /// Those of [`synthesize`] for the search that replaces the solution.
