@@ -1362,11 +1362,13 @@ pub fn verify_closed_loop(
         &mut sol.iterations,
         |g| {
             let mut pr = pr.borrow_mut();
-            let pr = match pr.take() {
-                Some(p) => pr.insert(p),
-                None => pr.insert(prepare(plant, nmeas, ncon, opts)?),
-            };
-            controller_at(pr, g, opts, plant.dt, &cayley)
+            if pr.is_none() {
+                *pr = Some(prepare(plant, nmeas, ncon, opts)?);
+            }
+            match pr.as_ref() {
+                Some(p) => controller_at(p, g, opts, plant.dt, &cayley),
+                None => Err(HinfError::InvalidArgument("plant not prepared".into())),
+            }
         },
     )?;
     sol.controller = k;

@@ -220,6 +220,12 @@ pub fn verify_design(s: &mut Synthesized, w: &Weights, norm: bool) -> Result<boo
 /// to be redone. Returns whether it was (another controller).
 pub fn confirm_design(s: &mut Synthesized, w: &Weights) -> Result<bool, HinfError> {
     let changed = hinf::confirm_gamma_opt(&s.plant, &mut s.solution, 4, 4, &Options::default())?;
+    reimplement_if(s, w, changed)
+}
+
+/// Recomputes the implemented controller of `s` from its solution if `changed`; returns
+/// `changed`.
+fn reimplement_if(s: &mut Synthesized, w: &Weights, changed: bool) -> Result<bool, HinfError> {
     if changed {
         s.implemented = crate::plant::implemented_controller(&s.solution.controller, w, s.design)?;
     }
@@ -240,10 +246,7 @@ pub fn verify_design_loop(s: &mut Synthesized, w: &Weights, norm: bool) -> Resul
     };
     hinf::verify_closed_loop(&s.plant, &mut s.solution, 4, 4, &opts)?;
     let changed = s.solution.gamma != gamma;
-    if changed {
-        s.implemented = crate::plant::implemented_controller(&s.solution.controller, w, s.design)?;
-    }
-    Ok(changed)
+    reimplement_if(s, w, changed)
 }
 
 /// The analytic RMS force [N] of a synthesized design on the evaluation road (the quantity
