@@ -336,3 +336,40 @@ fn bullet_list(items: &[String]) -> String {
         .collect::<Vec<_>>()
         .join("\n")
 }
+
+/// Writes `bytes` to `path` unless the file already holds exactly these bytes; returns whether
+/// it wrote. The model descriptions the platform builds embed are read through
+/// `cargo:rerun-if-changed` (by modification time): rewriting the same bytes would rebuild
+/// the FMU crates of every platform.
+pub fn write_if_changed(path: &std::path::Path, bytes: &[u8]) -> Result<bool, Error> {
+    if std::fs::read(path).ok().as_deref() == Some(bytes) {
+        return Ok(false);
+    }
+    std::fs::write(path, bytes).map_err(|e| Error::io(path, e))?;
+    Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_if_changed;
+
+    #[test]
+    fn write_if_changed_leaves_an_identical_file_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("d.xml");
+        assert!(
+            write_if_changed(&p, b"<a/>").unwrap(),
+            "a new file is written"
+        );
+        let before = std::fs::metadata(&p).unwrap().modified().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        assert!(
+            !write_if_changed(&p, b"<a/>").unwrap(),
+            "the same bytes are not"
+        );
+        assert_eq!(std::fs::metadata(&p).unwrap().modified().unwrap(), before);
+        assert!(write_if_changed(&p, b"<b/>").unwrap(), "other bytes are");
+        assert_eq!(std::fs::read(&p).unwrap(), b"<b/>");
+        assert!(write_if_changed(&dir.path().join("no/such/dir/x"), b"x").is_err());
+    }
+}

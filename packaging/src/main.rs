@@ -30,7 +30,8 @@ check: checks archive entries, the modelDescription.xml, every binary
        (default 2.17; any: not checked).
 describe: dlopens a library of this platform and writes the description its
        fmi2csModelDescription() generates to OUT.xml (what the platform builds
-       of scripts/platforms.sh embed).";
+       of scripts/platforms.sh embed); an OUT.xml that already holds it is
+       not written again (the platform builds would rebuild on its new mtime).";
 
 fn parse_glibc(v: &str) -> Result<Option<(u32, u32)>> {
     if v == "any" {
@@ -151,7 +152,8 @@ fn cmd_describe(args: &[String]) -> Result<ExitCode> {
     let xml = library
         .model_description_xml()
         .with_context(|| format!("{lib}: no model description"))?;
-    std::fs::write(out, xml).with_context(|| format!("cannot write {out}"))?;
+    packaging::write_if_changed(std::path::Path::new(out), xml.as_bytes())
+        .with_context(|| format!("cannot write {out}"))?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -1,9 +1,10 @@
 """Memory checking of the FMUs' shared libraries under valgrind memcheck.
 
 tests/native/fmu_harness.c (compiled here with gcc; libc and libdl only) dlopens the FMU's
-library and resolves the fmi2* functions by name, as an importer does, then runs 1000
-instantiate/setup/enter/exit/10 steps/terminate/free cycles, a representative subset of the
-misuse cases, 200 get/serialize/deserialize/set/free FMU-state cycles, then 101 Model Exchange
+library and resolves the fmi2* functions by name, as an importer does, then runs 1000 (the
+controller: 200, see CYCLES) instantiate/setup/enter/exit/10 steps/terminate/free cycles, a
+representative subset of the misuse cases, 200 get/serialize/deserialize/set/free FMU-state
+cycles, then 101 Model Exchange
 instances (event iteration, Euler steps through fmi2GetDerivatives/fmi2SetContinuousStates)
 and 101 FMI 3.0 cycles (co-simulation with FMU state, and a Model Exchange instance) through
 the fmi3* functions of the same library.
@@ -36,7 +37,14 @@ import harness as H  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SRC = ROOT / "tests" / "native" / "fmu_harness.c"
-CYCLES, STATE_CYCLES = 1000, 200
+# Instantiation cycles per FMU. A leak per instance shows as "definitely lost" bytes at any
+# count, and the dlclose test below checks that what stays is a constant per load; the counts
+# only set how often every path runs. The controller's cycle parses its 0.9 MB
+# resources/controllers.json (about 4 ms natively, 0.16 s under memcheck: 1000 cycles took
+# 166 s of the suite, `pytest tests/python/test_memory.py --durations=0` on the 2-vCPU VM), so
+# it runs 200.
+CYCLES = {"VehiclePassenger": 1000, "HinfController": 200}
+STATE_CYCLES = 200
 
 VALGRIND = ["valgrind", "--tool=memcheck", "--leak-check=full",
             "--errors-for-leak-kinds=definite", "--error-exitcode=99", "--keep-debuginfo=yes"]
@@ -83,7 +91,7 @@ def target(request, plant_fmu, tmp_path_factory):
     import xml.etree.ElementTree as ET
     root = ET.parse(d / "modelDescription.xml").getroot()
     nx = len(root.findall("./ModelStructure/Derivatives/Unknown"))
-    return args, res, nx
+    return args, res, nx, prof.name
 
 
 def summary(text):
@@ -115,8 +123,8 @@ def run(valgrind, exe, args, res, cycles, states, dlclose=False, leak_errors=Tru
 
 
 def test_valgrind_no_errors_no_definite_leaks(valgrind, harness_exe, target):
-    args, res, nx = target
-    r, (errors, definitely, lines) = run(valgrind, harness_exe, args, res, CYCLES, STATE_CYCLES,
+    args, res, nx, name = target
+    r, (errors, definitely, lines) = run(valgrind, harness_exe, args, res, CYCLES[name], STATE_CYCLES,
                                          nx=nx)
     print(lines)
     assert "harness: 0 checks failed" in r.stderr, r.stderr[-4000:]
@@ -126,7 +134,7 @@ def test_valgrind_no_errors_no_definite_leaks(valgrind, harness_exe, target):
 
 
 def test_valgrind_unload_loses_a_constant_not_per_instance(valgrind, harness_exe, target):
-    args, res, nx = target
+    args, res, nx, _ = target
     out = []
     for cycles in (5, 50):
         r, (errors, definitely, lines) = run(valgrind, harness_exe, args, res, cycles, 5,
