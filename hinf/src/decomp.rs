@@ -739,13 +739,12 @@ pub fn eigvals_blocks(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
 /// DLAHQR's deflation is what the defective eigenvalue clusters of loops with a delay chain
 /// need (12 eigenvalues at s = −1 in Jordan blocks of order 3, from the bilinear map of the
 /// delay states of the controller FMU's Occupants synthesis at `loop_delay` 2): there `hqr`
-/// does not converge, and the complex fallback took 195 ms on the order-364 Hamiltonian of
+/// does not converge, and the complex fallback takes 195 ms on the order-364 Hamiltonian of
 /// the synthesis' verification, this kernel 27 ms. On the matrices of order 53–122 of
 /// `cargo run --release -p hinf --example eigen_compare` it takes 12–22 % less time than
-/// `hqr` with the same accuracy (the builds before and after, in turn; 2-vCPU AMD EPYC VM at
-/// 2.25 GHz).
+/// `hqr` with the same accuracy (the two timed alternately; 2-vCPU AMD EPYC VM at 2.25 GHz).
 /// faer's real Schur QR is measured against it in `examples/eigen_compare.rs` (hinf README)
-/// but not used by the crate: faer 0.19 has no iteration cap and was seen to spin for minutes
+/// but not used by the crate: faer 0.19 has no iteration cap and spins for minutes
 /// in its aggressive early deflation on the Hamiltonians of the H∞ norm of designs with a
 /// washout on their measurements, and a routine the FMUs call at initialization must end.
 pub fn eigvals(a: &DMatrix<f64>) -> Result<Vec<C64>, HinfError> {
