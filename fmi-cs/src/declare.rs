@@ -86,7 +86,18 @@
 //! On a field of type [`Rows<P>`]: `path` is a `fn(first_vr: u32) -> Vec<Variable<P>>` giving
 //! rows whose number and names come from the model (outputs of a linear model, its states);
 //! their binding is `Binding::Field(P)`. The derived accessors do not serve them: the model
-//! matches these bindings itself before it hands the others to the struct.
+//! matches these bindings itself before it hands the others to the struct. With `saved`
+//! (`#[variables(rows = path, saved)]`) their values belong to the FMU state: the model
+//! serves them to [`Variables::save`] and [`Variables::load`] through [`ServedRows`] (rows
+//! without it are computed by the model, or saved by it in its own part of the state).
+//!
+//! ## FMU state: `save` and `load`
+//! [`Variables::save`] writes the value of every variable of the table, in value-reference
+//! order, as its [`Value`] (f64, i32, a byte 0/1; no lengths, no names: the layer's state
+//! header carries the GUID, which fixes the table); [`Variables::load`] reads them back
+//! through the checks of the set functions, so a corrupt or foreign state is refused with
+//! the message an `fmi2Set*` of that value gets. A model's `FmuModel::save_state` writes this
+//! block and then only its own internal state.
 //!
 //! Value references are positions in the table, so fields are appended, never reordered, to
 //! keep the references of earlier versions.
@@ -163,8 +174,9 @@
 //! }
 //! ```
 
+use crate::bytes::{ByteReader, ByteWrite};
 use crate::model::ModelError;
-use crate::spec::Variable;
+use crate::spec::{BaseType, EnumType, Kind, ModelSpec, Variable};
 use std::fmt::Display;
 use std::marker::PhantomData;
 
@@ -193,7 +205,201 @@ pub trait Variables: Sized {
     fn get_boolean(&self, b: Self::Binding) -> Result<bool, ModelError>;
     /// Sets a Boolean input or parameter, checking its `check`.
     fn set_boolean(&mut self, b: Self::Binding, value: bool) -> Result<(), ModelError>;
+
+    /// Appends the values of the variables to an FMU state, in the order of `spec`'s table
+    /// (the rows of [`Variables::declare`]): every element of every field as its
+    /// [`Value`], and the rows of a `#[variables(rows = f, saved)]` field as `served` gives
+    /// them; the rows of other [`Rows`] fields are the model's to save (or to compute).
+    fn save<S: ServedRows<Self::Binding> + ?Sized>(
+        &self,
+        served: &S,
+        spec: &ModelSpec<Self::Binding>,
+        out: &mut Vec<u8>,
+    ) -> Result<(), ModelError>;
+
+    /// Reads what [`Variables::save`] wrote, with the checks of the set functions: a
+    /// settable variable (input, parameter) is set through the layer's check ([`Value::check`])
+    /// and the derived setter (`check`, `min`, `max`), a saved row through `served` after the
+    /// layer's check, and an output or calculated variable is stored after its declared `min`,
+    /// `max` and enumeration. A value the set functions would refuse is refused as
+    /// [`ModelError::InvalidState`] with their message (`"FMU state: 'k': k must be > 0, got
+    /// -1"`); `self` is then partly loaded, so load into a fresh value.
+    fn load<S: ServedRows<Self::Binding> + ?Sized>(
+        &mut self,
+        served: &mut S,
+        spec: &ModelSpec<Self::Binding>,
+        r: &mut ByteReader<'_>,
+    ) -> Result<(), ModelError>;
 }
+
+/// The values of rows a model declares and serves itself (`#[variables(rows = f, saved)]`)
+/// that belong to its FMU state, by binding: what the derived [`Variables::save`] reads and
+/// [`Variables::load`] sets (after the layer's [`Value::check`]). A method a model does not
+/// implement refuses; `()` serves no rows.
+pub trait ServedRows<B> {
+    fn get_real(&self, _b: B) -> Result<f64, ModelError> {
+        Err(NOT_SERVED)
+    }
+    fn set_real(&mut self, _b: B, _value: f64) -> Result<(), ModelError> {
+        Err(NOT_SERVED)
+    }
+    fn get_integer(&self, _b: B) -> Result<i32, ModelError> {
+        Err(NOT_SERVED)
+    }
+    fn set_integer(&mut self, _b: B, _value: i32) -> Result<(), ModelError> {
+        Err(NOT_SERVED)
+    }
+    fn get_boolean(&self, _b: B) -> Result<bool, ModelError> {
+        Err(NOT_SERVED)
+    }
+    fn set_boolean(&mut self, _b: B, _value: bool) -> Result<(), ModelError> {
+        Err(NOT_SERVED)
+    }
+}
+
+impl<B> ServedRows<B> for () {}
+
+const NOT_SERVED: ModelError = ModelError::Internal("a saved row the model does not serve");
+
+/// A value of one of the base types the derive declares, as an FMU state holds it
+/// (little-endian: an f64, an i32, a byte 0 or 1), with the check the layer's set function
+/// makes of it before a model sees it.
+pub trait Value: Copy + Sized {
+    /// Appends the value to a serialized state.
+    fn put(self, out: &mut Vec<u8>);
+    /// Reads a value of variable `v` written by [`Value::put`].
+    fn read<B>(r: &mut ByteReader<'_>, v: &Variable<B>) -> Result<Self, ModelError>;
+    /// What `fmi2SetReal`/`fmi2SetInteger`/`fmi2SetBoolean` (and FMI 3.0's) refuse of
+    /// variable `v` before the model sees the value: a real that is not finite, an
+    /// enumeration value that is not one of its type's items (`enum_types`); `Err` holds the
+    /// message.
+    fn check<B>(self, v: &Variable<B>, enum_types: &[EnumType]) -> Result<(), String>;
+}
+
+impl Value for f64 {
+    fn put(self, out: &mut Vec<u8>) {
+        out.put_f64(self);
+    }
+    fn read<B>(r: &mut ByteReader<'_>, _v: &Variable<B>) -> Result<Self, ModelError> {
+        Ok(r.f64()?)
+    }
+    fn check<B>(self, v: &Variable<B>, _enum_types: &[EnumType]) -> Result<(), String> {
+        if self.is_finite() {
+            Ok(())
+        } else {
+            Err(format!("value {self} for '{}' is not finite", v.name))
+        }
+    }
+}
+
+impl Value for i32 {
+    fn put(self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.to_le_bytes());
+    }
+    fn read<B>(r: &mut ByteReader<'_>, _v: &Variable<B>) -> Result<Self, ModelError> {
+        Ok(i32::from_le_bytes(r.u32()?.to_le_bytes()))
+    }
+    fn check<B>(self, v: &Variable<B>, enum_types: &[EnumType]) -> Result<(), String> {
+        let Kind::Enumeration { type_name, .. } = &v.kind else {
+            return Ok(());
+        };
+        let n = enum_types
+            .iter()
+            .find(|e| &e.name == type_name)
+            .map_or(0, |e| e.items.len() as i32);
+        if self < 1 || self > n {
+            return Err(format!(
+                "value {self} for enumeration '{}' is not in 1..={n}",
+                v.name
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Value for bool {
+    fn put(self, out: &mut Vec<u8>) {
+        out.put_u8(u8::from(self));
+    }
+    fn read<B>(r: &mut ByteReader<'_>, v: &Variable<B>) -> Result<Self, ModelError> {
+        match r.u8()? {
+            0 => Ok(false),
+            1 => Ok(true),
+            b => Err(refused(format!(
+                "value {b} for '{}' is not a boolean (0 or 1)",
+                v.name
+            ))),
+        }
+    }
+    fn check<B>(self, _v: &Variable<B>, _enum_types: &[EnumType]) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// A value of an FMU state refused with the message `reason` of a set function.
+pub fn refused(reason: String) -> ModelError {
+    ModelError::InvalidState {
+        reason: format!("FMU state: {reason}"),
+    }
+}
+
+/// A value of variable `v` in an FMU state refused by the model's check `e`, named as the
+/// set functions name it.
+pub fn refused_by<B>(v: &Variable<B>, e: ModelError) -> ModelError {
+    refused(format!("'{}': {e}", v.name))
+}
+
+/// Appends the value of a saved row `v` as `served` gives it (for [`Variables::save`]).
+pub fn save_served<B: Copy, S: ServedRows<B> + ?Sized>(
+    served: &S,
+    v: &Variable<B>,
+    out: &mut Vec<u8>,
+) -> Result<(), ModelError> {
+    match v.kind.base_type() {
+        BaseType::Real => served.get_real(v.binding)?.put(out),
+        BaseType::Integer => served.get_integer(v.binding)?.put(out),
+        BaseType::Boolean => served.get_boolean(v.binding)?.put(out),
+        BaseType::String => return Err(STRING_ROW),
+    }
+    Ok(())
+}
+
+/// Reads the value of a saved row `v` and sets it through `served` after the layer's
+/// [`Value::check`] (for [`Variables::load`]).
+pub fn load_served<B: Copy, S: ServedRows<B> + ?Sized>(
+    served: &mut S,
+    v: &Variable<B>,
+    enum_types: &[EnumType],
+    r: &mut ByteReader<'_>,
+) -> Result<(), ModelError> {
+    fn one<T: Value, B>(
+        r: &mut ByteReader<'_>,
+        v: &Variable<B>,
+        enum_types: &[EnumType],
+    ) -> Result<T, ModelError> {
+        let x = T::read(r, v)?;
+        x.check(v, enum_types).map_err(refused)?;
+        Ok(x)
+    }
+    let set = match v.kind.base_type() {
+        BaseType::Real => {
+            let x = one(r, v, enum_types)?;
+            served.set_real(v.binding, x)
+        }
+        BaseType::Integer => {
+            let x = one(r, v, enum_types)?;
+            served.set_integer(v.binding, x)
+        }
+        BaseType::Boolean => {
+            let x = one(r, v, enum_types)?;
+            served.set_boolean(v.binding, x)
+        }
+        BaseType::String => return Err(STRING_ROW),
+    };
+    set.map_err(|e| refused_by(v, e))
+}
+
+const STRING_ROW: ModelError = ModelError::Internal("a saved row of type String");
 
 /// A field standing for rows the model declares itself (`#[variables(rows = f)]`); it holds
 /// no value.

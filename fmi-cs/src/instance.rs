@@ -11,12 +11,13 @@
 //! those two.
 
 use crate::bytes::{fnv1a, ByteReader, ByteWrite};
+use crate::declare::Value;
 use crate::ffi::fmi2Status;
 use crate::log::Log;
 use crate::model::{
     EventUpdate, Experiment, FmuModel, InstanceContext, ModelError, StepError, StepStatus,
 };
-use crate::spec::{BaseType, Causality, Initial, Variability, Variable};
+use crate::spec::{BaseType, Causality, EnumType, Initial, Variability, Variable};
 use std::ffi::CString;
 
 /// The interface an instance was created for (`fmuType` of `fmi2Instantiate`).
@@ -199,6 +200,13 @@ type Res<T = ()> = Result<T, Failure>;
 
 fn err<T>(msg: impl Into<String>) -> Res<T> {
     Err(Failure::Error(msg.into()))
+}
+
+/// What the set functions refuse of a value before the model sees it (a real that is not
+/// finite, an enumeration value outside its items): [`Value::check`], the check the derived
+/// `load` of an FMU state makes too.
+fn layer_check<B, T: Value>(v: &Variable<B>, x: T, enum_types: &[EnumType]) -> Res {
+    x.check(v, enum_types).map_err(Failure::Error)
 }
 
 /// A model's error about variable `v`, prefixed with its name.
@@ -519,14 +527,14 @@ impl<M: FmuModel + Clone> Instance<M> {
         vrs: &[u32],
         vals: &[T],
         ty: BaseType,
-        check: impl Fn(&Variable<M::Binding>, T) -> Res,
+        check: fn(&Variable<M::Binding>, T, &[EnumType]) -> Res,
         set: fn(&mut M, M::Binding, T) -> Result<(), ModelError>,
     ) -> Res<fmi2Status> {
         self.require(SET_STATES)?;
         for (vr, x) in vrs.iter().zip(vals) {
             let v = self.var(*vr, ty)?;
             self.check_settable(v)?;
-            check(v, *x)?;
+            check(v, *x, &M::spec().enum_types)?;
             set(&mut self.model, v.binding, *x).map_err(|m| named(v, m))?;
         }
         Ok(fmi2Status::fmi2OK)
@@ -537,14 +545,7 @@ impl<M: FmuModel + Clone> Instance<M> {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Res<fmi2Status> {
-        let finite = |v: &Variable<M::Binding>, x: f64| {
-            if x.is_finite() {
-                Ok(())
-            } else {
-                err(format!("value {x} for '{}' is not finite", v.name))
-            }
-        };
-        self.set_values(vrs, vals, BaseType::Real, finite, M::set_real)
+        self.set_values(vrs, vals, BaseType::Real, layer_check, M::set_real)
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Res<fmi2Status> {
@@ -552,23 +553,7 @@ impl<M: FmuModel + Clone> Instance<M> {
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Res<fmi2Status> {
-        let in_enumeration = |v: &Variable<M::Binding>, x: i32| {
-            if let crate::spec::Kind::Enumeration { type_name, .. } = &v.kind {
-                let n = M::spec()
-                    .enum_types
-                    .iter()
-                    .find(|e| &e.name == type_name)
-                    .map_or(0, |e| e.items.len() as i32);
-                if x < 1 || x > n {
-                    return err(format!(
-                        "value {x} for enumeration '{}' is not in 1..={n}",
-                        v.name
-                    ));
-                }
-            }
-            Ok(())
-        };
-        self.set_values(vrs, vals, BaseType::Integer, in_enumeration, M::set_integer)
+        self.set_values(vrs, vals, BaseType::Integer, layer_check, M::set_integer)
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Res<fmi2Status> {
@@ -576,7 +561,7 @@ impl<M: FmuModel + Clone> Instance<M> {
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], vals: &[bool]) -> Res<fmi2Status> {
-        self.set_values(vrs, vals, BaseType::Boolean, |_, _| Ok(()), M::set_boolean)
+        self.set_values(vrs, vals, BaseType::Boolean, layer_check, M::set_boolean)
     }
 
     /// Reads strings; the returned pointers stay valid until the next `get_string` call.
@@ -695,7 +680,7 @@ impl<M: FmuModel + Clone> Instance<M> {
         out.put_f64(self.experiment.stop_time.unwrap_or(f64::NAN));
         out.put_f64(self.experiment.tolerance.unwrap_or(f64::NAN));
         let mut payload = Vec::new();
-        self.model.save_state(&mut payload);
+        self.model.save_state(&mut payload)?;
         out.put_u64(payload.len() as u64);
         out.extend_from_slice(&payload);
         let sum = fnv1a(&out);

@@ -367,9 +367,12 @@ pub trait FmuModel: Sized + Send + 'static {
         })
     }
 
-    /// Appends the complete model state (parameters, inputs, states) to `out`.
-    fn save_state(&self, out: &mut Vec<u8>);
+    /// Appends the complete model state (parameters, inputs, states) to `out`; a model
+    /// declared with `#[derive(FmiVariables)]` writes its variables with
+    /// [`crate::declare::Variables::save`] and adds its own internal state.
+    fn save_state(&self, out: &mut Vec<u8>) -> Result<(), ModelError>;
 
-    /// Restores a state written by [`FmuModel::save_state`] of the same `STATE_VERSION`.
+    /// Restores a state written by [`FmuModel::save_state`] of the same `STATE_VERSION`,
+    /// refusing a value the set functions would refuse ([`crate::declare::Variables::load`]).
     fn load_state(&mut self, input: &mut ByteReader<'_>) -> Result<(), ModelError>;
 }

@@ -118,8 +118,9 @@ impl FmuModel for Lag {
         dx[0] = (self.gain * self.u - self.y) / self.tau;
         Ok(())
     }
-    fn save_state(&self, out: &mut Vec<u8>) {
+    fn save_state(&self, out: &mut Vec<u8>) -> Result<(), ModelError> {
         out.put_f64s(&[self.u, self.y, self.tau, self.gain]);
+        Ok(())
     }
     fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), ModelError> {
         let mut v = [0.0; 4];

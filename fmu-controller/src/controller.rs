@@ -22,7 +22,7 @@ use std::path::Path;
 use std::sync::{Arc, OnceLock};
 use suspension_designs::output::{AS_SYNTHESIZED, RESOURCE_FORMAT, SCHUR};
 use suspension_designs::robustness::{first_noise_scale, synthesize_checked, NOISE_SCALES};
-use suspension_designs::{Design, Weights, DESIGN_DELAY, MAX_DELAY};
+use suspension_designs::{Design, Weights, DESIGN_DELAY};
 // the step kernel (plain slices, AVX2 + FMA dispatched at run time), shared with the plant
 use vehicle_model::kernel::Fused;
 use vehicle_model::PlantParams;
@@ -541,8 +541,9 @@ impl Controller {
 
 impl FmuModel for Controller {
     type Binding = Binding;
-    /// 5: with the Model Exchange clock, sampled inputs and pending force.
-    const STATE_VERSION: u32 = 5;
+    /// 6: the variables as the block `Variables::save` writes (5: with the Model Exchange
+    /// clock, sampled inputs and pending force).
+    const STATE_VERSION: u32 = 6;
 
     fn spec() -> &'static Described<Binding> {
         spec()
@@ -724,14 +725,11 @@ impl FmuModel for Controller {
         })
     }
 
-    fn save_state(&self, out: &mut Vec<u8>) {
-        out.put_u32(self.vars.design as u32);
-        out.put_f64(self.vars.sample_period);
-        out.put_f64(self.vars.force_limit);
-        out.put_u8(self.vars.anti_windup as u8);
-        out.put_u32(self.vars.loop_delay as u32);
-        out.put_f64s(&self.vars.accel);
-        out.put_f64s(&self.vars.force);
+    /// The variables (the generated block: inputs, outputs, parameters), then the running
+    /// controller (its matrices, state, sampled inputs and anti-windup model state), the Model
+    /// Exchange clock, the inputs at the last event and the pending force.
+    fn save_state(&self, out: &mut Vec<u8>) -> Result<(), ModelError> {
+        self.vars.save(&(), spec(), out)?;
         match &self.run {
             None => out.put_u8(0),
             Some(r) => {
@@ -748,9 +746,7 @@ impl FmuModel for Controller {
                     Some(m) => {
                         out.put_u8(1);
                         out.put_u32(m.n_states() as u32);
-                        for v in m.state() {
-                            out.put_f64(v);
-                        }
+                        out.put_f64s(&m.state().collect::<Vec<f64>>());
                     }
                 }
             }
@@ -758,84 +754,77 @@ impl FmuModel for Controller {
         SampleClock::write_optional(self.clock.as_ref(), out);
         out.put_f64s(&self.left_y);
         out.put_f64s(&self.pending);
+        Ok(())
     }
 
     fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), ModelError> {
         let mut c = Controller::with_resources(self.res.clone());
-        c.vars.design = r.u32()? as i32;
+        // the variables through the checks of their set functions
+        c.vars.load(&mut (), spec(), r)?;
         let invalid = |reason: &str| ModelError::InvalidState {
             reason: format!("state: {reason}"),
         };
-        design_of(c.vars.design).ok_or_else(|| invalid("invalid design"))?;
-        c.vars.sample_period = r.f64()?;
-        c.vars.force_limit = r.f64()?;
-        c.vars.anti_windup = match r.u8()? {
-            0 => false,
-            1 => true,
-            _ => return Err(invalid("invalid anti_windup flag")),
-        };
-        c.vars.loop_delay = i32::try_from(r.u32()?)
-            .ok()
-            .filter(|d| (0..=MAX_DELAY as i32).contains(d))
-            .ok_or_else(|| invalid("invalid loop_delay"))?;
-        r.f64s_into(&mut c.vars.accel)?;
-        r.f64s_into(&mut c.vars.force)?;
-        if r.u8()? == 1 {
-            let n = r.u32()? as usize;
-            if n > 10_000 {
-                return Err(invalid("controller order out of range"));
-            }
-            let mut read = |rows: usize, cols: usize| -> Result<DMatrix<f64>, ModelError> {
-                let mut m = DMatrix::zeros(rows, cols);
-                r.f64s_into(m.as_mut_slice())?;
-                Ok(m)
-            };
-            let k = Matrices {
-                a: read(n, n)?,
-                b: read(n, 4)?,
-                c: read(4, n)?,
-                d: read(4, 4)?,
-            };
-            // a state of this instance's own controller: its running coordinates and anti-windup
-            // model are reused (they are computed from the matrices deterministically)
-            let own = self.run.as_ref().filter(|run| {
-                run.k == k
-                    && self.vars.sample_period == c.vars.sample_period
-                    && self.vars.loop_delay == c.vars.loop_delay
-            });
-            let f = c.vars.force;
-            match own {
-                Some(run) => c.run = Some(run.clone()),
-                None => c.start(k),
-            }
-            c.vars.force = f;
-            let own_model = own.and_then(|run| run.aw.clone());
-            if let Some(run) = c.run.as_mut() {
-                r.f64s_into(run.x_mut())?;
-                r.f64s_into(&mut run.y)?;
-            }
-            let aw = match r.u8()? {
-                0 => None,
-                1 => {
-                    let mut m = match own_model {
-                        Some(m) => m,
-                        None => c.plant_model()?,
-                    };
-                    if r.u32()? as usize != m.n_states() {
-                        return Err(invalid("anti-windup model size differs"));
-                    }
-                    let mut s = vec![0.0; m.state_len()];
-                    r.f64s_into(&mut s)?;
-                    if !m.set_state(&s) {
-                        return Err(invalid("anti-windup model state"));
-                    }
-                    Some(m)
+        match r.u8()? {
+            0 => {}
+            1 => {
+                let n = r.u32()? as usize;
+                if n > 10_000 {
+                    return Err(invalid("controller order out of range"));
                 }
-                _ => return Err(invalid("invalid anti-windup marker")),
-            };
-            if let Some(run) = c.run.as_mut() {
-                run.aw = aw;
+                let mut read = |rows: usize, cols: usize| -> Result<DMatrix<f64>, ModelError> {
+                    let mut m = DMatrix::zeros(rows, cols);
+                    r.f64s_into(m.as_mut_slice())?;
+                    Ok(m)
+                };
+                let k = Matrices {
+                    a: read(n, n)?,
+                    b: read(n, 4)?,
+                    c: read(4, n)?,
+                    d: read(4, 4)?,
+                };
+                // a state of this instance's own controller: its running coordinates and
+                // anti-windup model are reused (they are computed from the matrices
+                // deterministically)
+                let own = self.run.as_ref().filter(|run| {
+                    run.k == k
+                        && self.vars.sample_period == c.vars.sample_period
+                        && self.vars.loop_delay == c.vars.loop_delay
+                });
+                let f = c.vars.force;
+                match own {
+                    Some(run) => c.run = Some(run.clone()),
+                    None => c.start(k),
+                }
+                c.vars.force = f;
+                let own_model = own.and_then(|run| run.aw.clone());
+                if let Some(run) = c.run.as_mut() {
+                    r.f64s_into(run.x_mut())?;
+                    r.f64s_into(&mut run.y)?;
+                }
+                let aw = match r.u8()? {
+                    0 => None,
+                    1 => {
+                        let mut m = match own_model {
+                            Some(m) => m,
+                            None => c.plant_model()?,
+                        };
+                        if r.u32()? as usize != m.n_states() {
+                            return Err(invalid("anti-windup model size differs"));
+                        }
+                        let mut s = vec![0.0; m.state_len()];
+                        r.f64s_into(&mut s)?;
+                        if !m.set_state(&s) {
+                            return Err(invalid("anti-windup model state"));
+                        }
+                        Some(m)
+                    }
+                    _ => return Err(invalid("invalid anti-windup marker")),
+                };
+                if let Some(run) = c.run.as_mut() {
+                    run.aw = aw;
+                }
             }
+            _ => return Err(invalid("invalid controller marker")),
         }
         c.clock = SampleClock::read_optional(r)?;
         r.f64s_into(&mut c.left_y)?;
@@ -1103,5 +1092,138 @@ mod tests {
         };
         assert!(dev(&aw) < 1e-9, "model recovery: {}", dev(&aw));
         assert!(dev(&clip) > 1e-2, "plain clipping: {}", dev(&clip));
+    }
+
+    fn saved(c: &Controller) -> Vec<u8> {
+        let mut out = Vec::new();
+        c.save_state(&mut out).unwrap();
+        out
+    }
+
+    /// The offset of a variable's value in the controller's FMU state (the block of
+    /// `Variables::save`: f64, i32 or one byte per variable in value-reference order).
+    fn offset(name: &str) -> usize {
+        spec()
+            .variables
+            .iter()
+            .take_while(|v| v.name != name)
+            .map(|v| match v.kind.base_type() {
+                fmi_cs::spec::BaseType::Real => 8,
+                fmi_cs::spec::BaseType::Integer => 4,
+                _ => 1,
+            })
+            .sum()
+    }
+
+    fn loaded(res: &Arc<Resources>, bytes: &[u8]) -> Result<(Controller, usize), ModelError> {
+        let mut c = Controller::with_resources(res.clone());
+        let mut r = ByteReader::new(bytes);
+        c.load_state(&mut r)?;
+        Ok((c, r.remaining()))
+    }
+
+    /// A saturated controller with anti-windup (open-loop unstable), stepped 30 samples.
+    fn running() -> (Arc<Resources>, Controller) {
+        let res = Arc::new(Resources {
+            sample_period: 1e-3,
+            weights: Weights::default(),
+            designs: vec![(
+                Design::Passenger,
+                Shipped::new(1.0, 1.0, None, matrices(true)),
+            )],
+        });
+        let log = Log::silent();
+        let mut c = Controller::with_resources(res.clone());
+        c.set_real(Binding::ForceLimit, 50.0).unwrap();
+        c.exit_initialization(&log).unwrap();
+        assert!(c.run.as_ref().is_some_and(|r| r.aw.is_some()));
+        for k in 0..30 {
+            c.set_real(Binding::Accel(k % 4), (k as f64 * 0.7).sin())
+                .unwrap();
+            c.do_step(k as f64 * 1e-3, 1e-3, &log).unwrap();
+        }
+        (res, c)
+    }
+
+    #[test]
+    fn fmu_state_round_trip_gives_the_same_bytes_and_steps() {
+        let log = Log::silent();
+        let (res, mut c) = running();
+        let fresh = Controller::with_resources(res.clone());
+        let before = saved(&fresh);
+        assert_eq!(saved(&loaded(&res, &before).unwrap().0), before);
+        let bytes = saved(&c);
+        let (mut d, left) = loaded(&res, &bytes).unwrap();
+        assert_eq!(left, 0);
+        assert_eq!(saved(&d), bytes, "save, load, save");
+        for k in 30..60 {
+            for x in [&mut c, &mut d] {
+                x.set_real(Binding::Accel(1), (k as f64 * 0.3).cos())
+                    .unwrap();
+                x.do_step(k as f64 * 1e-3, 1e-3, &log).unwrap();
+            }
+            assert_eq!(c.vars.force, d.vars.force);
+        }
+        assert!(c.vars.force.iter().any(|f| f.abs() == 50.0), "saturated");
+        assert_eq!(saved(&c), saved(&d));
+    }
+
+    #[test]
+    fn a_state_a_set_function_would_refuse_is_refused_with_its_message() {
+        let (res, c) = running();
+        let bytes = saved(&c);
+        let refused = |name: &str, value: &[u8]| {
+            let mut b = bytes.clone();
+            let at = offset(name);
+            b[at..at + value.len()].copy_from_slice(value);
+            match loaded(&res, &b) {
+                Err(e @ ModelError::InvalidState { .. }) => e.to_string(),
+                other => panic!("{name}: {:?}", other.map(|_| ())),
+            }
+        };
+        assert_eq!(
+            &bytes[offset("force_limit")..offset("force_limit") + 8],
+            &50.0f64.to_le_bytes()
+        );
+        assert_eq!(
+            refused("design", &9i32.to_le_bytes()),
+            "FMU state: value 9 for enumeration 'design' is not in 1..=4"
+        );
+        assert_eq!(
+            refused("sample_period", &0.0f64.to_le_bytes()),
+            "FMU state: 'sample_period': sample_period must be > 0, got 0"
+        );
+        assert_eq!(
+            refused("force_limit", &(-1.0f64).to_le_bytes()),
+            "FMU state: 'force_limit': force_limit must be >= 0 (0 = off), got -1"
+        );
+        assert_eq!(
+            refused("a3", &f64::NAN.to_le_bytes()),
+            "FMU state: value NaN for 'a3' is not finite"
+        );
+        assert_eq!(
+            refused("anti_windup", &[2]),
+            "FMU state: value 2 for 'anti_windup' is not a boolean (0 or 1)"
+        );
+        assert_eq!(
+            refused("loop_delay", &99i32.to_le_bytes()),
+            format!(
+                "FMU state: 'loop_delay': loop_delay must be a number of samples from 0 to \
+                 {}, got 99",
+                suspension_designs::MAX_DELAY
+            )
+        );
+        for n in [0, offset("design"), bytes.len() / 2, bytes.len() - 1] {
+            assert!(
+                matches!(
+                    loaded(&res, &bytes[..n]),
+                    Err(ModelError::InvalidState { .. })
+                ),
+                "{n} bytes"
+            );
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert_eq!(loaded(&res, &longer).map(|l| l.1).ok(), Some(1));
     }
 }

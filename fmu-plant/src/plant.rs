@@ -10,10 +10,10 @@
 //! step), and the stroke and lift-off flags are evaluated at the same events.
 
 use crate::variables::{
-    internal_state, param_mut, sample_period_ok, spec, state_names, stroke_limit_ok, Binding,
-    ParamRow, Variables, METHOD_EXACT, METHOD_RK4, N_STATES, STROKE_LIMIT_NAMES, WHEEL_NAMES,
+    internal_state, param_mut, spec, state_names, Binding, ParamRow, Variables, METHOD_RK4,
+    N_STATES, STROKE_LIMIT_NAMES, WHEEL_NAMES,
 };
-use fmi_cs::declare::Variables as _;
+use fmi_cs::declare::{ServedRows, Variables as _};
 use fmi_cs::{
     ByteReader, ByteWrite, Described, EventUpdate, FmuModel, InstanceContext, Log, ModelError,
     SampleClock, StepError, StepStatus,
@@ -67,24 +67,6 @@ pub fn stroke_state(zs: f64, compression: f64, extension: f64) -> i32 {
 /// (`zt` = road minus wheel, from the static position; MODEL.md, *Limits of the linear model*).
 pub fn lifted_off(zt: f64, static_deflection: f64) -> bool {
     static_deflection + zt < 0.0
-}
-
-/// Checks a stroke limit (restored from an FMU state) as setting it does.
-fn check_stroke_limit(name: &str, v: f64) -> Result<(), ModelError> {
-    stroke_limit_ok(v).map_err(|requirement| ModelError::InvalidValue {
-        name: name.into(),
-        value: v,
-        requirement,
-    })
-}
-
-/// Checks `sensor_sample_period` (restored from an FMU state) as setting it does.
-fn check_sample_period(v: f64) -> Result<(), ModelError> {
-    sample_period_ok(v).map_err(|requirement| ModelError::InvalidValue {
-        name: "sensor_sample_period".into(),
-        value: v,
-        requirement,
-    })
 }
 
 /// One output row `y_j = C_j x + D_j u` as its non-zero entries: the strokes and tyre
@@ -241,6 +223,14 @@ impl Plant {
         self.sim.as_mut().ok_or(NOT_BUILT)
     }
 
+    /// `u` from the inputs `vars.zr` and `vars.force`: u = [zr1..zr4, F1..F4].
+    fn sync_inputs(&mut self) {
+        let inputs = self.vars.zr.iter().chain(self.vars.force.iter());
+        for (u, v) in self.u.iter_mut().zip(inputs) {
+            *u = *v;
+        }
+    }
+
     fn invalidate(&mut self) -> Result<(), ModelError> {
         if self.initialized {
             return Err(ModelError::ChangeAfterInitialization);
@@ -334,9 +324,9 @@ impl Default for Plant {
 
 impl FmuModel for Plant {
     type Binding = Binding;
-    /// 3: with the state start values and the Model Exchange sampling (2: the stroke limits
-    /// and the per-wheel flags).
-    const STATE_VERSION: u32 = 3;
+    /// 4: the variables as the block `Variables::save` writes (3: with the state start values
+    /// and the Model Exchange sampling; 2: the stroke limits and the per-wheel flags).
+    const STATE_VERSION: u32 = 4;
 
     fn spec() -> &'static Described<Binding> {
         spec()
@@ -456,10 +446,6 @@ impl FmuModel for Plant {
     fn exit_initialization(&mut self, log: &Log) -> Result<(), ModelError> {
         let rk4_step = self.vars.rk4_step;
         let method = self.vars.method;
-        for (name, v) in STROKE_LIMIT_NAMES.iter().zip(self.vars.stroke_limit) {
-            check_stroke_limit(name, v)?;
-        }
-        check_sample_period(self.vars.sensor_sample_period)?;
         self.build()?;
         // a start value given to a state that does not exist would be lost silently
         for (k, v) in self.x_start.iter().enumerate() {
@@ -673,142 +659,119 @@ impl FmuModel for Plant {
         })
     }
 
-    fn save_state(&self, out: &mut Vec<u8>) {
-        let mut p = self.params;
-        let mut reals = Vec::new();
-        for v in &spec().variables {
-            if let Binding::Param(ParamRow::Real(which)) = v.binding {
-                reals.push(param_mut(&mut p, which).map_or(f64::NAN, |x| *x));
-            }
-        }
-        out.put_f64s(&reals);
-        for s in &self.params.seats {
-            out.put_u8(s.occupied as u8);
-        }
-        out.put_u32(self.vars.method as u32);
-        out.put_f64(self.vars.rk4_step);
-        out.put_u8(self.initialized as u8);
-        out.put_f64s(self.u.as_slice());
-        out.put_f64s(self.x.as_slice());
-        out.put_f64s(&self.vars.sensor);
-        out.put_f64s(&self.vars.stroke_limit);
-        for (stroke, liftoff) in self.vars.stroke_stop.iter().zip(self.vars.liftoff) {
-            out.put_u8((stroke + 1) as u8);
-            out.put_u8(liftoff as u8);
-        }
+    /// The variables (the generated block: inputs, sensors, the vehicle model's parameters,
+    /// the FMU's own parameters, flags), then whether the plant is initialized, its state
+    /// vector (empty while not built), the start values of the states, the Model Exchange
+    /// clock and the sensors at the last event.
+    fn save_state(&self, out: &mut Vec<u8>) -> Result<(), ModelError> {
+        self.vars.save(&self.params, spec(), out)?;
+        out.put_u8(u8::from(self.initialized));
+        let x: &[f64] = if self.sim.is_some() {
+            self.x.as_slice()
+        } else {
+            &[]
+        };
+        out.put_f64s(x);
         out.put_f64s(&self.x_start);
-        out.put_f64(self.vars.sensor_sample_period);
         SampleClock::write_optional(self.clock.as_ref(), out);
         out.put_f64s(&self.left_sensors);
+        Ok(())
     }
 
     fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), ModelError> {
-        let reals = r.f64s()?;
-        let mut p = PlantParams::default();
-        let bindings: Vec<_> = spec()
-            .variables
-            .iter()
-            .filter_map(|v| {
-                if let Binding::Param(ParamRow::Real(w)) = v.binding {
-                    Some(w)
-                } else {
-                    None
-                }
-            })
-            .collect();
-        if reals.len() != bindings.len() {
-            return Err(ModelError::InvalidState {
-                reason: format!(
-                    "state has {} parameters, expected {}",
-                    reals.len(),
-                    bindings.len()
-                ),
-            });
-        }
-        for (w, v) in bindings.iter().zip(&reals) {
-            *param_mut(&mut p, *w).ok_or(BAD_PARAM)? = *v;
-        }
-        for s in p.seats.iter_mut() {
-            s.occupied = r.u8()? != 0;
-        }
-        let method = r.u32()? as i32;
-        if method != METHOD_EXACT && method != METHOD_RK4 {
-            return Err(ModelError::InvalidState {
-                reason: format!("state has an invalid method {method}"),
-            });
-        }
-        let rk4_step = r.f64()?;
-        let initialized = r.u8()? != 0;
-        let mut fresh = Plant {
-            params: p,
-            ..Plant::new()
+        let invalid = |reason: String| ModelError::InvalidState {
+            reason: format!("FMU state: {reason}"),
         };
-        fresh.vars.method = method;
-        fresh.vars.rk4_step = rk4_step;
-        r.f64s_into(fresh.u.as_mut_slice())?;
-        fresh
-            .vars
-            .zr
-            .copy_from_slice(&fresh.u.as_slice()[..INPUT_F[0]]);
-        fresh
-            .vars
-            .force
-            .copy_from_slice(&fresh.u.as_slice()[INPUT_F[0]..]);
+        let mut fresh = Plant::new();
+        // the variables through the checks of their set functions
+        let mut vars = Variables::start();
+        vars.load(&mut fresh.params, spec(), r)?;
+        let initialized = match r.u8()? {
+            0 => false,
+            1 => true,
+            b => return Err(invalid(format!("invalid initialized flag {b}"))),
+        };
         let x = r.f64s()?;
-        let mut sensors = [0.0; 4];
-        r.f64s_into(&mut sensors)?;
-        r.f64s_into(&mut fresh.vars.stroke_limit)?;
-        for (name, v) in STROKE_LIMIT_NAMES.iter().zip(fresh.vars.stroke_limit) {
-            check_stroke_limit(name, v)?;
-        }
-        let (mut stroke_stop, mut liftoff) = ([0i32; 4], [false; 4]);
-        for (s, l) in stroke_stop.iter_mut().zip(liftoff.iter_mut()) {
-            let (stroke, lifted) = (r.u8()?, r.u8()?);
-            if stroke > 2 || lifted > 1 {
-                return Err(ModelError::InvalidState {
-                    reason: format!("state has invalid wheel flags {stroke}, {lifted}"),
-                });
-            }
-            (*s, *l) = (i32::from(stroke) - 1, lifted == 1);
-        }
         let x_start = r.f64s()?;
-        if x_start.len() != N_STATES || x_start.iter().any(|v| !v.is_finite()) {
-            return Err(ModelError::InvalidState {
-                reason: format!(
-                    "state has {} finite state start values, expected {N_STATES}",
-                    x_start.len()
-                ),
-            });
+        if x_start.len() != N_STATES {
+            return Err(invalid(format!(
+                "{} state start values, expected {N_STATES}",
+                x_start.len()
+            )));
+        }
+        for (v, name) in x_start.iter().zip(state_names()) {
+            if !v.is_finite() {
+                return Err(invalid(format!(
+                    "value {v} for 'state.{name}' is not finite"
+                )));
+            }
         }
         fresh.x_start = x_start;
-        fresh.vars.sensor_sample_period = r.f64()?;
-        check_sample_period(fresh.vars.sensor_sample_period)?;
         let clock = SampleClock::read_optional(r)?;
         let mut left_sensors = [0.0; 4];
         r.f64s_into(&mut left_sensors)?;
+        fresh.vars = vars.clone();
+        fresh.sync_inputs();
         if initialized || !x.is_empty() {
             fresh.build()?;
             if fresh.x.len() != x.len() {
-                return Err(ModelError::InvalidState {
-                    reason: format!(
-                        "state has {} plant states, the parameters give {}",
-                        x.len(),
-                        fresh.x.len()
-                    ),
-                });
+                return Err(invalid(format!(
+                    "{} plant states, the parameters give {}",
+                    x.len(),
+                    fresh.x.len()
+                )));
             }
             fresh.x.as_mut_slice().copy_from_slice(&x);
         }
         if initialized {
             fresh.exit_initialization(&Log::silent())?;
         }
-        fresh.vars.sensor = sensors;
-        fresh.vars.stroke_stop = stroke_stop;
-        fresh.vars.liftoff = liftoff;
+        // the outputs as they were saved (initialization recomputes the sensors)
+        fresh.vars = vars;
         fresh.clock = clock;
         fresh.left_sensors = left_sensors;
         *self = fresh;
         Ok(())
+    }
+}
+
+/// The parameters of the vehicle model are the plant's rows `Binding::Param`, saved in the
+/// FMU state by the derived [`Variables::save`] and set by [`Variables::load`] after the
+/// layer's checks.
+impl ServedRows<Binding> for PlantParams {
+    fn get_real(&self, b: Binding) -> Result<f64, ModelError> {
+        let Binding::Param(ParamRow::Real(p)) = b else {
+            return Err(BAD_PARAM);
+        };
+        let mut copy = *self;
+        param_mut(&mut copy, p).map(|x| *x).ok_or(BAD_PARAM)
+    }
+
+    fn set_real(&mut self, b: Binding, v: f64) -> Result<(), ModelError> {
+        let Binding::Param(ParamRow::Real(p)) = b else {
+            return Err(BAD_PARAM);
+        };
+        *param_mut(self, p).ok_or(BAD_PARAM)? = v;
+        Ok(())
+    }
+
+    fn get_boolean(&self, b: Binding) -> Result<bool, ModelError> {
+        match b {
+            Binding::Param(ParamRow::Occupied(k)) => {
+                self.seats.get(k).map(|s| s.occupied).ok_or(BAD_PARAM)
+            }
+            _ => Err(BAD_PARAM),
+        }
+    }
+
+    fn set_boolean(&mut self, b: Binding, v: bool) -> Result<(), ModelError> {
+        match b {
+            Binding::Param(ParamRow::Occupied(k)) => {
+                self.seats.get_mut(k).ok_or(BAD_PARAM)?.occupied = v;
+                Ok(())
+            }
+            _ => Err(BAD_PARAM),
+        }
     }
 }
 
@@ -818,6 +781,7 @@ const _: () = assert!(INPUT_F[0] == N_INPUTS / 2);
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::variables::stroke_limit_ok;
 
     fn binding(name: &str) -> Binding {
         let vr = spec().vr(name).unwrap();
@@ -873,25 +837,16 @@ mod tests {
         assert!(lifted_off(-0.0206, 0.0205));
         assert!(!lifted_off(-0.0205, 0.0205), "zero load is contact");
         assert!(!lifted_off(0.01, 0.0205));
-        assert!(check_stroke_limit(STROKE_LIMIT_NAMES[0], 0.0).is_ok());
+        assert!(stroke_limit_ok(0.0).is_ok());
         for v in [-1e-9, f64::NAN, f64::INFINITY] {
-            let e = check_stroke_limit(STROKE_LIMIT_NAMES[1], v).unwrap_err();
-            assert!(e
-                .to_string()
-                .starts_with("stroke_limit_extension must be finite and >= 0 m"));
+            let e = stroke_limit_ok(v).unwrap_err();
+            assert!(e.starts_with("must be finite and >= 0 m"));
         }
     }
 
     #[test]
-    fn limits_are_checked_at_initialization_and_flags_set_once_per_excursion() {
+    fn flags_are_set_once_per_excursion() {
         let log = Log::silent();
-        let mut p = Plant::new();
-        // a value that bypassed set_real (as a restored state could carry) fails at exit
-        p.vars.stroke_limit[0] = -0.1;
-        assert!(matches!(
-            p.exit_initialization(&log),
-            Err(ModelError::InvalidValue { value, .. }) if value == -0.1
-        ));
         let mut p = Plant::new();
         p.exit_initialization(&log).unwrap();
         assert_eq!(
@@ -926,5 +881,142 @@ mod tests {
         }
         assert_eq!(p.get_boolean(binding("wheel2.liftoff")), Ok(false));
         assert_eq!(p.get_integer(binding("wheel2.stroke_stop")), Ok(0));
+    }
+
+    /// The plant's FMU state: its bytes and, for crafting one, the offset of a variable's
+    /// value in it (the block of `Variables::save`: f64, i32 or one byte per variable in
+    /// value-reference order, the computed rows, states and derivatives taking none).
+    fn saved(p: &Plant) -> Vec<u8> {
+        let mut out = Vec::new();
+        p.save_state(&mut out).unwrap();
+        out
+    }
+
+    fn offset(name: &str) -> usize {
+        spec()
+            .variables
+            .iter()
+            .take_while(|v| v.name != name)
+            .map(|v| match (v.binding, v.kind.base_type()) {
+                (Binding::Output(_) | Binding::State(_) | Binding::Derivative(_), _) => 0,
+                (_, fmi_cs::spec::BaseType::Real) => 8,
+                (_, fmi_cs::spec::BaseType::Integer) => 4,
+                _ => 1,
+            })
+            .sum()
+    }
+
+    fn loaded(bytes: &[u8]) -> Result<(Plant, usize), ModelError> {
+        let mut p = Plant::new();
+        let mut r = ByteReader::new(bytes);
+        p.load_state(&mut r)?;
+        Ok((p, r.remaining()))
+    }
+
+    /// A plant run with rk4, a second passenger, a heavier body and a road input, stepped
+    /// into a stroke stop.
+    fn running() -> Plant {
+        let log = Log::silent();
+        let mut p = Plant::new();
+        p.set_integer(binding("method"), METHOD_RK4).unwrap();
+        p.set_boolean(binding("seat2.occupied"), true).unwrap();
+        p.set_real(binding("Mb"), 1500.0).unwrap();
+        p.set_real(binding("stroke_limit_extension"), 0.01).unwrap();
+        p.exit_initialization(&log).unwrap();
+        for k in 0..50 {
+            p.set_real(binding("zr1"), 0.02 * (k as f64 * 0.3).sin())
+                .unwrap();
+            p.set_real(binding("F2"), 400.0).unwrap();
+            p.do_step(k as f64 * 1e-3, 1e-3, &log).unwrap();
+        }
+        p
+    }
+
+    #[test]
+    fn fmu_state_round_trip_gives_the_same_bytes_and_steps() {
+        let log = Log::silent();
+        let mut built = Plant::new();
+        built.set_real(binding("state.zcg"), 0.001).unwrap();
+        built.get_real(binding("a1")).unwrap();
+        for mut p in [Plant::new(), built, running()] {
+            let bytes = saved(&p);
+            let (mut q, left) = loaded(&bytes).unwrap();
+            assert_eq!(left, 0);
+            assert_eq!(saved(&q), bytes, "save, load, save");
+            if !p.initialized {
+                continue;
+            }
+            for k in 50..80 {
+                for x in [&mut p, &mut q] {
+                    x.set_real(binding("zr3"), -0.01).unwrap();
+                    x.do_step(k as f64 * 1e-3, 1e-3, &log).unwrap();
+                }
+                assert_eq!(p.x.as_slice(), q.x.as_slice());
+                assert_eq!(p.vars.sensor, q.vars.sensor);
+            }
+            assert_eq!(saved(&q), saved(&p));
+        }
+    }
+
+    #[test]
+    fn a_state_a_set_function_would_refuse_is_refused_with_its_message() {
+        let bytes = saved(&running());
+        let refused = |name: &str, value: &[u8]| {
+            let mut b = bytes.clone();
+            let at = offset(name);
+            b[at..at + value.len()].copy_from_slice(value);
+            match loaded(&b) {
+                Err(e @ ModelError::InvalidState { .. }) => e.to_string(),
+                other => panic!("{name}: {other:?}"),
+            }
+        };
+        assert_eq!(
+            &bytes[offset("Mb")..offset("Mb") + 8],
+            &1500.0f64.to_le_bytes()
+        );
+        assert_eq!(
+            refused("method", &7i32.to_le_bytes()),
+            "FMU state: value 7 for enumeration 'method' is not in 1..=2"
+        );
+        assert_eq!(
+            refused("rk4_step", &2.0f64.to_le_bytes()),
+            "FMU state: 'rk4_step': rk4_step must lie in [1e-9, 1] s, got 2"
+        );
+        assert_eq!(
+            refused("seat1.px", &f64::NAN.to_le_bytes()),
+            "FMU state: value NaN for 'seat1.px' is not finite"
+        );
+        assert_eq!(
+            refused("stroke_limit_compression", &(-0.1f64).to_le_bytes()),
+            "FMU state: 'stroke_limit_compression': stroke_limit_compression must be finite \
+             and >= 0 m (0 disables the check), got -0.1"
+        );
+        assert_eq!(
+            refused("sensor_sample_period", &f64::INFINITY.to_le_bytes()),
+            "FMU state: value inf for 'sensor_sample_period' is not finite"
+        );
+        assert_eq!(
+            refused("wheel2.stroke_stop", &2i32.to_le_bytes()),
+            "FMU state: 'wheel2.stroke_stop': wheel2.stroke_stop must lie in [-1, 1], got 2"
+        );
+        assert_eq!(
+            refused("seat3.occupied", &[2]),
+            "FMU state: value 2 for 'seat3.occupied' is not a boolean (0 or 1)"
+        );
+    }
+
+    #[test]
+    fn truncated_and_extended_states() {
+        let bytes = saved(&running());
+        for n in [0, 9, offset("method"), bytes.len() / 2, bytes.len() - 1] {
+            assert!(
+                matches!(loaded(&bytes[..n]), Err(ModelError::InvalidState { .. })),
+                "{n} bytes"
+            );
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        // the layer refuses what the model leaves unread ("trailing bytes")
+        assert_eq!(loaded(&longer).unwrap().1, 1);
     }
 }

@@ -49,8 +49,9 @@ pub struct Variables {
         depends_on = []
     )]
     pub sensor: [f64; 4],
-    /// The vehicle's, the seats' and the passengers' parameters.
-    #[variables(rows = parameter_rows)]
+    /// The vehicle's, the seats' and the passengers' parameters (kept by the plant in its
+    /// `PlantParams`, which serves them to the FMU state).
+    #[variables(rows = parameter_rows, saved)]
     pub param: Rows<ParamRow>,
     /// Integration over a communication step: exact (zero-order-hold discretization,
     /// default) or rk4
