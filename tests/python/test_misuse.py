@@ -13,9 +13,11 @@ Also here: 8 instances on 8 Python threads against the same runs done serially.
 The table of cases is in tests/misuse/README.md.
 """
 import ctypes as C
+import itertools
 import math
 import pathlib
 import random
+import struct
 import subprocess
 import sys
 import threading
@@ -997,8 +999,8 @@ def nan_parameter(c):
 
 @case("non-finite", only="VehiclePassenger")
 def nan_seat_position(c):
-    # A non-finite real never reaches the model: fmi2SetReal rejects it (the same check as
-    # exitInitializationMode's, which sees it through a crafted FMU state, see fmu-state).
+    # A non-finite real never reaches the model: fmi2SetReal rejects it (and the same check
+    # refuses it in a crafted FMU state, see fmu-state).
     i = _in_init(c)
     call(i, i.set_real, ["seat1.px"], [NAN], names=("fmi2SetReal", "'seat1.px'", "not finite"))
     return i
@@ -1186,38 +1188,62 @@ def truncated_payload_with_valid_checksum(c):
     return i
 
 
-@case("fmu-state", only="VehiclePassenger")
-def payload_with_invalid_method(c):
-    _, buf = _valid_buffer(c)
+def _payload_offset(c, name):
+    """Where the value of variable `name` starts in the model payload of a state: the block
+    the derived `Variables::save` writes first (an f64, i32 or one byte per variable, in
+    value-reference order), in which the plant's computed outputs (its continuous Real
+    outputs), its states and their derivatives (locals) take no bytes."""
+    size = {"Real": 8, "Integer": 4, "Enumeration": 4, "Boolean": 1}
+    plant = c.md.model_identifier == "VehiclePassenger"
+
+    def saved(v):
+        computed = plant and (v.causality == "local" or (
+            v.causality == "output" and v.type == "Real" and v.variability == "continuous"))
+        return 0 if computed else size[v.type]
+
+    ordered = sorted(c.md.variables.values(), key=lambda v: v.vr)
+    return sum(saved(v) for v in itertools.takewhile(lambda v: v.name != name, ordered))
+
+
+def _patched_state(c, buf, name, value: bytes):
     h = fmi2.parse_state(buf)
     p = bytearray(h.payload)
-    n_reals = int.from_bytes(p[:8], "little")
-    off = 8 + 8 * n_reals + 4  # reals, 4 occupied flags, then the u32 method
-    p[off:off + 4] = (7).to_bytes(4, "little")
-    return _rejects(c, _crafted(c, payload=bytes(p)), "invalid method 7")
+    off = _payload_offset(c, name)
+    p[off:off + len(value)] = value
+    h.payload = bytes(p)
+    return fmi2.build_state(h)
+
+
+@case("fmu-state")
+def payload_with_invalid_enumeration(c):
+    # the check of fmi2SetInteger, with its message
+    _, buf = _valid_buffer(c)
+    name = c.md.names("parameter", "Enumeration")[0]
+    n = c.md.enum_items[c.md.variables[name].declared_type]
+    return _rejects(c, _patched_state(c, buf, name, (n + 1).to_bytes(4, "little")),
+                    f"value {n + 1} for enumeration '{name}' is not in 1..={n}")
+
+
+@case("fmu-state")
+def payload_with_a_parameter_out_of_range(c):
+    # the derived setter's check, named as fmi2SetReal names it
+    _, buf = _valid_buffer(c)
+    name, needle = (("rk4_step", "must lie in [1e-9, 1]") if c.prof is PLANT
+                    else ("sample_period", "must be > 0"))
+    return _rejects(c, _patched_state(c, buf, name, struct.pack("<d", -1.0)),
+                    f"'{name}'", needle, "got -1")
 
 
 @case("fmu-state", only="VehiclePassenger")
-def crafted_nan_seat_position_rejected_at_exit(c):
-    # A state saved when instantiated, with seat1.px = NaN written into it: SetFMUstate takes it
-    # (the plant is not built yet), exitInitializationMode must reject it by name.
+def crafted_nan_seat_position_refused(c):
+    # A state saved when instantiated, with seat1.px = NaN written into it: refused with the
+    # message of fmi2SetReal, before exitInitializationMode could see it.
     i = c.new()
     st, s = i.get_state()
     st, buf = i.serialize(s)
     i.free_state(s)
-    h = fmi2.parse_state(buf)
-    reals = [v for v in c.md.names("parameter", "Real") if v != "rk4_step"]
-    k = reals.index("seat1.px")
-    p = bytearray(h.payload)
-    p[8 + 8 * k:16 + 8 * k] = (b"\x00\x00\x00\x00\x00\x00\xf8\x7f")  # NaN
-    h.payload = bytes(p)
-    st, s = i.deserialize(fmi2.build_state(h))
-    assert st == OK, i.log_text()
-    call(i, i.set_state, s, expect=OK)
-    assert i.free_state(s)[0] == OK
-    assert i.setup() == OK and i.enter() == OK
-    call(i, i.exit, names=("fmi2ExitInitializationMode", "seat1.px", "must be finite"))
-    return i
+    return _rejects(c, _patched_state(c, buf, "seat1.px", struct.pack("<d", NAN)),
+                    "value NaN for 'seat1.px' is not finite")
 
 
 @case("fmu-state")
