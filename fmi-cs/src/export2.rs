@@ -2,7 +2,8 @@
 //! type, each function a thin `extern "C"` wrapper around [`crate::abi`].
 
 /// Exports the complete FMI 2.0 C API (the co-simulation and the Model Exchange functions) for
-/// the model type `$m`; a model without [`Capabilities::model_exchange`](crate::Capabilities::model_exchange) refuses to be
+/// the model type `$m`; a model without
+/// [`Capabilities::model_exchange`](crate::Capabilities::model_exchange) refuses to be
 /// instantiated as `fmi2ModelExchange`.
 ///
 /// Invoke it exactly once, in the `cdylib` crate of the FMU. With

@@ -5,8 +5,8 @@
 /// Exchange when the model has it, and the scheduled-execution and clock functions as errors)
 /// for the model type `$m`, plus the non-standard `fmi3csModelDescription()` that returns the
 /// generated FMI 3.0 modelDescription.xml. Invoke it once, in the `cdylib` crate of the FMU,
-/// beside [`export_fmi2!`](crate::export_fmi2): one binary serves both standards (every symbol of FMI 3.0 has the
-/// prefix `fmi3`).
+/// beside [`export_fmi2!`](crate::export_fmi2): one binary serves both standards (every
+/// symbol of FMI 3.0 has the prefix `fmi3`).
 #[macro_export]
 macro_rules! export_fmi3 {
     ($m:ty) => {

@@ -27,7 +27,8 @@
 //! - [`model`]: the trait a model implements and its error type [`ModelError`];
 //! - [`spec`]: the variable table (plain data);
 //! - [`declare`]: the table declared as the fields of a struct, `#[derive(FmiVariables)]`
-//!   (the rows, the binding enum, start values and checked typed get/set), and
+//!   (the rows, the binding enum, start values, checked typed get/set and the variables'
+//!   FMU-state save/load through the same checks), and
 //!   `#[derive(Parameters)]` for a model's own parameter structs;
 //! - [`describe`], [`describe3`]: modelDescription.xml generation (FMI 2.0, 3.0) from the
 //!   variable table ([`Described`]: the table with its generated XML, what
@@ -40,10 +41,13 @@
 //! ## Serialized FMU state format (version 2)
 //! `"FMI2CSst"`, u32 format version, model identifier, GUID, u32 model state version,
 //! u8 machine state, u8 interface (0 Model Exchange, 1 co-simulation: a state restores only
-//! into an instance of its interface), f64 time, start, stop (NaN: none), tolerance (NaN: none), u64 payload
-//! length, the model's payload, u64 FNV-1a checksum of everything before it; integers
-//! little-endian, strings as u64 length + UTF-8. A buffer of another FMU, another GUID (model
-//! version) or another format version, and any truncated or altered buffer, is rejected.
+//! into an instance of its interface), f64 time, start, stop (NaN: none), tolerance (NaN:
+//! none), u64 payload length, the model's payload (for a model declared with
+//! `#[derive(FmiVariables)]`: the block of [`declare::Variables::save`], then the model's own
+//! state), u64 FNV-1a checksum of everything before it; integers little-endian, strings as
+//! u64 length + UTF-8. A buffer of another FMU, another GUID (model version) or another format
+//! version, any truncated or altered buffer, and a payload holding a value the set functions
+//! would refuse, is rejected.
 
 // the derive's generated code names `::fmi_cs`, also inside this crate's own tests
 extern crate self as fmi_cs;

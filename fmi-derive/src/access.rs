@@ -93,7 +93,7 @@ fn invalid(f: &Field, index: &Tokens) -> Tokens {
     }
 }
 
-/// The `check` function run on `value` (element index in scope as [`Field::index`]).
+/// The `check` function run on `value` (element index in scope as `Field::index`).
 pub fn check(f: &Field) -> Option<Tokens> {
     let c = f.attr.check.as_ref()?;
     let fail = invalid(f, &f.index());

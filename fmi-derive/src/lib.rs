@@ -6,18 +6,18 @@
 //! From one struct the derive generates
 //! - the *binding* enum: one variant per field (`SamplePeriod`; `Accel(usize)` for an array
 //!   field, the element index; `Output(P)` for a field of rows the model makes itself)
-//!   ([`binding`]),
+//!   (module `binding`),
 //! - `declare()`: the rows of the variable table in field order (value reference = position),
 //!   which `fmi_cs` turns into the FMI 2.0 and 3.0 model descriptions, and `start()`: the
-//!   struct with every field at its declared start value ([`rows`]),
+//!   struct with every field at its declared start value (module `rows`),
 //! - typed `get_*`/`set_*` by binding, with the declared `min`/`max` and `check` functions
-//!   enforced on every set, and outputs refused ([`access`]),
+//!   enforced on every set, and outputs refused (module `access`),
 //! - `save`/`load`: the variables' values in an FMU state, loaded through the same checks
-//!   ([`state`]).
+//!   (module `state`).
 //!
-//! [`parse`] reads the struct and its attributes; [`parameters`] is `#[derive(Parameters)]`.
-//! The generated code uses only `::fmi_cs` paths and plain Rust: a model declared this way
-//! stays free of FFI.
+//! Module `parse` reads the struct and its attributes; module `parameters` is
+//! `#[derive(Parameters)]`. The generated code uses only `::fmi_cs` paths and plain Rust: a
+//! model declared this way stays free of FFI.
 
 use proc_macro::TokenStream;
 use proc_macro2::TokenStream as Tokens;
