@@ -1,8 +1,9 @@
 //! # fmu-plant: `VehiclePassenger.fmu`
 //!
 //! The vehicle–passenger plant of Suzuki & Takahashi (7-DOF full vehicle, 6-DOF seated
-//! passengers) as an FMI 2.0 co-simulation FMU. The physics and its state-space matrices are
-//! the library [`model`] (crate `vehicle-model`, re-exported here); this crate adds the
+//! passengers) as an FMU for FMI 2.0 and 3.0, co-simulation and Model Exchange. The physics
+//! and its state-space matrices are the library [`model`] (crate `vehicle-model`,
+//! re-exported here); this crate adds the
 //! variable table ([`variables`]) and the FMU behaviour ([`plant`]), and exports the C API
 //! through the shared layer `fmi-cs`.
 //!

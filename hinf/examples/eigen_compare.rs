@@ -9,9 +9,9 @@
 //! * `vm`       — [`vehicle_model::eigenvalues`] (nalgebra balancing + faer);
 //! * `faer`     — `faer::Mat::eigenvalues` alone (faer 0.19, no balancing).
 //!
-//! The README's table was measured with this example at the commit that introduced it, when
-//! the crate still had the EISPACK `hqr` port, ρ by repeated squaring and α via the matrix
-//! exponential, which it compared as well.
+//! The eigenvalue table of hinf's README is measured with this example (the command is
+//! beside the table); the README says which of its columns are routines the crate rejected
+//! and no longer has.
 //!
 //! Matrices: `known_N` — `A = T⁻¹ J T` formed exactly in integer arithmetic (J real block
 //! diagonal with 1×1 and 2×2 blocks `[a b; −b a]`, T = (I+U)(I+L) unimodular with unit
