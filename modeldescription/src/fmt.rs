@@ -25,6 +25,24 @@ pub fn format_f64(v: f64) -> String {
     }
 }
 
+/// Formats an `f32` like [`format_f64`]: the shortest text that parses back to the same `f32`
+/// (`xs:float`).
+pub fn format_f32(v: f32) -> String {
+    if v.is_nan() {
+        "NaN".to_string()
+    } else if v == f32::INFINITY {
+        "INF".to_string()
+    } else if v == f32::NEG_INFINITY {
+        "-INF".to_string()
+    } else {
+        let s = format!("{v:?}");
+        match s.strip_suffix(".0") {
+            Some(stripped) => stripped.to_string(),
+            None => s,
+        }
+    }
+}
+
 /// Parses an `xs:double` lexical value.
 pub fn parse_f64(s: &str) -> Result<f64, String> {
     let t = s.trim();
@@ -51,6 +69,32 @@ pub mod opt_f64 {
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
         let s = String::deserialize(d)?;
         parse_f64(&s).map(Some).map_err(serde::de::Error::custom)
+    }
+}
+
+/// `Option<f32>` as an `xs:float` attribute.
+pub mod opt_f32 {
+    use super::*;
+
+    pub fn serialize<S: Serializer>(v: &Option<f32>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(x) => s.serialize_str(&format_f32(*x)),
+            None => s.serialize_none(),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f32>, D::Error> {
+        let s = String::deserialize(d)?;
+        let t = s.trim();
+        match t {
+            "INF" | "+INF" => Ok(Some(f32::INFINITY)),
+            "-INF" => Ok(Some(f32::NEG_INFINITY)),
+            "NaN" => Ok(Some(f32::NAN)),
+            _ => t
+                .parse::<f32>()
+                .map(Some)
+                .map_err(|e| serde::de::Error::custom(format!("invalid xs:float {s:?}: {e}"))),
+        }
     }
 }
 

@@ -6,7 +6,8 @@
 //! renames). The XML is generated with [`FmiModelDescription::to_xml`] and
 //! parsed with [`FmiModelDescription::from_xml`]; [`FmiModelDescription::validate`]
 //! checks the rules of the standard that the schema alone cannot express, and
-//! [`guid_from_content`] derives a deterministic GUID.
+//! [`guid_from_content`] derives a deterministic GUID. The FMI 3.0 description has its own
+//! types, serialisation and rules in [`fmi3`].
 //!
 //! ```
 //! use modeldescription::*;
@@ -34,6 +35,7 @@
 
 use serde::{Deserialize, Serialize};
 
+pub mod fmi3;
 pub mod fmt;
 mod guid;
 mod validate;
