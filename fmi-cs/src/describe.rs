@@ -68,7 +68,7 @@ impl<B> Described<B> {
     pub fn xml3_c(&self) -> Result<&CStr, String> {
         let r = self.generated3.get_or_init(|| {
             let (_, guid) = self.xml_and_guid()?;
-            let xml = crate::describe3::generate_xml3(&self.spec, guid);
+            let xml = crate::describe3::generate_xml3(&self.spec, guid)?;
             CString::new(xml).map_err(|_| "the XML contains a NUL byte".to_string())
         });
         match r {

@@ -1,81 +1,35 @@
 //! Generation of the FMI 3.0 modelDescription.xml from the same [`ModelSpec`] as the FMI 2.0
 //! one (FMI 3.0.1 chapter 2.4, schema `fmi3ModelDescription.xsd`).
 //!
-//! The mapping from the table:
+//! The XML is built as a [`modeldescription::fmi3::FmiModelDescription`] value from the
+//! variable table, validated against the FMI 3.0 rules and serialized. The mapping from the
+//! table:
 //! - value references are the table's (the `vr`-th variable), and FMI 3.0 addresses
 //!   variables, dependencies and the `derivative` attribute by value reference;
 //! - Real → `Float64`, Integer → `Int32`, Enumeration → `Enumeration` (accessed with
 //!   `fmi3GetInt64`/`fmi3SetInt64`), Boolean → `Boolean`, String → `String`;
 //! - the independent variable FMI 3.0 requires is `time`, with the value reference after the
-//!   last variable of the table ([`time_vr`]);
+//!   last variable of the table ([`time_vr`]) and unit `s` if the table declares that unit;
 //! - `instantiationToken` is the FMI 2.0 GUID, so one model version has one identity in both
 //!   standards;
 //! - the ModelStructure lists the table's outputs (`Output`), state derivatives
 //!   (`ContinuousStateDerivative`) and initial unknowns (`InitialUnknown`) as FMI 2.0 does.
 
-use crate::spec::{Causality, Initial, Kind, ModelSpec, Variable, LOG_CATEGORIES};
-use modeldescription::fmt::format_f64;
-use std::fmt::Write;
+use crate::spec::{Causality, Initial, Kind, ModelSpec, Variability, Variable, LOG_CATEGORIES};
+use modeldescription::fmi3 as md3;
 
 /// The value reference of the independent variable `time`.
 pub fn time_vr<B>(spec: &ModelSpec<B>) -> u32 {
     spec.variables.len() as u32
 }
 
-/// XML attribute text with `&`, `<`, `>`, `"` and control characters escaped.
-fn esc(s: &str) -> String {
-    let mut o = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => o.push_str("&amp;"),
-            '<' => o.push_str("&lt;"),
-            '>' => o.push_str("&gt;"),
-            '"' => o.push_str("&quot;"),
-            '\n' => o.push_str("&#10;"),
-            c if (c as u32) < 0x20 => {
-                let _ = write!(o, "&#{};", c as u32);
-            }
-            c => o.push(c),
-        }
-    }
-    o
-}
-
-fn bool_text(b: bool) -> &'static str {
-    if b {
-        "true"
-    } else {
-        "false"
-    }
-}
-
-/// One `<Float64 .../>`, `<Int32 .../>`, … element.
-fn variable<B>(out: &mut String, vr: u32, v: &Variable<B>) {
-    let element = match v.kind {
-        Kind::Real { .. } => "Float64",
-        Kind::Integer { .. } => "Int32",
-        Kind::Boolean { .. } => "Boolean",
-        Kind::Enumeration { .. } => "Enumeration",
-        Kind::String { .. } => "String",
-    };
-    let _ = write!(
-        out,
-        "    <{element} name=\"{}\" valueReference=\"{vr}\"",
-        esc(&v.name)
-    );
-    if !v.description.is_empty() {
-        let _ = write!(out, " description=\"{}\"", esc(&v.description));
-    }
-    let _ = write!(
-        out,
-        " causality=\"{}\" variability=\"{}\"",
-        v.causality.as_str(),
-        v.variability.as_str()
-    );
-    if let Some(i) = v.initial {
-        let _ = write!(out, " initial=\"{}\"", i.as_str());
-    }
-    let mut string_start = None;
+/// The `<Float64>`, `<Int32>`, … element of the variable `v` with value reference `vr`.
+fn variable<B>(vr: u32, v: &Variable<B>) -> md3::Variable {
+    let name = v.name.clone();
+    let description = (!v.description.is_empty()).then(|| v.description.clone());
+    let causality = md3::Causality::from(v.causality);
+    let variability = Some(v.variability);
+    let initial = v.initial;
     match &v.kind {
         Kind::Real {
             unit,
@@ -83,196 +37,249 @@ fn variable<B>(out: &mut String, vr: u32, v: &Variable<B>) {
             min,
             max,
             nominal,
-        } => {
-            if let Some(u) = unit {
-                let _ = write!(out, " unit=\"{}\"", esc(u));
-            }
-            for (name, x) in [
-                ("min", min),
-                ("max", max),
-                ("nominal", nominal),
-                ("start", start),
-            ] {
-                if let Some(x) = x {
-                    let _ = write!(out, " {name}=\"{}\"", format_f64(*x));
-                }
-            }
-            if let Some(s) = v.derivative_of {
-                let _ = write!(out, " derivative=\"{s}\"");
-            }
-        }
-        Kind::Integer { start, min, max } => {
-            for (name, x) in [("min", min), ("max", max), ("start", start)] {
-                if let Some(x) = x {
-                    let _ = write!(out, " {name}=\"{x}\"");
-                }
-            }
-        }
-        Kind::Boolean { start } => {
-            if let Some(b) = start {
-                let _ = write!(out, " start=\"{}\"", bool_text(*b));
-            }
-        }
+        } => md3::Variable::Float64(md3::Float64Variable {
+            name,
+            value_reference: vr,
+            description,
+            causality,
+            variability,
+            initial,
+            unit: unit.clone(),
+            min: *min,
+            max: *max,
+            nominal: *nominal,
+            start: *start,
+            derivative: v.derivative_of,
+            ..Default::default()
+        }),
+        Kind::Integer { start, min, max } => md3::Variable::Int32(md3::Int32Variable {
+            name,
+            value_reference: vr,
+            description,
+            causality,
+            variability,
+            initial,
+            min: *min,
+            max: *max,
+            start: *start,
+            ..Default::default()
+        }),
+        Kind::Boolean { start } => md3::Variable::Boolean(md3::BooleanVariable {
+            name,
+            value_reference: vr,
+            description,
+            causality,
+            variability,
+            initial,
+            start: *start,
+            ..Default::default()
+        }),
         Kind::Enumeration { type_name, start } => {
-            let _ = write!(out, " declaredType=\"{}\"", esc(type_name));
-            if let Some(x) = start {
-                let _ = write!(out, " start=\"{x}\"");
-            }
+            md3::Variable::Enumeration(md3::EnumerationVariable {
+                name,
+                value_reference: vr,
+                description,
+                causality,
+                variability,
+                initial,
+                declared_type: type_name.clone(),
+                start: start.map(i64::from),
+                ..Default::default()
+            })
         }
-        Kind::String { start } => string_start = start.as_ref(),
-    }
-    match string_start {
-        Some(s) => {
-            let _ = writeln!(out, ">\n      <Start value=\"{}\"/>\n    </String>", esc(s));
-        }
-        None => {
-            let _ = writeln!(out, "/>");
-        }
+        Kind::String { start } => md3::Variable::String(md3::StringVariable {
+            name,
+            value_reference: vr,
+            description,
+            causality,
+            variability,
+            initial,
+            start: start
+                .iter()
+                .map(|s| md3::StringStart { value: s.clone() })
+                .collect(),
+            ..Default::default()
+        }),
     }
 }
 
-/// The `dependencies` attribute (value references; omitted = depends on every known).
-fn dependencies(deps: &Option<Vec<u32>>) -> String {
-    match deps {
-        None => String::new(),
-        Some(d) => {
-            let list: Vec<String> = d.iter().map(|vr| vr.to_string()).collect();
-            format!(" dependencies=\"{}\"", list.join(" "))
-        }
-    }
-}
-
-/// The FMI 3.0 modelDescription.xml of `spec`, with `token` as its `instantiationToken`.
-pub fn generate_xml3<B>(spec: &ModelSpec<B>, token: &str) -> String {
+/// The FMI 3.0 model description of `spec`, with `token` as its `instantiationToken`.
+pub fn model_description3<B>(spec: &ModelSpec<B>, token: &str) -> md3::FmiModelDescription {
     let caps = spec.capabilities;
-    let mut x = String::new();
-    let _ = writeln!(x, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>");
-    let _ = writeln!(
-        x,
-        "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"{}\" instantiationToken=\"{}\" description=\"{}\" author=\"{}\" version=\"{}\" license=\"MIT OR Apache-2.0\" generationTool=\"fmi-cs {}\" variableNamingConvention=\"structured\">",
-        esc(&spec.model_name),
-        esc(token),
-        esc(&spec.description),
-        esc(&spec.author),
-        esc(&spec.version),
-        env!("CARGO_PKG_VERSION")
-    );
-    let common = format!(
-        "modelIdentifier=\"{}\" needsExecutionTool=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canGetAndSetFMUState=\"{}\" canSerializeFMUState=\"{}\" providesDirectionalDerivatives=\"{}\" providesAdjointDerivatives=\"{}\"",
-        esc(&spec.model_identifier),
-        bool_text(caps.can_get_and_set_fmu_state),
-        bool_text(caps.can_serialize_fmu_state),
-        bool_text(caps.provides_directional_derivative),
-        bool_text(caps.provides_directional_derivative),
-    );
-    if caps.model_exchange {
-        let _ = writeln!(
-            x,
-            "  <ModelExchange {common} needsCompletedIntegratorStep=\"false\"/>"
-        );
-    }
-    let _ = writeln!(
-        x,
-        "  <CoSimulation {common} canHandleVariableCommunicationStepSize=\"{}\" maxOutputDerivativeOrder=\"0\" hasEventMode=\"false\"/>",
-        bool_text(caps.can_handle_variable_communication_step_size)
-    );
-    if !spec.units.is_empty() {
-        let _ = writeln!(x, "  <UnitDefinitions>");
-        const BASE: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
-        for u in &spec.units {
-            let mut base = String::new();
-            for (name, e) in BASE.iter().zip(u.exponents) {
-                if e != 0 {
-                    let _ = write!(base, " {name}=\"{e}\"");
-                }
+    let mut variables: Vec<md3::Variable> = spec
+        .variables
+        .iter()
+        .enumerate()
+        .map(|(i, v)| variable(i as u32, v))
+        .collect();
+    variables.push(md3::Variable::Float64(md3::Float64Variable {
+        name: "time".into(),
+        value_reference: time_vr(spec),
+        description: Some("Simulation time".into()),
+        causality: md3::Causality::Independent,
+        variability: Some(Variability::Continuous),
+        unit: spec
+            .units
+            .iter()
+            .any(|u| u.name == "s")
+            .then(|| "s".to_string()),
+        ..Default::default()
+    }));
+    let unknown = |vr: u32, v: &Variable<B>| md3::Unknown {
+        value_reference: vr,
+        dependencies: v.dependencies.clone(),
+        dependencies_kind: None,
+    };
+    let outputs = spec
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, v)| unknown(i as u32, v))
+        .collect();
+    let continuous_state_derivatives = spec
+        .derivatives()
+        .iter()
+        .filter_map(|&vr| spec.variable(vr).map(|v| unknown(vr, v)))
+        .collect();
+    // outputs with initial approx|calculated, calculated parameters and the state derivatives
+    // (calculated); dependencies omitted = may depend on every known
+    let initial_unknowns = spec
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| {
+            (v.causality == Causality::Output
+                && matches!(v.initial, Some(Initial::Approx) | Some(Initial::Calculated)))
+                || v.causality == Causality::CalculatedParameter
+                || v.derivative_of.is_some()
+        })
+        .map(|(i, _)| md3::Unknown {
+            value_reference: i as u32,
+            ..Default::default()
+        })
+        .collect();
+    let units: Vec<md3::Unit> = spec
+        .units
+        .iter()
+        .map(|u| {
+            let e = u.exponents;
+            let nz = |x: i32| (x != 0).then_some(x);
+            md3::Unit {
+                name: u.name.clone(),
+                base_unit: Some(md3::BaseUnit {
+                    kg: nz(e[0]),
+                    m: nz(e[1]),
+                    s: nz(e[2]),
+                    A: nz(e[3]),
+                    K: nz(e[4]),
+                    mol: nz(e[5]),
+                    cd: nz(e[6]),
+                    rad: nz(e[7]),
+                    ..Default::default()
+                }),
+                display_units: Vec::new(),
             }
-            let _ = writeln!(
-                x,
-                "    <Unit name=\"{}\">\n      <BaseUnit{base}/>\n    </Unit>",
-                esc(&u.name)
-            );
-        }
-        let _ = writeln!(x, "  </UnitDefinitions>");
+        })
+        .collect();
+    let types: Vec<md3::TypeDefinition> = spec
+        .enum_types
+        .iter()
+        .map(|t| {
+            md3::TypeDefinition::EnumerationType(md3::EnumerationType {
+                name: t.name.clone(),
+                items: t
+                    .items
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (n, d))| md3::Item {
+                        name: n.clone(),
+                        value: i as i64 + 1,
+                        description: Some(d.clone()),
+                    })
+                    .collect(),
+                ..Default::default()
+            })
+        })
+        .collect();
+    md3::FmiModelDescription {
+        fmi_version: "3.0".into(),
+        model_name: spec.model_name.clone(),
+        instantiation_token: token.to_string(),
+        description: Some(spec.description.clone()),
+        author: Some(spec.author.clone()),
+        version: Some(spec.version.clone()),
+        copyright: None,
+        license: Some("MIT OR Apache-2.0".into()),
+        generation_tool: Some(format!("fmi-cs {}", env!("CARGO_PKG_VERSION"))),
+        generation_date_and_time: None,
+        variable_naming_convention: Some(md3::VariableNamingConvention::Structured),
+        model_exchange: caps.model_exchange.then(|| md3::ModelExchange {
+            model_identifier: spec.model_identifier.clone(),
+            needs_execution_tool: Some(false),
+            can_be_instantiated_only_once_per_process: Some(false),
+            can_get_and_set_fmu_state: Some(caps.can_get_and_set_fmu_state),
+            can_serialize_fmu_state: Some(caps.can_serialize_fmu_state),
+            provides_directional_derivatives: Some(caps.provides_directional_derivative),
+            provides_adjoint_derivatives: Some(caps.provides_directional_derivative),
+            needs_completed_integrator_step: Some(false),
+            ..Default::default()
+        }),
+        co_simulation: Some(md3::CoSimulation {
+            model_identifier: spec.model_identifier.clone(),
+            needs_execution_tool: Some(false),
+            can_be_instantiated_only_once_per_process: Some(false),
+            can_get_and_set_fmu_state: Some(caps.can_get_and_set_fmu_state),
+            can_serialize_fmu_state: Some(caps.can_serialize_fmu_state),
+            provides_directional_derivatives: Some(caps.provides_directional_derivative),
+            provides_adjoint_derivatives: Some(caps.provides_directional_derivative),
+            can_handle_variable_communication_step_size: Some(
+                caps.can_handle_variable_communication_step_size,
+            ),
+            max_output_derivative_order: Some(0),
+            has_event_mode: Some(false),
+            ..Default::default()
+        }),
+        scheduled_execution: None,
+        unit_definitions: (!units.is_empty()).then_some(md3::UnitDefinitions { units }),
+        type_definitions: (!types.is_empty()).then_some(md3::TypeDefinitions { types }),
+        log_categories: Some(md3::LogCategories {
+            categories: LOG_CATEGORIES
+                .iter()
+                .map(|(n, d)| md3::Category {
+                    name: n.to_string(),
+                    // the status names of the FMI 3.0 API (fmi3Error, ...)
+                    description: Some(d.replace("fmi2", "fmi3")),
+                })
+                .collect(),
+        }),
+        default_experiment: spec.default_experiment.map(|e| md3::DefaultExperiment {
+            start_time: Some(e.start_time),
+            stop_time: Some(e.stop_time),
+            tolerance: e.tolerance,
+            step_size: Some(e.step_size),
+        }),
+        model_variables: md3::ModelVariables { variables },
+        model_structure: md3::ModelStructure {
+            outputs,
+            continuous_state_derivatives,
+            initial_unknowns,
+            ..Default::default()
+        },
     }
-    if !spec.enum_types.is_empty() {
-        let _ = writeln!(x, "  <TypeDefinitions>");
-        for t in &spec.enum_types {
-            let _ = writeln!(x, "    <EnumerationType name=\"{}\">", esc(&t.name));
-            for (i, (n, d)) in t.items.iter().enumerate() {
-                let _ = writeln!(
-                    x,
-                    "      <Item name=\"{}\" value=\"{}\" description=\"{}\"/>",
-                    esc(n),
-                    i + 1,
-                    esc(d)
-                );
-            }
-            let _ = writeln!(x, "    </EnumerationType>");
-        }
-        let _ = writeln!(x, "  </TypeDefinitions>");
+}
+
+/// The validated FMI 3.0 modelDescription.xml of `spec`, with `token` as its
+/// `instantiationToken`.
+pub fn generate_xml3<B>(spec: &ModelSpec<B>, token: &str) -> Result<String, String> {
+    let d = model_description3(spec, token);
+    let problems = d.validate();
+    if !problems.is_empty() {
+        return Err(format!(
+            "the generated FMI 3.0 model description is invalid: {}",
+            problems.join("; ")
+        ));
     }
-    let _ = writeln!(x, "  <LogCategories>");
-    for (n, d) in LOG_CATEGORIES {
-        let _ = writeln!(
-            x,
-            "    <Category name=\"{}\" description=\"{}\"/>",
-            esc(n),
-            // the status names of the FMI 3.0 API (fmi3Error, ...)
-            esc(&d.replace("fmi2", "fmi3"))
-        );
-    }
-    let _ = writeln!(x, "  </LogCategories>");
-    if let Some(e) = spec.default_experiment {
-        let _ = write!(
-            x,
-            "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\"",
-            format_f64(e.start_time),
-            format_f64(e.stop_time)
-        );
-        if let Some(t) = e.tolerance {
-            let _ = write!(x, " tolerance=\"{}\"", format_f64(t));
-        }
-        let _ = writeln!(x, " stepSize=\"{}\"/>", format_f64(e.step_size));
-    }
-    let _ = writeln!(x, "  <ModelVariables>");
-    for (i, v) in spec.variables.iter().enumerate() {
-        variable(&mut x, i as u32, v);
-    }
-    let _ = writeln!(
-        x,
-        "    <Float64 name=\"time\" valueReference=\"{}\" description=\"Simulation time\" causality=\"independent\" variability=\"continuous\" unit=\"s\"/>",
-        time_vr(spec)
-    );
-    let _ = writeln!(x, "  </ModelVariables>");
-    let _ = writeln!(x, "  <ModelStructure>");
-    for (i, v) in spec.variables.iter().enumerate() {
-        if v.causality == Causality::Output {
-            let _ = writeln!(
-                x,
-                "    <Output valueReference=\"{i}\"{}/>",
-                dependencies(&v.dependencies)
-            );
-        }
-    }
-    for vr in spec.derivatives() {
-        if let Some(v) = spec.variable(*vr) {
-            let _ = writeln!(
-                x,
-                "    <ContinuousStateDerivative valueReference=\"{vr}\"{}/>",
-                dependencies(&v.dependencies)
-            );
-        }
-    }
-    for (i, v) in spec.variables.iter().enumerate() {
-        let calculated = matches!(v.initial, Some(Initial::Approx) | Some(Initial::Calculated));
-        if (v.causality == Causality::Output && calculated)
-            || v.causality == Causality::CalculatedParameter
-            || v.derivative_of.is_some()
-        {
-            let _ = writeln!(x, "    <InitialUnknown valueReference=\"{i}\"/>");
-        }
-    }
-    let _ = writeln!(x, "  </ModelStructure>");
-    let _ = writeln!(x, "</fmiModelDescription>");
-    x
+    d.to_xml()
+        .map_err(|e| format!("cannot serialize the FMI 3.0 model description: {e}"))
 }
