@@ -283,3 +283,92 @@ pub fn generate_xml3<B>(spec: &ModelSpec<B>, token: &str) -> Result<String, Stri
     d.to_xml()
         .map_err(|e| format!("cannot serialize the FMI 3.0 model description: {e}"))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::{Capabilities, EnumType, UnitDef};
+
+    /// A table with every kind of variable, a state and its derivative, and no unit `s`.
+    fn spec() -> ModelSpec<()> {
+        let mut flag = Variable::real_parameter("gain", "", 2.0, "gain", ());
+        flag.kind = Kind::Boolean { start: Some(true) };
+        let mut label = Variable::real_parameter("label", "", 0.0, "a <label>", ());
+        label.kind = Kind::String {
+            start: Some("a & b".into()),
+        };
+        let mut mode = Variable::real_parameter("mode", "", 0.0, "", ());
+        mode.kind = Kind::Enumeration {
+            type_name: "Mode".into(),
+            start: Some(2),
+        };
+        ModelSpec::new(
+            "demo",
+            "Demo",
+            "a demo",
+            "1.0",
+            Capabilities {
+                model_exchange: true,
+                can_handle_variable_communication_step_size: true,
+                can_get_and_set_fmu_state: false,
+                can_serialize_fmu_state: false,
+                provides_directional_derivative: false,
+            },
+            None,
+            vec![UnitDef::new("m", [0, 1, 0, 0, 0, 0, 0, 0])],
+            vec![EnumType {
+                name: "Mode".into(),
+                items: vec![("off".into(), "".into()), ("on".into(), "running".into())],
+            }],
+            vec![
+                Variable::real_input("u", "m", 0.0, "input", ()),
+                Variable::real_state("x", "m", 1e-3, "state", ()),
+                Variable::real_derivative("der(x)", "", "derivative", 1, vec![0, 1], ()),
+                Variable::real_output("y", "m", "output", vec![1], ()),
+                flag,
+                label,
+                mode,
+            ],
+        )
+    }
+
+    #[test]
+    fn the_description_validates_and_parses_back() {
+        let s = spec();
+        let xml = match generate_xml3(&s, "{token}") {
+            Ok(x) => x,
+            Err(e) => panic!("{e}"),
+        };
+        let md = md3::FmiModelDescription::from_xml(&xml).unwrap();
+        assert_eq!(md, model_description3(&s, "{token}"));
+        assert_eq!(md.instantiation_token, "{token}");
+        // value references are the table's, time comes last; without a unit s it has none
+        let time = md.variable(time_vr(&s)).unwrap();
+        assert_eq!(time.name(), "time");
+        assert_eq!(time.unit(), None);
+        assert_eq!(md.variable(2).unwrap().derivative(), Some(1));
+        let ms = &md.model_structure;
+        assert_eq!(ms.outputs.len(), 1);
+        assert_eq!(ms.outputs[0].dependencies, Some(vec![1]));
+        assert_eq!(ms.continuous_state_derivatives[0].value_reference, 2);
+        let initial: Vec<u32> = ms
+            .initial_unknowns
+            .iter()
+            .map(|u| u.value_reference)
+            .collect();
+        assert_eq!(initial, vec![2, 3]);
+        assert!(xml.contains("\n    <String name=\"label\" valueReference=\"5\" description=\"a &lt;label&gt;\" causality=\"parameter\" variability=\"fixed\" initial=\"exact\">\n      <Start value=\"a &amp; b\"/>\n    </String>\n"), "{xml}");
+        assert!(xml.contains("<Item name=\"on\" value=\"2\" description=\"running\"/>"));
+    }
+
+    #[test]
+    fn an_invalid_table_is_refused_with_the_rules_it_breaks() {
+        let mut s = spec();
+        // an input without its start value
+        if let Kind::Real { start, .. } = &mut s.variables[0].kind {
+            *start = None;
+        }
+        let e = generate_xml3(&s, "{token}").unwrap_err();
+        assert!(e.contains("variable \"u\" has no start value"), "{e}");
+    }
+}
