@@ -6,7 +6,7 @@ use std::process::Command;
 
 use crate::archive::{read_resources, FmuContents};
 use crate::binary::check_binary;
-use crate::check::{check_guid, check_library, check_model_description};
+use crate::check::{check_guid, check_library, check_model_description, check_model_description3};
 use crate::html::render_documentation;
 use crate::library::FmuLibrary;
 use crate::{binary_entry_for, Error, FmuCrate, Platform, FMU_CRATES};
@@ -253,9 +253,11 @@ pub fn package_library(
     })
 }
 
-/// The FMI 3.0 description the library generates, after the checks that need no XML schema
-/// (`fmpy validate` checks it against the schema in the test suite): the FMI 3.0 symbols are
-/// exported, it is FMI 3.0, and its instantiationToken is the FMI 2.0 GUID of `md`.
+/// The FMI 3.0 description the library generates, after the checks of
+/// [`check_model_description3`]: the FMI 3.0 symbols are exported, the text parses as an FMI
+/// 3.0 description and validates, its instantiationToken is the FMI 2.0 GUID of `md` and its
+/// variables are `md`'s (same names, value references and causalities) plus `time`. The schema
+/// itself is checked by `fmpy validate` in the test suite.
 fn fmi3_description(
     lib: &FmuLibrary,
     md: &modeldescription::FmiModelDescription,
@@ -274,22 +276,8 @@ fn fmi3_description(
     let xml = lib
         .model_description_xml3()
         .map_err(|e| vec![e.to_string()])?;
-    let mut problems = Vec::new();
-    if !xml.contains("fmiVersion=\"3.0\"") {
-        problems.push("the FMI 3.0 description has no fmiVersion=\"3.0\"".to_string());
-    }
-    let token = format!("instantiationToken=\"{}\"", md.guid);
-    if !xml.contains(&token) {
-        problems.push(format!(
-            "the FMI 3.0 description's instantiationToken is not the FMI 2.0 GUID {}",
-            md.guid
-        ));
-    }
-    if problems.is_empty() {
-        Ok(xml)
-    } else {
-        Err(problems)
-    }
+    check_model_description3(&xml, md)?;
+    Ok(xml)
 }
 
 /// The whole `packaging build`. `log` receives progress lines and notices.

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::Path;
 
-use modeldescription::{guid_from_content, Causality, FmiModelDescription};
+use modeldescription::{fmi3, guid_from_content, Causality, FmiModelDescription};
 
 use crate::archive::{check_entry_name, read_zip_entries};
 use crate::binary::check_binary;
@@ -36,6 +36,85 @@ pub fn check_model_description(xml: &str) -> Result<FmiModelDescription, Vec<Str
     let mut problems = md.validate();
     if md.co_simulation.is_none() {
         problems.push("the description has no CoSimulation element".into());
+    }
+    if problems.is_empty() {
+        Ok(md)
+    } else {
+        Err(problems)
+    }
+}
+
+/// Parses and validates an FMI 3.0 modelDescription.xml text ([`modeldescription::fmi3`])
+/// generated from the same variable table as the FMI 2.0 description `md2`. `Err` carries the
+/// list of problems: a parse error, the `validate()` findings, and what does not match `md2`:
+/// fmiVersion not `3.0`, no CoSimulation, an `instantiationToken` that is not `md2`'s GUID,
+/// another `modelIdentifier`, a variable of `md2` missing or with another value reference or
+/// causality, or a variable besides those and the independent variable.
+pub fn check_model_description3(
+    xml: &str,
+    md2: &FmiModelDescription,
+) -> Result<fmi3::FmiModelDescription, Vec<String>> {
+    let md = fmi3::FmiModelDescription::from_xml(xml).map_err(|e| vec![e.to_string()])?;
+    let mut problems = md.validate();
+    if md.fmi_version != "3.0" {
+        problems.push(format!(
+            "the FMI 3.0 description has fmiVersion \"{}\", not \"3.0\"",
+            md.fmi_version
+        ));
+    }
+    if md.instantiation_token != md2.guid {
+        problems.push(format!(
+            "the FMI 3.0 description's instantiationToken \"{}\" is not the FMI 2.0 GUID {}",
+            md.instantiation_token, md2.guid
+        ));
+    }
+    match (md.model_identifier(), md2.model_identifier()) {
+        (None, _) => problems.push("the FMI 3.0 description has no CoSimulation element".into()),
+        (Some(a), Some(b)) if a != b => problems.push(format!(
+            "the FMI 3.0 modelIdentifier \"{a}\" is not the FMI 2.0 one \"{b}\""
+        )),
+        _ => {}
+    }
+    for v2 in &md2.model_variables.variables {
+        match md.variable_by_name(&v2.name) {
+            None => problems.push(format!(
+                "the FMI 2.0 variable \"{}\" is missing from the FMI 3.0 description",
+                v2.name
+            )),
+            Some(v3) => {
+                if v3.value_reference() != v2.value_reference {
+                    problems.push(format!(
+                        "the variable \"{}\" has value reference {} in the FMI 3.0 description \
+                         but {} in the FMI 2.0 one",
+                        v2.name,
+                        v3.value_reference(),
+                        v2.value_reference
+                    ));
+                }
+                if v3.causality() != fmi3::Causality::from(v2.causality) {
+                    problems.push(format!(
+                        "the variable \"{}\" has causality \"{}\" in the FMI 3.0 description \
+                         but \"{}\" in the FMI 2.0 one",
+                        v2.name,
+                        v3.causality().as_str(),
+                        v2.causality.as_str()
+                    ));
+                }
+            }
+        }
+    }
+    for v3 in &md.model_variables.variables {
+        let in_md2 = md2
+            .model_variables
+            .variables
+            .iter()
+            .any(|v2| v2.name == v3.name());
+        if !in_md2 && v3.causality() != fmi3::Causality::Independent {
+            problems.push(format!(
+                "the FMI 3.0 variable \"{}\" is not in the FMI 2.0 description",
+                v3.name()
+            ));
+        }
     }
     if problems.is_empty() {
         Ok(md)
@@ -449,6 +528,95 @@ pub(crate) mod tests {
     fn fixture_is_valid() {
         assert_eq!(check_model_description(&fixture_xml()).err(), None);
         assert_eq!(check_guid(&fixture_md()), None);
+    }
+
+    /// The FMI 3.0 description of the fixture's table (value reference of `n` made 3, unique
+    /// over all variables as FMI 3.0 requires) and the FMI 2.0 description it belongs to.
+    fn fixture3() -> (String, FmiModelDescription) {
+        let mut md2 = fixture_md();
+        md2.model_variables.variables[2].value_reference = 3;
+        let xml = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="Fixture" instantiationToken="TOKEN">
+  <CoSimulation modelIdentifier="fixture" canHandleVariableCommunicationStepSize="true"/>
+  <UnitDefinitions>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+  </UnitDefinitions>
+  <ModelVariables>
+    <Float64 name="u" valueReference="1" causality="input" variability="continuous" unit="N" start="0.5"/>
+    <Float64 name="x" valueReference="2" causality="output" variability="continuous" initial="calculated"/>
+    <Int32 name="n" valueReference="3" causality="output" variability="discrete" initial="exact" start="3"/>
+    <Float64 name="time" valueReference="4" causality="independent" variability="continuous"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="2" dependencies="1"/>
+    <Output valueReference="3" dependencies=""/>
+    <InitialUnknown valueReference="2" dependencies="1"/>
+  </ModelStructure>
+</fmiModelDescription>
+"#
+        .replace("TOKEN", &md2.guid);
+        (xml, md2)
+    }
+
+    #[test]
+    fn fmi3_description_is_checked_through_its_types() {
+        let (xml, md2) = fixture3();
+        let md3 = check_model_description3(&xml, &md2).unwrap();
+        assert_eq!(md3.model_variables.variables.len(), 4);
+        let refused = |from: &str, to: &str, needle: &str| {
+            assert!(xml.contains(from), "{from}");
+            let p = check_model_description3(&xml.replacen(from, to, 1), &md2).unwrap_err();
+            assert!(
+                p.iter().any(|m| m.contains(needle)),
+                "{needle:?} not in {p:#?}"
+            );
+        };
+        refused(
+            "instantiationToken=\"{",
+            "instantiationToken=\"{0",
+            "instantiationToken \"{0",
+        );
+        refused(
+            "fmiVersion=\"3.0\"",
+            "fmiVersion=\"3.1\"",
+            "fmiVersion \"3.1\"",
+        );
+        refused(
+            "modelIdentifier=\"fixture\"",
+            "modelIdentifier=\"other\"",
+            "modelIdentifier \"other\" is not the FMI 2.0 one \"fixture\"",
+        );
+        refused(
+            "name=\"n\" valueReference=\"3\"",
+            "name=\"n\" valueReference=\"5\"",
+            "\"n\" has value reference 5 in the FMI 3.0 description but 3",
+        );
+        refused(
+            "name=\"n\"",
+            "name=\"m\"",
+            "the FMI 2.0 variable \"n\" is missing",
+        );
+        // the FMI 3.0 rules: value references unique over all types, dependencies exist
+        refused(
+            "name=\"n\" valueReference=\"3\"",
+            "name=\"n\" valueReference=\"1\"",
+            "has the same value reference 1 as variable \"u\"",
+        );
+        refused(
+            "dependencies=\"1\"/>",
+            "dependencies=\"9\"/>",
+            "dependency 9 is not the value reference of a variable",
+        );
+        refused(
+            "    <Float64 name=\"time\" valueReference=\"4\" causality=\"independent\" variability=\"continuous\"/>\n",
+            "",
+            "Exactly one variable must have causality=\"independent\"",
+        );
+        // the FMI 2.0 text is not an FMI 3.0 description
+        let p = check_model_description3(&fixture_xml(), &md2).unwrap_err();
+        assert!(p[0].contains("cannot parse"), "{p:#?}");
     }
 
     #[test]
