@@ -245,6 +245,18 @@ impl FmiModelDescription {
     }
 }
 
+/// The `fmiVersion` attribute of the root element of a modelDescription.xml text (`"2.0"`,
+/// `"3.0"`, ...), read without mapping the rest of the document to types: which of
+/// [`FmiModelDescription`] and [`fmi3::FmiModelDescription`] describes it.
+pub fn fmi_version_of(xml: &str) -> Result<String, Error> {
+    #[derive(Deserialize)]
+    struct Root {
+        #[serde(rename = "@fmiVersion")]
+        fmi_version: String,
+    }
+    Ok(quick_xml::de::from_str::<Root>(xml)?.fmi_version)
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub enum VariableNamingConvention {

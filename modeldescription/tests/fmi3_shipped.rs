@@ -164,3 +164,11 @@ fn undeclared_unit_and_enumeration_item_are_refused() {
         r#"variable "design": start 5 is not a value of enumeration "ControllerDesign"."#,
     );
 }
+
+#[test]
+fn the_fmi_version_is_read_without_the_types() {
+    assert_eq!(modeldescription::fmi_version_of(PLANT).unwrap(), "3.0");
+    let fmi2 = PLANT.replacen("fmiVersion=\"3.0\"", "fmiVersion=\"2.0\"", 1);
+    assert_eq!(modeldescription::fmi_version_of(&fmi2).unwrap(), "2.0");
+    assert!(modeldescription::fmi_version_of("<fmiModelDescription/>").is_err());
+}

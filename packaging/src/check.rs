@@ -9,15 +9,19 @@ use modeldescription::{fmi3, guid_from_content, Causality, FmiModelDescription};
 use crate::archive::{check_entry_name, read_zip_entries};
 use crate::binary::check_binary;
 use crate::library::FmuLibrary;
-use crate::{binary_entry, binary_entry_for, Error, Platform, EMBEDDED_DESCRIPTION_SYMBOL};
+use crate::{
+    binary_entry, binary_entry3_for, binary_entry_for, Error, Platform, EMBEDDED_DESCRIPTION_SYMBOL,
+};
 
 /// Outcome of a check: errors make it fail, warnings are only reported.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Report {
     pub errors: Vec<String>,
     pub warnings: Vec<String>,
-    /// The parsed description, if it could be parsed.
+    /// The parsed description, if it could be parsed (an FMI 2.0 archive).
     pub model_description: Option<FmiModelDescription>,
+    /// The parsed FMI 3.0 description, if the archive is an FMI 3.0 one and it could be parsed.
+    pub model_description3: Option<fmi3::FmiModelDescription>,
     /// The platforms the archive carries a binary for.
     pub platforms: Vec<Platform>,
 }
@@ -196,6 +200,10 @@ pub fn check_entries(entries: &BTreeMap<String, Vec<u8>>) -> Report {
             return r;
         }
     };
+    if modeldescription::fmi_version_of(xml).is_ok_and(|v| v.starts_with("3.")) {
+        check_entries3(entries, xml, &mut r);
+        return r;
+    }
     let md = match check_model_description(xml) {
         Ok(md) => md,
         Err(problems) => {
@@ -247,6 +255,102 @@ pub fn check_entries(entries: &BTreeMap<String, Vec<u8>>) -> Report {
     r
 }
 
+/// [`check_entries`] of an FMI 3.0 archive: `modelDescription.xml` parses as an FMI 3.0
+/// description and validates, `binaries/x86_64-linux/<modelIdentifier>.so` exists, every file
+/// below `binaries/` is the library of a known platform in its FMI 3.0 platform-tuple folder.
+fn check_entries3(entries: &BTreeMap<String, Vec<u8>>, xml: &str, r: &mut Report) {
+    let md = match fmi3::FmiModelDescription::from_xml(xml) {
+        Ok(md) => md,
+        Err(e) => {
+            r.errors.push(format!("modelDescription.xml: {e}"));
+            return;
+        }
+    };
+    r.errors.extend(
+        md.validate()
+            .into_iter()
+            .map(|p| format!("modelDescription.xml: {p}")),
+    );
+    match md.model_identifier() {
+        None => r
+            .errors
+            .push("modelDescription.xml: the description has no CoSimulation element".into()),
+        Some(id) => {
+            let bin = binary_entry3_for(Platform::Linux64, id);
+            if !entries.contains_key(&bin) {
+                r.errors.push(format!("the archive has no {bin}"));
+            }
+            for (name, data) in entries.range("binaries/".to_string()..) {
+                if !name.starts_with("binaries/") {
+                    break;
+                }
+                match Platform::ALL
+                    .into_iter()
+                    .find(|p| *name == binary_entry3_for(*p, id))
+                {
+                    Some(p) => {
+                        if data.is_empty() {
+                            r.errors.push(format!("{name} is empty"));
+                        }
+                        r.platforms.push(p);
+                    }
+                    None => r.errors.push(format!(
+                        "unexpected archive entry {name} (binaries are \
+                         binaries/{{x86_64-linux,x86_64-windows,aarch64-linux}}/{id}.{{so,dll}})"
+                    )),
+                }
+            }
+        }
+    }
+    r.platforms.sort();
+    if !entries.contains_key("documentation/index.html") {
+        r.warnings
+            .push("the archive has no documentation/index.html".into());
+    }
+    r.model_description3 = Some(md);
+}
+
+/// The FMI 3.0 counterpart of [`check_embedded_description`]: the binary embeds the FMI 2.0
+/// description of its table, and the archive's FMI 3.0 description `xml` must be the one of
+/// the same table ([`check_model_description3`]).
+fn check_embedded_description3(
+    platform: Platform,
+    entry: &str,
+    data: &[u8],
+    xml: &str,
+) -> Result<Option<String>, Vec<String>> {
+    let embedded = crate::binary::embedded_description(data)
+        .map_err(|e| vec![format!("{entry}: {e}")])?
+        .ok_or_else(|| {
+            vec![format!(
+                "{entry} does not export {EMBEDDED_DESCRIPTION_SYMBOL}"
+            )]
+        })?;
+    if embedded.is_empty() {
+        let what = format!("{entry} carries no embedded model description");
+        return if platform == Platform::Linux64 {
+            Ok(Some(format!(
+                "{what}; it is compared by loading it (unless --no-load)"
+            )))
+        } else {
+            Err(vec![format!(
+                "{what}: it can only be compared on its platform"
+            )])
+        };
+    }
+    let md2 = std::str::from_utf8(&embedded)
+        .map_err(|e| e.to_string())
+        .and_then(|t| FmiModelDescription::from_xml(t).map_err(|e| e.to_string()))
+        .map_err(|e| vec![format!("{entry}: its embedded FMI 2.0 description: {e}")])?;
+    check_model_description3(xml, &md2).map_err(|problems| {
+        problems
+            .into_iter()
+            .map(|p| format!("{entry}: against its embedded FMI 2.0 description: {p}"))
+            .collect::<Vec<_>>()
+    })?;
+    Ok(None)
+}
+
 /// Static checks of every binary of the archive (after [`check_entries`] found them), without
 /// loading any: [`check_binary`] (object format and architecture of the folder, exported
 /// functions, imported libraries, glibc symbol versions).
@@ -255,6 +359,30 @@ pub fn check_binaries(
     max_glibc: Option<(u32, u32)>,
     r: &mut Report,
 ) {
+    if let Some(md3) = &r.model_description3 {
+        let Some(id) = md3.model_identifier().map(str::to_string) else {
+            return;
+        };
+        let xml = entries
+            .get("modelDescription.xml")
+            .map(|x| String::from_utf8_lossy(x).into_owned());
+        let mut problems = Vec::new();
+        for p in r.platforms.clone() {
+            let name = binary_entry3_for(p, &id);
+            if let Some(data) = entries.get(&name).filter(|d| !d.is_empty()) {
+                problems.extend(check_binary(p, &name, data, max_glibc));
+                if let Some(xml) = &xml {
+                    match check_embedded_description3(p, &name, data, xml) {
+                        Ok(Some(warning)) => r.warnings.push(warning),
+                        Ok(None) => {}
+                        Err(e) => problems.extend(e),
+                    }
+                }
+            }
+        }
+        r.errors.extend(problems);
+        return;
+    }
     let Some(id) = r
         .model_description
         .as_ref()
@@ -342,6 +470,10 @@ pub fn check_fmu_file(
     if !load_binary || !r.is_ok() {
         return Ok(r);
     }
+    if r.model_description3.is_some() {
+        load_and_compare3(&entries, &mut r)?;
+        return Ok(r);
+    }
     let Some(md) = &r.model_description else {
         return Ok(r);
     };
@@ -361,6 +493,132 @@ pub fn check_fmu_file(
         Err(e) => r.errors.push(format!("{bin}: {e}")),
     }
     Ok(r)
+}
+
+/// The load step of [`check_fmu_file`] for an FMI 3.0 archive: extract
+/// `binaries/x86_64-linux/<modelIdentifier>.so`, `dlopen` it, check its FMI 2.0 and FMI 3.0
+/// exports, compare its `fmi3csModelDescription()` text byte for byte with the archive's, and
+/// check that text against the FMI 2.0 description the library generates
+/// ([`check_model_description3`]).
+fn load_and_compare3(entries: &BTreeMap<String, Vec<u8>>, r: &mut Report) -> Result<(), Error> {
+    let Some(id) = r
+        .model_description3
+        .as_ref()
+        .and_then(|m| m.model_identifier())
+        .map(str::to_string)
+    else {
+        return Ok(());
+    };
+    let bin = binary_entry3_for(Platform::Linux64, &id);
+    let (Some(data), Some(xml)) = (entries.get(&bin), entries.get("modelDescription.xml")) else {
+        return Ok(());
+    };
+    let xml = String::from_utf8_lossy(xml).into_owned();
+    let dir = tempfile::tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
+    let so = dir.path().join(format!("{id}.so"));
+    std::fs::write(&so, data).map_err(|e| Error::io(&so, e))?;
+    let lib = match FmuLibrary::open(&so) {
+        Ok(lib) => lib,
+        Err(e) => {
+            r.errors.push(format!("{bin}: {e}"));
+            return Ok(());
+        }
+    };
+    r.errors.extend(check_library(&lib, None));
+    let missing: Vec<&str> = crate::REQUIRED_SYMBOLS_3
+        .iter()
+        .copied()
+        .filter(|s| !lib.has_symbol(s))
+        .collect();
+    if !missing.is_empty() {
+        r.errors.push(format!(
+            "{bin} does not export {} required FMI 3.0 function(s): {}",
+            missing.len(),
+            missing.join(", ")
+        ));
+    }
+    match lib.model_description_xml3() {
+        Err(e) => r.errors.push(e.to_string()),
+        Ok(actual) if actual != xml => r.errors.push(format!(
+            "the library's {}() text differs from the archive's modelDescription.xml \
+             ({} bytes, archive {} bytes)",
+            crate::MODEL_DESCRIPTION_SYMBOL_3,
+            actual.len(),
+            xml.len()
+        )),
+        Ok(_) => {}
+    }
+    match lib
+        .model_description_xml()
+        .map_err(|e| e.to_string())
+        .and_then(|t| FmiModelDescription::from_xml(&t).map_err(|e| e.to_string()))
+    {
+        Err(e) => r
+            .errors
+            .push(format!("{bin}: its FMI 2.0 description: {e}")),
+        Ok(md2) => {
+            if let Err(problems) = check_model_description3(&xml, &md2) {
+                r.errors.extend(problems);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A human-readable summary of an FMI 3.0 description: identity, interfaces and variable
+/// counts.
+pub fn summary3(md: &fmi3::FmiModelDescription) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "model:       {} (FMI {})", md.model_name, md.fmi_version);
+    let _ = writeln!(s, "token:       {}", md.instantiation_token);
+    if let Some(id) = md.model_identifier() {
+        let _ = writeln!(s, "identifier:  {id}");
+    }
+    let interfaces: Vec<&str> = [
+        md.co_simulation.as_ref().map(|_| "co-simulation"),
+        md.model_exchange.as_ref().map(|_| "Model Exchange"),
+        md.scheduled_execution
+            .as_ref()
+            .map(|_| "Scheduled Execution"),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let _ = writeln!(s, "interfaces:  {}", interfaces.join(", "));
+    let ms = &md.model_structure;
+    let _ = writeln!(
+        s,
+        "structure:   {} outputs, {} continuous states, {} event indicators",
+        ms.outputs.len(),
+        ms.continuous_state_derivatives.len(),
+        ms.event_indicators.len()
+    );
+    let vars = &md.model_variables.variables;
+    let count = |c: fmi3::Causality| vars.iter().filter(|v| v.causality() == c).count();
+    let _ = writeln!(
+        s,
+        "variables:   {} ({} parameters, {} calculated parameters, {} inputs, {} outputs, {} locals, {} independent)",
+        vars.len(),
+        count(fmi3::Causality::Parameter),
+        count(fmi3::Causality::CalculatedParameter),
+        count(fmi3::Causality::Input),
+        count(fmi3::Causality::Output),
+        count(fmi3::Causality::Local),
+        count(fmi3::Causality::Independent)
+    );
+    for v in vars {
+        let _ = writeln!(
+            s,
+            "  {:<32} vr={:<5} {:<12} {:<19} {:<11} start={}",
+            v.name(),
+            v.value_reference(),
+            v.type_name(),
+            v.causality().as_str(),
+            v.effective_variability().as_str(),
+            v.start_text().unwrap_or_else(|| "-".into())
+        );
+    }
+    s
 }
 
 /// A human-readable summary of a description: identity, capabilities and
@@ -617,6 +875,54 @@ pub(crate) mod tests {
         // the FMI 2.0 text is not an FMI 3.0 description
         let p = check_model_description3(&fixture_xml(), &md2).unwrap_err();
         assert!(p[0].contains("cannot parse"), "{p:#?}");
+    }
+
+    #[test]
+    fn fmi3_archive_entries_are_checked_through_the_fmi3_types() {
+        let (xml, _) = fixture3();
+        let mut c = fixture_contents();
+        c.fmi3 = true;
+        c.model_description_xml = xml.clone();
+        let r = check_entries(&entries(&c));
+        assert!(r.is_ok(), "{r:#?}");
+        assert!(r.model_description.is_none());
+        assert_eq!(r.model_description3.unwrap().model_name, "Fixture");
+        assert_eq!(r.platforms, vec![Platform::Linux64]);
+
+        // the FMI 2.0 folder is not where an FMI 3.0 archive keeps its binary
+        let mut e = entries(&c);
+        let data = e.remove("binaries/x86_64-linux/fixture.so").unwrap();
+        e.insert("binaries/linux64/fixture.so".into(), data);
+        let r = check_entries(&e);
+        assert!(
+            r.errors
+                .iter()
+                .any(|m| m.contains("the archive has no binaries/x86_64-linux/fixture.so")),
+            "{r:#?}"
+        );
+        assert!(
+            r.errors
+                .iter()
+                .any(|m| m.contains("unexpected archive entry binaries/linux64/fixture.so")),
+            "{r:#?}"
+        );
+
+        // an invalid FMI 3.0 description is refused with the rule it breaks
+        c.model_description_xml = xml.replace("dependencies=\"1\"/>", "dependencies=\"7\"/>");
+        let r = check_entries(&entries(&c));
+        assert!(
+            r.errors
+                .iter()
+                .any(|m| m.starts_with("modelDescription.xml: ")
+                    && m.contains("dependency 7 is not the value reference of a variable")),
+            "{r:#?}"
+        );
+        c.model_description_xml = xml.replace("instantiationToken=", "token=");
+        let r = check_entries(&entries(&c));
+        assert!(
+            r.errors.iter().any(|m| m.contains("instantiationToken")),
+            "{r:#?}"
+        );
     }
 
     #[test]

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, bail, Context, Result};
 use packaging::builder::{build, find_workspace_root, BuildOptions, Profile};
-use packaging::check::{check_fmu_file, summary};
+use packaging::check::{check_fmu_file, summary, summary3};
 use packaging::Platform;
 
 const USAGE: &str = "\
@@ -21,7 +21,7 @@ build: cargo-builds the FMU crates, checks each library (modelDescription
        GUID) and writes dist/<modelIdentifier>.fmu. --platform-dir adds the
        libraries built for PLATFORM (linux64, win64, aarch64-linux) from DIR
        (linux64 defaults to <target>/<profile>).
-check: checks archive entries, the modelDescription.xml, every binary
+check: checks archive entries (FMI 2.0 or FMI 3.0), the modelDescription.xml, every binary
        statically (format, exported fmi2* functions, imported libraries,
        glibc versions), and (unless --no-load) dlopens the linux64 binary and
        compares its description, and compares the description each binary
@@ -179,7 +179,20 @@ fn cmd_check(args: &[String]) -> Result<ExitCode> {
         if let Some(md) = &report.model_description {
             print!("{}", summary(md));
         }
-        let folders: Vec<&str> = report.platforms.iter().map(|p| p.folder()).collect();
+        if let Some(md) = &report.model_description3 {
+            print!("{}", summary3(md));
+        }
+        let folders: Vec<&str> = report
+            .platforms
+            .iter()
+            .map(|p| {
+                if report.model_description3.is_some() {
+                    p.fmi3_folder()
+                } else {
+                    p.folder()
+                }
+            })
+            .collect();
         println!("platforms:   {}", folders.join(" "));
         for w in &report.warnings {
             println!("warning: {w}");
