@@ -6,7 +6,8 @@
 //! renames). The XML is generated with [`FmiModelDescription::to_xml`] and
 //! parsed with [`FmiModelDescription::from_xml`]; [`FmiModelDescription::validate`]
 //! checks the rules of the standard that the schema alone cannot express, and
-//! [`guid_from_content`] derives a deterministic GUID.
+//! [`guid_from_content`] derives a deterministic GUID. The FMI 3.0 description has its own
+//! types, serialisation and rules in [`fmi3`].
 //!
 //! ```
 //! use modeldescription::*;
@@ -34,6 +35,7 @@
 
 use serde::{Deserialize, Serialize};
 
+pub mod fmi3;
 pub mod fmt;
 mod guid;
 mod validate;
@@ -241,6 +243,18 @@ impl FmiModelDescription {
             .as_ref()
             .map(|cs| cs.model_identifier.as_str())
     }
+}
+
+/// The `fmiVersion` attribute of the root element of a modelDescription.xml text (`"2.0"`,
+/// `"3.0"`, ...), read without mapping the rest of the document to types: which of
+/// [`FmiModelDescription`] and [`fmi3::FmiModelDescription`] describes it.
+pub fn fmi_version_of(xml: &str) -> Result<String, Error> {
+    #[derive(Deserialize)]
+    struct Root {
+        #[serde(rename = "@fmiVersion")]
+        fmi_version: String,
+    }
+    Ok(quick_xml::de::from_str::<Root>(xml)?.fmi_version)
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
