@@ -18,11 +18,11 @@ import sys
 import tempfile
 import time
 
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from suspension_tools import cosim
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-from fmpy import extract, read_model_description  # noqa: E402
-from fmpy.fmi2 import FMU2Slave  # noqa: E402
-from tests.python import cosim  # noqa: E402
 
 CASES = [("loop_delay 0", {"loop_delay": 0}), ("loop_delay 2", {"loop_delay": 2}),
          ("sample_period 0.002", {"sample_period": 0.002}),

@@ -9,7 +9,7 @@ Runs, in one go (well under 5 minutes):
      fmi2DoStep / fmi2SetReal / fmi2GetReal, the bare arithmetic of each step as plain C loops
      (bench/bare_kernels.c, compiled -O2, and -O3 / -O3 -march=native for reference), heap
      calls per FMI call (malloc & co. interposed), the native Jacobi closed loop;
-  2. the closed loop through fmpy (tests/python/cosim.py run_loop, design Passenger, zero
+  2. the closed loop through fmpy (suspension_tools.cosim run_loop, design Passenger, zero
      road, 10 s at 1 ms);
   3. callgrind profiles (reduced step counts) of the plant doStep, the controller doStep and
      the loop step;
@@ -171,8 +171,7 @@ def rust_kernels(c, reps):
 
 
 def fmpy_loop(p, c, reps):
-    sys.path.insert(0, str(ROOT))
-    from tests.python.cosim import run_loop  # noqa: E402
+    from suspension_tools.cosim import run_loop
 
     n = int(round(10.0 / H))
     road = np.zeros((n, 4))
@@ -628,7 +627,7 @@ def render(d):
     fm = d["closed_loop_fmpy"]
     if fm:
         w("")
-        w(f"Through fmpy (`tests/python/cosim.py` `run_loop`, design Passenger, zero road, default "
+        w(f"Through fmpy (`suspension_tools.cosim` `run_loop`, design Passenger, zero road, default "
           f"plant, {fm['simulated_s']:g} s = {fm['steps']} steps, {fm['reps']} runs): median "
           f"**{fm['wall_s_median']:.3f} s** wall (min {fm['wall_s_min']:.3f} s) → real-time factor "
           f"**{fm['rtf_total']:.1f}×** including extraction and instantiation "

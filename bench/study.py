@@ -1,22 +1,20 @@
-"""Throughput of design studies (tests/study): cases per second through a plain single-process
+"""Throughput of design studies (suspension_tools.study): cases per second through a plain single-process
 loop (fmi2Reset between cases, and new instances per case) and on a LocalCluster of 1 and 2
 workers, and the fixed cost per case (the intercept of the time per case against the simulated
 duration: instantiation or reset, road, metrics, the analytic statistics, scheduling).
 
-    PYTHONPATH=tests .venv/bin/python bench/study.py [--cases 48] [--duration 10]
+    .venv/bin/python bench/study.py [--cases 48] [--duration 10]
 
-Prints a Markdown table (tests/study/README.md quotes it with the machine it ran on).
+Prints a Markdown table (tools/src/suspension_tools/study/README.md quotes it with the machine it ran on).
 """
 import argparse
 import pathlib
-import sys
 import tempfile
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
+from suspension_tools.study.run import run_study
+from suspension_tools.study.spec import Variables, parse
 
-from study.run import run_study  # noqa: E402
-from study.spec import Variables, parse  # noqa: E402
+ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 def study_of(variables, cases, duration):

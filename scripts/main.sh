@@ -9,4 +9,4 @@ bash scripts/build.sh
 for f in dist/*.fmu; do
   .venv/bin/python -m fmpy validate "$f"
 done
-PYTHONPATH=tests .venv/bin/python -m reproduce --out report "$@"
+.venv/bin/suspension-reproduce --out report "$@"

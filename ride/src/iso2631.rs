@@ -18,7 +18,8 @@
 //! (frequencies in Hz). `H_s(0) = (f₅/f₆)² ≈ 0.5` and `H_s(∞) = 1`: this form reproduces
 //! Table 3 of ISO 2631-1, e.g. |Wk(1 Hz)| = 0.482. Wk is of order 8 (numerator degree 5), Wd of
 //! order 6 (numerator degree 3). Digital versions of these filters (bilinear transform with
-//! pre-warping, Rimell & Mansfield 2007) are in the Python package `tests/ridecomfort`.
+//! pre-warping, Rimell & Mansfield 2007) are in the Python package `suspension_tools.ridecomfort`
+//! (tools/src/suspension_tools/ridecomfort).
 
 use crate::StateSpace;
 use nalgebra::{Complex, DMatrix};

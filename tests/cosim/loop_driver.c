@@ -3,7 +3,7 @@
  * (tests/python/test_long_runs.py) and for the sequential masters
  * (tests/python/test_robust_loop.py): it dlopens the two FMUs' shared libraries (plant and
  * controller), resolves the FMI 2.0 functions by name and runs the same discrete loop as
- * tests/python/cosim.py run_loop with the same order of calls at each communication point t_k:
+ * suspension_tools.cosim run_loop with the same order of calls at each communication point t_k:
  *   jacobi (default, the designs' loop, loop delay 1):
  *     read controller F(t_k) and plant sensor.a(t_k) and the plant's outputs,
  *     set plant zr = road[k], plant F = F(t_k), controller a = sensor.a(t_k),

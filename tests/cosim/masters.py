@@ -1,5 +1,5 @@
 """Second and third masters of the paper's closed loop, to compare with fmpy's Jacobi loop
-(tests/python/cosim.py ``run_loop``):
+(suspension_tools.cosim ``run_loop``):
 
 * ``libcosim_run``: the Open Simulation Platform's libcosim (PyPI ``libcosimpy``) loads the
   loop from an OspSystemStructure.xml (tests/cosim/OspSystemStructure.xml) or from an SSP
@@ -198,12 +198,8 @@ def rel_error(y, yref):
 
 
 def fmpy_reference(plant_fmu, controller_fmu, road, design="Passenger", order="jacobi"):
-    """fmpy's Jacobi loop (tests/python/cosim.py run_loop) recording the same columns."""
-    import sys
-    tests = str(HERE.parent)
-    if tests not in sys.path:
-        sys.path.insert(0, tests)
-    from python.cosim import run_loop
+    """fmpy's Jacobi loop (suspension_tools.cosim run_loop) recording the same columns."""
+    from suspension_tools.cosim import run_loop
     names, y = run_loop(str(plant_fmu), str(controller_fmu), road, design, order=order,
                         record=list(PLANT_REC))
     assert names == REC_NAMES, names
@@ -215,11 +211,7 @@ def fmpy_loop_libcosim_times(plant_fmu, controller_fmu, road, design="Passenger"
     nanoseconds, communication point t_k = k*10^6 ns / 1e9 and step size t_{k+1} - t_k in
     double (which differs from 0.001 in the last bits from k = 8 on). Returns y with
     libcosim_run's rows (values after step k)."""
-    import sys
-    tests = str(HERE.parent)
-    if tests not in sys.path:
-        sys.path.insert(0, tests)
-    from python.cosim import Slave
+    from suspension_tools.cosim import Slave
     p = Slave(str(plant_fmu), "plant")
     c = Slave(str(controller_fmu), "controller", {"design": design})
     rec, zr = p.port(list(PLANT_REC)), p.port(["zr1", "zr2", "zr3", "zr4"])

@@ -29,7 +29,7 @@ controller that same value:
 a(t_k-1^-) at t_k: one sample more of loop delay than the co-simulation loop.)
 
 ``run_cs_loop``: the co-simulation Jacobi loop with fmpy's ``FMU2Slave`` (the one of
-tests/python/cosim.py ``run_loop``): at each communication point t_k read every output, set
+suspension_tools.cosim ``run_loop``): at each communication point t_k read every output, set
 road[k], plant F <- controller F, controller a <- plant sensor.a, then step both by the
 sample period.
 
@@ -42,7 +42,6 @@ from __future__ import annotations
 import ctypes
 import pathlib
 import shutil
-import sys
 import tempfile
 from dataclasses import dataclass, field
 
@@ -291,10 +290,7 @@ def run_cs_loop(plant_fmu, controller_fmu, road, design="Passenger",
                 controller_params=None):
     """The co-simulation Jacobi loop (FMU2Slave, step = the controller's sample period) over
     len(road) samples, recording like run_me_loop."""
-    tests = str(HERE.parent)
-    if tests not in sys.path:
-        sys.path.insert(0, tests)
-    from python.cosim import Slave
+    from suspension_tools.cosim import Slave
     params = {"design": design}
     params.update(controller_params or {})
     p = Slave(str(plant_fmu), "plant", plant_params)

@@ -17,7 +17,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 SOURCE = HERE / "loop_driver.c"
 DESIGN_VALUE = {"Passenger": 1, "SeatPosition": 2, "VehicleCoG": 3, "Occupants": 4}
 NAMES = ["head1.az", "F1", "F2", "F3", "F4"]
-#: loop_driver.c's --order values: the call orders of tests/python/cosim.py run_loop's masters of
+#: loop_driver.c's --order values: the call orders of suspension_tools.cosim run_loop's masters of
 #: the same names (jacobi: loop delay 1, the designs' loop; plant-first and controller-first:
 #: sequential Gauss-Seidel masters, loop delay 0)
 ORDERS = ("jacobi", "plant-first", "controller-first")

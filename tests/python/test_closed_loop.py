@@ -8,10 +8,8 @@ import sys
 import numpy as np
 import pytest
 from fmpy import read_model_description
-
-sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
-from python.cosim import DESIGNS, run_loop  # noqa: E402
-from ridecomfort.iso8608 import road_profile  # noqa: E402
+from suspension_tools.cosim import DESIGNS, run_loop
+from suspension_tools.ridecomfort.iso8608 import road_profile
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +73,7 @@ def test_force_limit_with_anti_windup(plant_fmu, controller_fmu, closed_loop_bin
     bounded, head-1 Wk RMS below the passive car's, and the FMU equals the monolithic loop with
     the same saturation and anti-windup up to amplified rounding (the open-loop unstable Passenger controller gets the
     model-recovery anti-windup, the stable ones are clipped as they are)."""
-    from ridecomfort import iso2631
+    from suspension_tools.ridecomfort import iso2631
     names_ref, yref = _monolithic(closed_loop_bin, tmp_path, controller_fmu, road, design, force_limit=limit)
     rec = [n for n in names_ref if not n.startswith("F")]
     names, y = run_loop(plant_fmu, controller_fmu, road, design, record=rec,
@@ -106,7 +104,7 @@ def test_passenger_limit_cycle_without_anti_windup(plant_fmu, controller_fmu, cl
     falls into a limit cycle near that frequency with every force at the limit most of the
     time, worse than the passive car; the default model-recovery anti-windup (test above)
     avoids it."""
-    from ridecomfort import iso2631
+    from suspension_tools.ridecomfort import iso2631
     names, y = run_loop(plant_fmu, controller_fmu, road, "Passenger", record=["head1.az"],
                         controller_params={"force_limit": 1500.0, "anti_windup": False})
     assert np.all(np.isfinite(y))

@@ -4,7 +4,7 @@ which checks every status and every plant output and force on every step):
 
 * 1 h (3.6 million steps of 1 ms) of the Passenger design on the road of the analytic model of
   dist/designs/passenger.json (ISO 8608 class C, first-order cut-off at 0.01 cycle/m;
-  tests/reproduce/sim.py matched_road): bounded, and its RMS force and head-1 Wk-weighted RMS
+  suspension_tools.reproduce.sim matched_road): bounded, and its RMS force and head-1 Wk-weighted RMS
   within 1 % of the record's analytic stats.
 * extreme roads (class H) and force limits (500 N, 50 N) for every design, 10 s: finite
   outputs on every fmi2OK step, or a clear fmi2Discard / fmi2Error, never NaN with fmi2OK;
@@ -20,9 +20,9 @@ import pytest
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
 from cosim import native  # noqa: E402
-from python.cosim import DESIGNS, Slave, against_analytic  # noqa: E402
-from reproduce.sim import matched_road  # noqa: E402
-from ridecomfort.iso8608 import road_profile  # noqa: E402
+from suspension_tools.cosim import DESIGNS, Slave, against_analytic  # noqa: E402
+from suspension_tools.reproduce.sim import matched_road  # noqa: E402
+from suspension_tools.ridecomfort.iso8608 import road_profile  # noqa: E402
 
 FS = 1000.0
 HOUR_STEPS = 3_600_000
@@ -35,7 +35,7 @@ def driver(tmp_path_factory):
 
 
 def test_native_master_equals_fmpy_jacobi_loop(native_fmus, driver, plant_fmu, controller_fmu):
-    from python.cosim import run_loop
+    from suspension_tools.cosim import run_loop
     _, road = road_profile("C", speed=16.6, duration=2.0, dt=1e-3, seed=7)
     info, y = native.run(*native_fmus, road, "Passenger", exe=driver)
     assert (info["steps"], info["status"], info["nonfinite_ok"]) == (len(road), 0, 0), info

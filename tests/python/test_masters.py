@@ -13,8 +13,8 @@ sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]
 from cosim import masters as M  # noqa: E402
 from cosim import native  # noqa: E402
 from cosim import ssp  # noqa: E402
-from python.cosim import DESIGNS, run_loop  # noqa: E402
-from ridecomfort.iso8608 import road_profile  # noqa: E402
+from suspension_tools.cosim import DESIGNS, run_loop  # noqa: E402
+from suspension_tools.ridecomfort.iso8608 import road_profile  # noqa: E402
 
 TOL = 1e-9
 DURATION = 10.0

@@ -31,8 +31,8 @@ import pytest
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 from platforms import run as plat  # noqa: E402
-from python.cosim import DESIGNS  # noqa: E402
-from ridecomfort.iso8608 import road_profile  # noqa: E402
+from suspension_tools.cosim import DESIGNS  # noqa: E402
+from suspension_tools.ridecomfort.iso8608 import road_profile  # noqa: E402
 
 
 

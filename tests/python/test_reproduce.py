@@ -1,4 +1,4 @@
-"""The reproduction pipeline (tests/reproduce, ``python -m reproduce``): structure of
+"""The reproduction pipeline (suspension_tools.reproduce, ``suspension-reproduce``): structure of
 its outputs on a short road, the long-run statistics against the analytic stationary values of
 the design records (3 %), the per-master-ordering comparison and the bias response against the
 records' loop_delays and DC gains, and properties our designs have (robust to re-tuning K_w1).
@@ -22,11 +22,9 @@ import sys
 
 import pytest
 
-TESTS = pathlib.Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(TESTS))
-from reproduce import pipeline, report  # noqa: E402
-from reproduce.sim import SIGNALS, SUBJECTS, Paths  # noqa: E402
-from reproduce.plots import FILES  # noqa: E402
+from suspension_tools.reproduce import pipeline, report
+from suspension_tools.reproduce.plots import FILES
+from suspension_tools.reproduce.sim import SIGNALS, SUBJECTS, Paths
 
 KEYS = ["passive", "cog", "seat", "passenger", "occupants"]
 DESIGN_KEYS = ["cog", "seat", "passenger", "occupants"]
@@ -187,12 +185,17 @@ def test_bias_response_is_the_records_dc_gain(out, plant_fmu):
         assert m["steady_force_max_abs_N"] < 1e-6
 
 
-def test_cli_help_and_missing_fmus_message(tmp_path):
-    env = {"PYTHONPATH": str(TESTS), "PATH": "/usr/bin:/bin"}
-    h = subprocess.run([sys.executable, "-m", "reproduce", "--help"], capture_output=True, text=True, env=env)
-    assert h.returncode == 0 and "--long-duration" in h.stdout and "--out" in h.stdout
-    e = subprocess.run([sys.executable, "-m", "reproduce", "--dist", str(tmp_path / "nothing"), "--out", str(tmp_path / "o")],
-                       capture_output=True, text=True, env=env)
+@pytest.mark.parametrize("command", [
+    [str(pathlib.Path(sys.executable).parent / "suspension-reproduce")],
+    [sys.executable, "-m", "suspension_tools.reproduce"]], ids=["console-script", "python-m"])
+def test_cli_help_and_missing_fmus_message(tmp_path, command):
+    """The installed command and its ``python -m`` form, without PYTHONPATH and from another
+    directory."""
+    env = {"PATH": "/usr/bin:/bin"}
+    h = subprocess.run(command + ["--help"], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert h.returncode == 0 and "--long-duration" in h.stdout and "--out" in h.stdout, h.stderr
+    e = subprocess.run(command + ["--dist", str(tmp_path / "nothing"), "--out", str(tmp_path / "o")],
+                       capture_output=True, text=True, env=env, cwd=tmp_path)
     assert e.returncode == 2
     assert "bash scripts/build.sh" in e.stderr and "Traceback" not in e.stderr
 

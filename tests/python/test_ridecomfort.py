@@ -1,4 +1,4 @@
-"""Tests of tests/ridecomfort (ISO 8608 road profiles, ISO 2631-1 weightings).
+"""Tests of suspension_tools.ridecomfort (ISO 8608 road profiles, ISO 2631-1 weightings).
 
 Reference values: ISO 2631-1:1997 Table 3 (principal frequency weightings, factors x 1000),
 one-third-octave bands 0.5-80 Hz.  The standard itself is not freely available; the values are
@@ -11,15 +11,9 @@ the published table: the Wd curve is proportional to 1/f above 4 Hz (8 Hz: 0.253
 The filter parameters (f1..Q6) were checked against ISO 8041's parameter table as reproduced in
 the Larson Davis HVM200 Reference Manual, Table 3.1.
 """
-import pathlib
-import sys
-
 import numpy as np
 import pytest
-
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
-
-from ridecomfort import iso2631, iso8608  # noqa: E402
+from suspension_tools.ridecomfort import iso2631, iso8608
 
 BANDS = np.array([0.5, 0.63, 0.8, 1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0, 10.0,
                   12.5, 16.0, 20.0, 25.0, 31.5, 40.0, 50.0, 63.0, 80.0])

@@ -10,14 +10,11 @@ design (see suspension-designs/README.md, "Robustness"):
 import json
 import re
 import pathlib
-import sys
 
 import numpy as np
 import pytest
-
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
-from python.cosim import DESIGNS, against_analytic, run_loop  # noqa: E402
-from reproduce.sim import matched_road  # noqa: E402
+from suspension_tools.cosim import DESIGNS, against_analytic, run_loop
+from suspension_tools.reproduce.sim import matched_road
 
 FS = 1000.0
 KEY = {"Passenger": "passenger", "SeatPosition": "seat", "VehicleCoG": "cog", "Occupants": "occupants"}
@@ -171,8 +168,8 @@ def test_coarse_master_steps(plant_fmu, controller_fmu, h):
     fmi2OK; with sample_period = h the FMU synthesizes a controller for that loop (robust to
     delays 0-2 by its sensor-noise weight), which is then stable on the class C road (10 s) at
     the RMS force the FMU computed for it (its log) within the 10 s record's spread."""
-    from python.cosim import Slave
-    from ridecomfort.iso8608 import road_profile
+    from suspension_tools.cosim import Slave
+    from suspension_tools.ridecomfort.iso8608 import road_profile
     s = Slave(controller_fmu, "controller", {"design": "Passenger"})
     try:
         st = [s.fmu.fmi2DoStep(s.fmu.component, k * h, h, 1) for k in range(3)]
@@ -204,7 +201,7 @@ def test_another_sample_period_is_stable_under_a_sequential_master(plant_fmu, co
     and 2 (at 2 ms 2x for every design, 1x being unstable at delay 0; at 10 ms 30x for the
     Passenger design), so a sequential master (plant first, loop delay 0) stays bounded on the
     class C road over 10 s."""
-    from ridecomfort.iso8608 import road_profile
+    from suspension_tools.ridecomfort.iso8608 import road_profile
     _, road = road_profile("C", speed=16.6, duration=10.0, dt=h, seed=5)
     log = []
     _, y = run_loop(str(plant_fmu), str(controller_fmu), road, design, dt=h, order="plant-first",
@@ -299,7 +296,7 @@ def test_anti_windup_on_a_heavier_car_than_its_model(plant_fmu, controller_fmu, 
     and force_limit 1500 N the Passenger loop still stays bounded at the limit and well below
     the passive car (measured: head-1 Wk 0.316 against 0.809 m/s², 20 s of the class C road)."""
     from fmpy import read_model_description
-    from ridecomfort import iso2631
+    from suspension_tools.ridecomfort import iso2631
     md = read_model_description(str(plant_fmu))
     mb = [float(v.start) for v in md.modelVariables if v.name == "Mb"][0]
     car = {"Mb": 1.3 * mb}

@@ -1,4 +1,4 @@
-"""Design studies (tests/study, bash scripts/study.sh): bad specs refused before any work, the
+"""Design studies (suspension_tools.study, bash scripts/study.sh): bad specs refused before any work, the
 shipped smoke study end to end through the CLI, a rerun that computes nothing, a worker and
 the client killed mid-run without a finished case lost or computed twice, a failing case
 recorded with its error."""
@@ -14,13 +14,12 @@ import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tests"))
 pq = pytest.importorskip("pyarrow.parquet")
 pytest.importorskip("dask.distributed")
 
-from study.run import run_study  # noqa: E402
-from study.spec import StudyError, Variables, load, parse  # noqa: E402
-from study.store import Store  # noqa: E402
+from suspension_tools.study.run import run_study  # noqa: E402
+from suspension_tools.study.spec import StudyError, Variables, load, parse  # noqa: E402
+from suspension_tools.study.store import Store  # noqa: E402
 
 STUDY_SH = ROOT / "scripts" / "study.sh"
 
@@ -156,7 +155,6 @@ def _quick(variables, n, name="kill"):
 
 def test_a_killed_worker_loses_no_case_and_computes_none_twice(tmp_path, variables, plant_fmu, controller_fmu):
     from dask.distributed import Client, LocalCluster
-    os.environ["PYTHONPATH"] = os.pathsep.join([str(ROOT / "tests"), os.environ.get("PYTHONPATH", "")])
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                            silence_logs=50)
     client = Client(cluster)
@@ -222,7 +220,7 @@ def test_the_report_groups_names_values_and_ranges(tmp_path):
     """Road classes (names), a grid (a few values) and a continuous draw (quantile bins) are each
     a box plot; the percentile and worst-case tables name every design."""
     import pyarrow as pa
-    from study.report import write_report
+    from suspension_tools.study.report import write_report
     rng = np.random.default_rng(3)
     n = 40
     t = pa.table({"key": [f"k{i}" for i in range(n)], "design": ["Passive", "Passenger"] * (n // 2),
@@ -240,8 +238,10 @@ def test_the_report_groups_names_values_and_ranges(tmp_path):
 
 
 def test_an_existing_cluster_started_with_the_dask_commands(tmp_path, variables, plant_fmu, controller_fmu):
-    """`dask scheduler` (without this checkout on its path) and `dask worker` processes: the
-    study runs on them; a worker without the study code is refused with a clear error."""
+    """`dask scheduler` (without the study code) and `dask worker` processes: the study runs
+    on them; a worker without the study code is refused with a clear error. "Without the study
+    code": a package ``suspension_tools`` that has no ``study`` ahead of the installed one on
+    PYTHONPATH (as an older or another install would be)."""
     import socket
     bin_dir = pathlib.Path(sys.executable).parent
     with socket.socket() as s:
@@ -249,8 +249,12 @@ def test_an_existing_cluster_started_with_the_dask_commands(tmp_path, variables,
         port = s.getsockname()[1]
     address = f"tcp://127.0.0.1:{port}"
     bare = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    stub = tmp_path / "stub"
+    (stub / "suspension_tools").mkdir(parents=True)
+    (stub / "suspension_tools" / "__init__.py").write_text('"""A suspension_tools without the study code."""\n')
+    without_study = dict(bare, PYTHONPATH=str(stub))
     procs = [subprocess.Popen([str(bin_dir / "dask"), "scheduler", "--port", str(port), "--no-dashboard"],
-                              env=bare, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+                              env=without_study, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
 
     def worker(env):
         procs.append(subprocess.Popen([str(bin_dir / "dask"), "worker", address, "--nworkers", "1",
@@ -262,12 +266,12 @@ def test_an_existing_cluster_started_with_the_dask_commands(tmp_path, variables,
         with Client(address, timeout="30s") as c:
             c.wait_for_workers(n, timeout=60)
     try:
-        worker(dict(bare, PYTHONPATH=str(ROOT / "tests")))
+        worker(bare)
         wait_for(1)
         s = run_study(_quick(variables, 4, "external"), plant_fmu, controller_fmu, tmp_path / "ok",
                       scheduler=address, chunk=1, progress=False)
         assert (s["computed"], s["failed"]) == (4, 0), s
-        worker(bare)
+        worker(without_study)
         wait_for(2)
         with pytest.raises(StudyError) as e:
             run_study(_quick(variables, 4, "external"), plant_fmu, controller_fmu, tmp_path / "bad",

@@ -1,6 +1,6 @@
 //! `loop-statistics IN.json OUT.json`: the analytic stationary statistics of the 1 ms Jacobi
 //! loop of the plant and a shipped controller for many configurations at once (the design
-//! studies' `analytic_*` columns, tests/study).
+//! studies' `analytic_*` columns, suspension_tools.study).
 //!
 //! IN.json: `{"resources": DIR, "cases": [{"design": "Passenger"|null, "params":
 //! {"passenger1.kp3": 57600, ...}, "speed": 16.6, "gd_n0": 2.56e-4}, ...]}` (design null: the

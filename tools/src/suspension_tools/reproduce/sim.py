@@ -1,7 +1,7 @@
 """Where the FMUs, design files and the monolithic Rust loop are, the roads, and the runs.
 
 Two engines drive the same discrete 1 ms loop (Jacobi exchange):
-* ``fmpy_run``: the two FMUs stepped through fmpy (tests/python/cosim.py), the product as a
+* ``fmpy_run``: the two FMUs stepped through fmpy (suspension_tools.cosim), the product as a
   user runs it; used for the paper-length 10 s records (and, with ``order``/``latency``, for
   the same records under the other master orderings).
 * ``binary_run``: ``target/release/closed-loop`` (fmu-controller/src/bin/closed-loop.rs),
@@ -14,18 +14,13 @@ import json
 import os
 import pathlib
 import subprocess
-import sys
 import tempfile
 import zipfile
 
 import numpy as np
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-TESTS = ROOT / "tests"
-if str(TESTS) not in sys.path:
-    sys.path.insert(0, str(TESTS))
-
-from ridecomfort.iso8608 import road_profile  # noqa: E402
+from ..checkout import ROOT
+from ..ridecomfort.iso8608 import road_profile
 
 DT = 1e-3
 ROAD_CLASS = "C"  # paper §4.2
@@ -108,7 +103,7 @@ class Paths:
 
 def paper_road(duration, seed):
     """The paper's road: ISO 8608 class C at 16.6 m/s, four independent tracks, 1 ms samples
-    (tests/ridecomfort defaults: spatial band 0.011 cycle/m .. Nyquist)."""
+    (ridecomfort.iso8608 defaults: spatial band 0.011 cycle/m .. Nyquist)."""
     _, z = road_profile(ROAD_CLASS, SPEED, duration, DT, seed, tracks=4)
     return z
 
@@ -153,9 +148,9 @@ class Record:
 
 
 def fmpy_run(paths, road, key, kp3=None, cp3=None, order="jacobi", latency=0):
-    """The loop through fmpy (tests/python/cosim.py run_loop): ``order`` and ``latency`` as
+    """The loop through fmpy (suspension_tools.cosim run_loop): ``order`` and ``latency`` as
     there (jacobi with no latency: the designs' loop, one sample of loop delay)."""
-    from python.cosim import run_loop  # tests/python/cosim.py
+    from ..cosim import run_loop
     params = {}
     if kp3 is not None:
         params["passenger1.kp3"] = kp3

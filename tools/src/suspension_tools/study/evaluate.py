@@ -1,10 +1,10 @@
-"""One case of a study through the FMUs: the reproduction's Jacobi loop (tests/python/cosim.py
+"""One case of a study through the FMUs: the reproduction's Jacobi loop (suspension_tools.cosim
 ``run_loop``) on an ISO 8608 road, and its metrics; and the analytic stationary statistics of
 the same loop (``loop-statistics``) where they apply.
 
 A worker keeps one :class:`Evaluator` per pair of FMU files (``evaluator``): each FMU is
 extracted and loaded once, and its instances are restarted with fmi2Reset for the next case
-(``reuse``; measured in tests/study/README.md).
+(``reuse``; measured in README.md here).
 """
 from __future__ import annotations
 
@@ -13,23 +13,17 @@ import math
 import os
 import pathlib
 import subprocess
-import sys
 import tempfile
 import time
 import zipfile
 
 import numpy as np
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-for p in (ROOT / "tests",):
-    if str(p) not in sys.path:
-        sys.path.insert(0, str(p))
-
-from python.cosim import run_loop  # noqa: E402
-from ridecomfort import iso2631  # noqa: E402
-from ridecomfort.iso8608 import road_profile  # noqa: E402
-
-from .spec import PASSIVE, ROAD_CLASSES  # noqa: E402
+from ..checkout import ROOT
+from ..cosim import run_loop
+from ..ridecomfort import iso2631
+from ..ridecomfort.iso8608 import road_profile
+from .spec import PASSIVE, ROAD_CLASSES
 
 DT = 1e-3
 #: Plant outputs a case records (the metrics' signals).

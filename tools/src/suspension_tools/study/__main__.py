@@ -1,4 +1,5 @@
-"""bash scripts/study.sh SPEC [options]: runs a design study (tests/study/README.md)."""
+"""suspension-study SPEC [options] (bash scripts/study.sh, python -m suspension_tools.study): runs
+a design study (README.md here)."""
 from __future__ import annotations
 
 import argparse
@@ -6,16 +7,16 @@ import json
 import pathlib
 import sys
 
+from ..checkout import ROOT
 from .report import write_report
 from .run import run_study
 from .spec import StudyError, Variables, load
 from .store import Store
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="study", description="Design studies of the FMUs on dask.")
+    ap = argparse.ArgumentParser(prog="suspension-study", description="Design studies of the FMUs on dask.")
     ap.add_argument("spec", help="study spec (TOML), e.g. studies/smoke.toml")
     ap.add_argument("--out", help="output folder (default studies/out/<study name>)")
     ap.add_argument("--scheduler", help="address of an existing dask scheduler, tcp://HOST:PORT "

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ridecomfort import iso2631
+from ..ridecomfort import iso2631
 
 from .sim import SIGNALS
 

@@ -8,7 +8,7 @@ import pathlib
 
 import numpy as np
 
-from python.cosim import DESIGNS
+from ..cosim import DESIGNS
 
 from .spec import PASSIVE
 

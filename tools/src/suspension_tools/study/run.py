@@ -3,7 +3,6 @@ LocalCluster, or an existing cluster) or in this process, appended in batches as
 from __future__ import annotations
 
 import hashlib
-import os
 import pathlib
 import sys
 import time
@@ -11,8 +10,6 @@ import time
 from .evaluate import LOOP_STATISTICS, run_cases
 from .spec import StudyError, case_key
 from .store import Store
-
-TESTS = pathlib.Path(__file__).resolve().parents[1]
 
 
 def sha256(path):
@@ -52,14 +49,16 @@ class Progress:
 
 def _check_workers(client, plant, controller):
     """Every worker can import the study code and read both FMUs (a remote cluster needs this
-    checkout's tests/ on PYTHONPATH and the FMUs at the same paths): a clear error if not."""
+    checkout's tools installed into its workers' Python and the FMUs at the same paths): a
+    clear error if not."""
     def probe(paths):  # runs on each worker
         import importlib
         import os as _os
         try:
-            importlib.import_module("study.evaluate")
+            importlib.import_module("suspension_tools.study.evaluate")
         except Exception as e:  # noqa: BLE001
-            return f"cannot import the study code ({e}): start the worker with PYTHONPATH=<checkout>/tests"
+            return (f"cannot import the study code ({e}): install it into the worker's Python "
+                    "(pip install -e <checkout>/tools)")
         missing = [p for p in paths if not _os.path.isfile(p)]
         return f"cannot read {missing}" if missing else ""
     problems = {w: m for w, m in client.run(probe, [str(plant), str(controller), str(LOOP_STATISTICS)]).items()
@@ -132,9 +131,7 @@ def _run_dask(chunks, args, scheduler, workers, bar, pending, flush):
         except (OSError, TimeoutError) as e:
             raise StudyError(f"cannot reach the dask scheduler at {scheduler}: {e}")
     else:
-        # the worker processes import the study code from this checkout
-        path = os.environ.get("PYTHONPATH", "")
-        os.environ["PYTHONPATH"] = os.pathsep.join([str(TESTS)] + ([path] if path else []))
+        # the worker processes run this Python, which has the study code installed
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=40)
         client = Client(cluster)
@@ -142,7 +139,7 @@ def _run_dask(chunks, args, scheduler, workers, bar, pending, flush):
         # a nested function is pickled by value: the scheduler of an existing cluster, which
         # unpickles the graph, need not import the study code (its workers must)
         import importlib
-        return importlib.import_module("study.evaluate").run_cases(chunk, *a)
+        return importlib.import_module("suspension_tools.study.evaluate").run_cases(chunk, *a)
 
     try:
         _check_workers(client, args[0], args[1])

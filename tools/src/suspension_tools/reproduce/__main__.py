@@ -1,4 +1,4 @@
-"""``python -m reproduce``: the paper's closed loop through fmpy, the metrics of its Figs 11-18,
+"""``suspension-reproduce`` (``python -m suspension_tools.reproduce``): the paper's closed loop through fmpy, the metrics of its Figs 11-18,
 statistics (seeds, long run, analytic), the paper's claims checked, report/ written."""
 from __future__ import annotations
 
@@ -11,12 +11,12 @@ from .sim import ROOT, Paths, ReproduceError
 
 def parse(argv=None):
     p = argparse.ArgumentParser(
-        prog="python -m reproduce",
+        prog="suspension-reproduce",
         description="Reproduce section 4 of Suzuki & Takahashi (H-infinity active suspension for the "
                     "passenger's head) with dist/VehiclePassenger.fmu and dist/HinfController.fmu: passive car "
                     "and the Vehicle CoG, Seat Position and Passenger designs on an ISO 8608 class C road at "
                     "16.6 m/s; writes results.json, Figs 11-18 (PNG) and index.md.",
-        epilog="Run from the repository root with PYTHONPATH=tests. Build the FMUs first: bash scripts/build.sh")
+        epilog="Installed into .venv by bash scripts/setup-venv.sh. Build the FMUs first: bash scripts/build.sh")
     p.add_argument("--out", type=pathlib.Path, default=ROOT / "report", help="output directory (default: report/)")
     p.add_argument("--duration", type=float, default=10.0, help="paper-length co-simulation [s] (default 10)")
     p.add_argument("--seed", type=int, default=1, help="road seed of the paper-length run (default 1)")

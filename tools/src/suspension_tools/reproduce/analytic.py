@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ridecomfort import iso2631
+from ..ridecomfort import iso2631
 
 from .metrics import BAND
 from .sim import DT, SIGNALS, simulate
@@ -38,7 +38,7 @@ def road_model(design_record):
 
 
 def paper_road_model(design_record, n_min=0.011):
-    """The road of the paper-length runs (tests/ridecomfort road_profile defaults): the ISO 8608
+    """The road of the paper-length runs (ridecomfort.iso8608 road_profile defaults): the ISO 8608
     line G_d(n0) (n0/n)^2 for n >= n_min, nothing below (a hard cut instead of the first-order
     cut-off of the analytic model)."""
     r = road_model(design_record)

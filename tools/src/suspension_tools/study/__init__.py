@@ -1,2 +1,2 @@
 """Design studies of the FMUs over passenger populations and operating conditions, on dask
-(bash scripts/study.sh SPEC; tests/study/README.md)."""
+(suspension-study SPEC or bash scripts/study.sh SPEC; README.md here)."""

@@ -205,7 +205,7 @@ def run(out_dir=None, duration=10.0, seed=1, long_duration=300.0, seeds=8, disca
 
     results = {
         "config": {"duration_s": duration, "seed": seed, "dt_s": 1e-3, "master": "fmpy, Jacobi",
-                   "road": "ISO 8608 class C, 16.6 m/s, 4 independent tracks (tests/ridecomfort)",
+                   "road": "ISO 8608 class C, 16.6 m/s, 4 independent tracks (suspension_tools.ridecomfort)",
                    "passengers": "seats 1 (front left) and 2 (front right)", "discard_s": discard,
                    "long_duration_s": long_duration, "seeds": seeds, "engine": engine, "analytic_road_model": road_m,
                    "paper_road_model": road_p,

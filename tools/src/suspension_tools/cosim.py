@@ -218,7 +218,7 @@ def against_analytic(y, stats, fs, discard):
     ``discard`` s at sample rate ``fs``, and their relative deviations from the analytic
     ``stats`` (a design record's ``rms_force_n`` and ``weighted_rms``, head-1 at index 3):
     (rms_force, head1, e_force, e_head1)."""
-    from ridecomfort import iso2631
+    from .ridecomfort import iso2631
     F = y[int(discard * fs):, -4:]
     rms_force = float(np.sqrt(np.mean(F ** 2)))
     head1 = float(iso2631.weighted_rms(y[:, 0], fs, "Wk", discard=discard))

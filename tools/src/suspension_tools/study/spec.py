@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ridecomfort import iso8608
+from ..ridecomfort import iso8608
 
 #: ISO 8608 classes and their geometric-mean G_d(n0) [m^3].
 ROAD_CLASSES = {c: iso8608.gd_n0(c) for c in iso8608.CLASSES}
