@@ -19,7 +19,8 @@
 //! Table 3 of ISO 2631-1, e.g. |Wk(1 Hz)| = 0.482. Wk is of order 8 (numerator degree 5), Wd of
 //! order 6 (numerator degree 3). Digital versions of these filters (bilinear transform with
 //! pre-warping, Rimell & Mansfield 2007) are in the Python package `suspension_tools.ridecomfort`
-//! (tools/src/suspension_tools/ridecomfort).
+//! (tools/src/suspension_tools/ridecomfort), an independent implementation that
+//! tests/python/test_ridecomfort.py compares with this crate (through `ride-table`).
 
 use crate::StateSpace;
 use nalgebra::{Complex, DMatrix};

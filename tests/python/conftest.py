@@ -48,6 +48,12 @@ def closed_loop_bin() -> pathlib.Path:
 
 
 @pytest.fixture(scope="session")
+def ride_table() -> pathlib.Path:
+    """The ride crate's weightings and road PSDs as JSON (ride/src/bin/ride-table.rs)."""
+    return _tool("ride-table", "ride")
+
+
+@pytest.fixture(scope="session")
 def native_fmus(plant_fmu, controller_fmu):
     """Both FMUs extracted for the native C master (tests/cosim/native.py), removed at the end."""
     sys.path.insert(0, str(ROOT / "tests"))

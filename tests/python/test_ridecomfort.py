@@ -1,4 +1,7 @@
-"""Tests of suspension_tools.ridecomfort (ISO 8608 road profiles, ISO 2631-1 weightings).
+"""Tests of suspension_tools.ridecomfort (ISO 8608 road profiles, ISO 2631-1 weightings), and
+the package as an independent oracle of the Rust crate ``ride``: the analogue Wk/Wd responses
+and transfer functions, the class PSDs, the generated roads' periodograms and the reproduction's
+cut-off road against the crate's numbers (``ride-table``, ride/src/bin/ride-table.rs).
 
 Reference values: ISO 2631-1:1997 Table 3 (principal frequency weightings, factors x 1000),
 one-third-octave bands 0.5-80 Hz.  The standard itself is not freely available; the values are
@@ -11,8 +14,12 @@ the published table: the Wd curve is proportional to 1/f above 4 Hz (8 Hz: 0.253
 The filter parameters (f1..Q6) were checked against ISO 8041's parameter table as reproduced in
 the Larson Davis HVM200 Reference Manual, Table 3.1.
 """
+import json
+import subprocess
+
 import numpy as np
 import pytest
+from suspension_tools.reproduce.sim import matched_road
 from suspension_tools.ridecomfort import iso2631, iso8608
 
 BANDS = np.array([0.5, 0.63, 0.8, 1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0, 10.0,
@@ -153,3 +160,85 @@ def test_profile_welch_psd_within_10_percent_of_class_line():
     ratios = np.array(ratios)
     assert len(ratios) == 20
     assert np.max(np.abs(ratios - 1.0)) < 0.10, np.round(ratios, 3)
+
+
+# ---------------------------------------------------------------------------------------------
+# The Python package against the ride crate (two implementations of the same formulas: numpy's
+# polynomial algebra and complex evaluation here, the crate's own in Rust). Both must agree to
+# rounding: a relative 1e-12 (measured: a few 1e-16).
+
+RIDE_SPEED, RIDE_N_CUT = 16.6, 0.01  # the paper's speed, the designs' road cut-off [cycle/m]
+RIDE_F = np.concatenate([BANDS, np.logspace(-2, 3, 41)])
+RIDE_N = np.logspace(-3, 1, 25)
+RIDE_RTOL = 1e-12
+
+
+def _ride_table(exe, f, n):
+    r = subprocess.run([str(exe), "--f", ",".join(map(repr, map(float, f))),
+                        "--n", ",".join(map(repr, map(float, n))), "--speed", repr(RIDE_SPEED),
+                        "--n-cut", repr(RIDE_N_CUT)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+@pytest.fixture(scope="module")
+def crate(ride_table):
+    return _ride_table(ride_table, RIDE_F, RIDE_N)
+
+
+def _close(a, b, what):
+    a, b = np.asarray(a), np.asarray(b)
+    assert a.shape == b.shape, (what, a.shape, b.shape)
+    rel = np.abs(a - b) / np.maximum(np.abs(b), 1e-300)
+    assert np.max(rel) < RIDE_RTOL, (what, float(np.max(rel)))
+
+
+@pytest.mark.parametrize("weighting", ["Wk", "Wd"])
+def test_weighting_matches_the_ride_crate(crate, weighting):
+    c = crate["weightings"][weighting]
+    h = iso2631.freq_response(RIDE_F, weighting)
+    _close(iso2631.freq_weight(RIDE_F, weighting), c["magnitude"], "magnitude")
+    ref = np.array(c["re"]) + 1j * np.array(c["im"])
+    assert np.max(np.abs(h - ref) / np.abs(ref)) < RIDE_RTOL, "complex response"
+    num, den = iso2631.transfer_function(weighting)
+    _close(num[num != 0], np.array(c["num"])[np.array(c["num"]) != 0], "numerator")
+    assert len(num) == len(c["num"]) and np.array_equal(num == 0, np.array(c["num"]) == 0)
+    _close(den, c["den"], "denominator")
+
+
+def test_road_class_psds_match_the_ride_crate(crate):
+    for cls in iso8608.CLASSES:
+        c = crate["roads"][cls]
+        _close(iso8608.gd_n0(cls), c["gd_n0"], f"{cls} G_d(n0)")
+        _close(iso8608.psd_class(cls, RIDE_N), c["displacement_psd"], f"{cls} G_d(n)")
+        _close(iso8608.temporal_psd(cls, RIDE_F, RIDE_SPEED), c["temporal_psd"], f"{cls} G(f)")
+
+
+def _periodogram(z, dt):
+    """One-sided periodogram [unit^2/Hz] of each column of a record sampled every dt: the
+    generators' roads are periodic in the record length, so it is their PSD on the grid."""
+    n = z.shape[0]
+    return np.fft.rfftfreq(n, d=dt), 2.0 * np.abs(np.fft.rfft(z, axis=0)) ** 2 * dt / n
+
+
+def test_generated_roads_have_the_ride_crates_psd(ride_table):
+    """The paper's road (road_profile, class C, 16.6 m/s, 4 tracks) has the crate's temporal
+    class PSD G(f) at every grid frequency of its band, and the reproduction's long-run road
+    (matched_road, the design records' road model) the crate's first-order shaping-filter PSD
+    at every grid frequency above 0: the roads the products simulate are the ones the designs'
+    analytic values assume."""
+    dt, duration = 1e-3, 20.0
+    _, z = iso8608.road_profile("C", RIDE_SPEED, duration, dt, seed=4)
+    f, per = _periodogram(z, dt)
+    n_spatial = f / RIDE_SPEED
+    band = np.flatnonzero((n_spatial >= 0.011) & (f > 0))  # road_profile's default band
+    pick = band[np.unique(np.geomspace(1, band.size, 40).astype(int)) - 1]
+    table = _ride_table(ride_table, f[pick], [0.1])["roads"]["C"]
+    for k in range(4):
+        np.testing.assert_allclose(per[pick, k], table["temporal_psd"], rtol=1e-9)
+    zm = matched_road(duration, seed=4, cutoff_cycles_per_m=RIDE_N_CUT)
+    f, per = _periodogram(zm, dt)
+    pick = np.unique(np.geomspace(1, f.size - 1, 40).astype(int))
+    table = _ride_table(ride_table, f[pick], [0.1])["roads"]["C"]
+    for k in range(4):
+        np.testing.assert_allclose(per[pick, k], table["shaping_filter_psd"], rtol=1e-9)

@@ -8,6 +8,6 @@
 * :mod:`suspension_tools.cosim`: the closed loop of both FMUs stepped through fmpy
   (``run_loop``), which both run.
 * :mod:`suspension_tools.ridecomfort`: ISO 2631-1 frequency weightings and ISO 8608 road
-  profiles.
+  profiles (ridecomfort/README.md).
 * :mod:`suspension_tools.checkout`: where the checkout's build outputs are (dist/, target/).
 """
