@@ -3,7 +3,7 @@
  * tests/python/test_memory.py). It dlopens an FMU's shared library and resolves every function
  * by name, as an importer does, then runs
  *   cycles N : N x (instantiate, setup, enter, exit, 10 steps, terminate, free)
- *   misuse   : a representative subset of the misuse cases of tests/python/test_misuse.py
+ *   misuse   : a representative subset of the misuse cases of tests/python/test_misuse_*.py
  *              (among them a Model Exchange instance, which refuses fmi2DoStep)
  *   states   : M x (get, size, serialize, deserialize, set, free FMU states)
  *   me       : N/10 x a Model Exchange instance (instantiate, initialize, event iteration,

@@ -18,8 +18,8 @@ same archives as their co-simulation interfaces).
 * 8 ME plant instances on 8 threads give the same bits as the same runs done serially.
 
 The misuse of the ME functions (state machine, NULL arrays, wrong nx, non-finite values, ME
-calls on a co-simulation instance) is in test_misuse.py (test_misuse_me and the me-on-cs
-cases).
+calls on a co-simulation instance) is in test_misuse_model_exchange.py (test_misuse_me) and
+test_misuse_state.py (the me-on-cs cases).
 """
 import math
 import pathlib
