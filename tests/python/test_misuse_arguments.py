@@ -437,10 +437,13 @@ def test_tiny_rk4_step_does_not_hang(ctx):
     if ctx.prof is not PLANT:
         pytest.skip("plant only")
     code = HANG.format(misuse=str(pathlib.Path(fmi2.__file__).parent), path=str(ctx.prof.path))
+    # The bound tells a hang (1e297 sub-steps: never) from a refusal; it is no speed target.
+    # The child process (a Python start, fmi2 import, FMU load) takes about 0.3 s on an idle
+    # machine and must not fail on a CI machine whose second core compiles.
     try:
-        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=3)
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     except subprocess.TimeoutExpired:
-        pytest.fail("fmi2DoStep with rk4_step=1e-300 did not return within 3 s")
+        pytest.fail("fmi2DoStep with rk4_step=1e-300 did not return within 60 s")
     assert "status 3" in r.stdout, r.stdout + r.stderr
 
 
