@@ -1,7 +1,10 @@
 //! The `HinfController` model: a discrete state-space controller run at its sample period.
 //!
-//! Co-simulation: `fmi2DoStep(t_k, T)` samples the inputs set at t_k, and the force it
-//! computes is the output after the step (a Jacobi master applies it over [t_{k+1}, t_{k+2})).
+//! Co-simulation: the sample instants are t_k = t0 + k·T (t0 the time of the first step). A
+//! `fmi2DoStep(t, h)` samples, at each instant in [t, t + h), the inputs set at t, and the
+//! force of the last one is the output after the step (on the grid h = T: `fmi2DoStep(t_k, T)`
+//! samples the inputs set at t_k, and a Jacobi master applies the force over
+//! [t_{k+1}, t_{k+2})); a step without an instant holds the output.
 //! Model Exchange gives the same loop with time events at t0 + k·T: at each instant the output
 //! becomes the force computed at the previous instant (0 at t0), and the inputs as they were
 //! at `fmi2EnterEventMode` (at t0: at the end of initialization) are sampled for the next one.
@@ -357,6 +360,60 @@ impl Running {
     }
 }
 
+/// Where a sample instant lies relative to a communication step, as a fraction of the sample
+/// period T: an instant t0 + k·T less than `INSTANT_TOLERANCE`·T before a step's end t + h
+/// belongs to the next step (it is that step's first instant). Masters that accumulate their
+/// time (`t += h`) are off k·T by rounding that grows with the number of steps: 1.7e-5·T after
+/// 10⁶ steps of h = T (T = 1 ms, 1000 s; from 2e-6·T to 2.2e-5·T for the h from 0.1 to 2 ms),
+/// 60 times less than this tolerance, while a master that means to end a step short of an
+/// instant by 1 µs (at T = 1 ms) sees that instant in the next step, where it is anyway.
+pub const INSTANT_TOLERANCE: f64 = 1e-3;
+
+/// The largest force |F| [N] a controller in its loop can command: 1000 times the designs'
+/// 1000 N RMS force (a few thousand newtons at their peaks) and far beyond any car's
+/// suspension actuator. An output beyond it means an open-loop unstable controller is not in
+/// its loop; the FMU says so once (the values themselves are not changed).
+pub const FORCE_RANGE: f64 = 1e6;
+
+/// The co-simulation sample instants t0 + k·T (t0 the time of the first step, T the sample
+/// period; computed from k, so they do not drift whatever the master's grid).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Grid {
+    t0: f64,
+    /// Index of the next instant to process.
+    next: u64,
+}
+
+impl Grid {
+    /// Instant k.
+    fn instant(&self, k: u64, ts: f64) -> f64 {
+        self.t0 + k as f64 * ts
+    }
+
+    /// Whether a step from `t` follows the instants processed so far: the next instant is not
+    /// before t, the last processed one not at or after t (each with a margin of the tolerance
+    /// `tol`, within which a following step's t never is: an instant is processed iff it is
+    /// before the step's end minus `tol`). The
+    /// co-simulation layer already refuses a `currentCommunicationPoint` that does not continue
+    /// the FMU's time (unless an FMU state was set, which sets the grid too); this keeps the
+    /// grid consistent whatever the caller.
+    fn check_follows(&self, t: f64, ts: f64, tol: f64) -> Result<(), ModelError> {
+        let next = self.instant(self.next, ts);
+        let skipped = next < t - 2.0 * tol;
+        let repeated = self.next > 0 && self.instant(self.next - 1, ts) >= t - 0.5 * tol;
+        if skipped || repeated {
+            return Err(ModelError::InvalidState {
+                reason: format!(
+                    "currentCommunicationPoint {t} does not follow the controller's last step \
+                     (its next sample instant is {next} s): a master that skips or repeats time \
+                     must set an FMU state first"
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// One controller instance.
 #[derive(Debug, Clone)]
 pub struct Controller {
@@ -366,6 +423,10 @@ pub struct Controller {
     run: Option<Running>,
     /// A communication step of several sample periods has been reported (once per instance).
     warned_coarse_step: bool,
+    /// A force beyond [`FORCE_RANGE`] has been reported (once per instance).
+    warned_force_range: bool,
+    /// Co-simulation: the sample instants (from the first step).
+    grid: Option<Grid>,
     /// Model Exchange: the sample instants (from the end of initialization).
     clock: Option<SampleClock>,
     /// Model Exchange: the inputs at the last `fmi2EnterEventMode` (the left limit).
@@ -382,10 +443,31 @@ impl Controller {
             vars: Variables::start(),
             run: None,
             warned_coarse_step: false,
+            warned_force_range: false,
+            grid: None,
             clock: None,
             left_y: [0.0; 4],
             pending: [0.0; 4],
         }
+    }
+
+    /// Logs, once per instance, that a force is beyond [`FORCE_RANGE`]; true if it did now.
+    fn check_force_range(&mut self, log: &Log) -> bool {
+        let out = |f: &[f64; 4]| f.iter().position(|v| v.abs() > FORCE_RANGE);
+        let Some(i) = out(&self.vars.force).filter(|_| !self.warned_force_range) else {
+            return false;
+        };
+        self.warned_force_range = true;
+        log.warning(&format!(
+            "F{} = {:e} N is beyond {FORCE_RANGE:e} N, more than any car's actuator: the \
+             controller is open-loop unstable and probably not in its loop (its inputs a1..a4 \
+             must be the accelerations of the plant its forces F1..F4 act on; alone or fed a \
+             signal its state grows without bound, until it is no longer finite and the step \
+             is discarded). force_limit bounds the forces",
+            i + 1,
+            self.vars.force[i]
+        ));
+        true
     }
 
     /// The parameters are fixed from the end of initialization on; the inputs can always be
@@ -541,8 +623,9 @@ impl Controller {
 
 impl FmuModel for Controller {
     type Binding = Binding;
-    /// 5: with the Model Exchange clock, sampled inputs and pending force.
-    const STATE_VERSION: u32 = 5;
+    /// 6: with the co-simulation sample grid after the Model Exchange clock, sampled inputs
+    /// and pending force.
+    const STATE_VERSION: u32 = 6;
 
     fn spec() -> &'static Described<Binding> {
         spec()
@@ -617,27 +700,28 @@ impl FmuModel for Controller {
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64, log: &Log) -> Result<StepStatus, StepError> {
-        let t = self.vars.sample_period;
-        let n = (h / t).round();
-        if n < 1.0 || (n * t - h).abs() > 1e-9 * h {
-            return Err(StepError::Error(ModelError::InvalidStepSize {
-                h,
-                reason: format!("is not a whole multiple of sample_period {t} s"),
-            }));
-        }
+    /// A step over [t, t + h] processes the sample instants t0 + k·T in [t, t + h) (t0 the
+    /// time of the first step; an instant within [`INSTANT_TOLERANCE`]·T of t + h belongs to the
+    /// next step), each with the inputs set at t, and outputs the force of the last one; a step
+    /// without an instant holds the output.
+    fn do_step(&mut self, t: f64, h: f64, log: &Log) -> Result<StepStatus, StepError> {
+        let ts = self.vars.sample_period;
+        let tol = INSTANT_TOLERANCE * ts;
+        let grid = *self.grid.get_or_insert(Grid { t0: t, next: 0 });
+        grid.check_follows(t, ts, tol).map_err(StepError::Error)?;
         // Several samples per communication step: the input is held over them and the force
         // changes once per step, a loop the controller was neither designed nor verified for
         // (the designs diverge at 2-10 ms steps). Say so once, and how to get the right one.
         let mut status = StepStatus::Ok;
-        if n > 1.0 && !self.warned_coarse_step {
+        if h > ts + tol && !self.warned_coarse_step {
             self.warned_coarse_step = true;
             status = StepStatus::Warning;
+            let periods = (h / ts * 1e3).round() / 1e3;
             log.warning(&format!(
-                "communicationStepSize {h} s is {n} sample periods of {t} s: the controller holds \
-                 its measurements over them and the plant sees one force per step, a loop this \
-                 controller was not designed or verified for (it can diverge). Set the parameter \
-                 sample_period = {h} to have a controller synthesized for this step at \
+                "communicationStepSize {h} s is {periods} sample periods of {ts} s: the controller \
+                 holds its measurements over them and the plant sees one force per step, a loop \
+                 this controller was not designed or verified for (it can diverge). Set the \
+                 parameter sample_period = {h} to have a controller synthesized for this step at \
                  initialization"
             ));
         }
@@ -647,17 +731,26 @@ impl FmuModel for Controller {
             .ok_or(StepError::Error(ModelError::Internal(
                 "controller not initialized",
             )))?;
-        for (wi, yi) in run.y.iter_mut().zip(self.vars.accel.iter()) {
-            *wi = *yi;
-        }
         let lim = self.vars.force_limit;
-        for _ in 0..n as u64 {
-            // [v; x⁺] = [[C, D], [A, B]] [x; y − ŷ] (input held over the communication step)
+        let end = t + h - tol;
+        let mut next = grid.next;
+        while grid.instant(next, ts) < end {
+            if next == grid.next {
+                // the measurements set at t, held over the step's instants
+                run.y = self.vars.accel;
+            }
+            // [v; x⁺] = [[C, D], [A, B]] [x; y − ŷ]
             if !run.sample(lim) {
                 return Err(StepError::Error(ModelError::Internal(
                     "controller buffers have inconsistent sizes",
                 )));
             }
+            next += 1;
+        }
+        if next == grid.next {
+            // no instant in [t, t + h): the output holds (a step shorter than the period, or
+            // a rounding residual)
+            return Ok(status);
         }
         if run.x().iter().any(|v| !v.is_finite()) || run.v().iter().any(|v| !v.is_finite()) {
             return Err(StepError::Discard(ModelError::NotFinite {
@@ -666,6 +759,10 @@ impl FmuModel for Controller {
         }
         for (f, v) in self.vars.force.iter_mut().zip(run.v()) {
             *f = if lim > 0.0 { v.clamp(-lim, lim) } else { *v };
+        }
+        self.grid = Some(Grid { next, ..grid });
+        if self.check_force_range(log) {
+            status = StepStatus::Warning;
         }
         Ok(status)
     }
@@ -691,7 +788,7 @@ impl FmuModel for Controller {
         Ok(())
     }
 
-    fn update_discrete_states(&mut self, t: f64, _log: &Log) -> Result<EventUpdate, ModelError> {
+    fn update_discrete_states(&mut self, t: f64, log: &Log) -> Result<EventUpdate, ModelError> {
         let clock = self
             .clock
             .as_mut()
@@ -717,6 +814,7 @@ impl FmuModel for Controller {
             for (p, v) in self.pending.iter_mut().zip(run.v()) {
                 *p = if lim > 0.0 { v.clamp(-lim, lim) } else { *v };
             }
+            self.check_force_range(log);
         }
         Ok(EventUpdate {
             next_event_time: self.clock.map(|c| c.next_time()),
@@ -758,6 +856,14 @@ impl FmuModel for Controller {
         SampleClock::write_optional(self.clock.as_ref(), out);
         out.put_f64s(&self.left_y);
         out.put_f64s(&self.pending);
+        match self.grid {
+            None => out.put_u8(0),
+            Some(g) => {
+                out.put_u8(1);
+                out.put_f64(g.t0);
+                out.put_u64(g.next);
+            }
+        }
     }
 
     fn load_state(&mut self, r: &mut ByteReader<'_>) -> Result<(), ModelError> {
@@ -840,6 +946,20 @@ impl FmuModel for Controller {
         c.clock = SampleClock::read_optional(r)?;
         r.f64s_into(&mut c.left_y)?;
         r.f64s_into(&mut c.pending)?;
+        c.grid = match r.u8()? {
+            0 => None,
+            1 => {
+                let g = Grid {
+                    t0: r.f64()?,
+                    next: r.u64()?,
+                };
+                if !g.t0.is_finite() {
+                    return Err(invalid("invalid sample grid start"));
+                }
+                Some(g)
+            }
+            _ => return Err(invalid("invalid sample grid marker")),
+        };
         *self = c;
         Ok(())
     }
@@ -1071,6 +1191,29 @@ mod tests {
             cached.is_some(),
             "a 3-state controller has Schur coordinates"
         );
+    }
+
+    /// The grid's own check (the layer refuses such steps before they reach the model): a step
+    /// may start anywhere after the last instant processed and not after the next one.
+    #[test]
+    fn the_grid_refuses_a_step_that_skips_or_repeats_an_instant() {
+        let ts = 1e-3;
+        let tol = INSTANT_TOLERANCE * ts;
+        // instants 0, 1 and 2 ms processed
+        let g = Grid { t0: 0.0, next: 3 };
+        for t in [2.5e-3, 3e-3 - 1e-13, 3e-3, 3e-3 + 1e-9] {
+            assert!(g.check_follows(t, ts, tol).is_ok(), "{t}");
+        }
+        for t in [4e-3, 3.5e-3, 2e-3, 1.5e-3, 0.0] {
+            let e = g.check_follows(t, ts, tol).unwrap_err().to_string();
+            assert!(e.contains("does not follow"), "{t}: {e}");
+        }
+        assert!(Grid { t0: 0.5, next: 0 }
+            .check_follows(0.5, ts, tol)
+            .is_ok());
+        assert!(Grid { t0: 0.5, next: 0 }
+            .check_follows(0.502, ts, tol)
+            .is_err());
     }
 
     #[test]

@@ -9,7 +9,9 @@
 //! Timing: in `fmi2DoStep` from t_k with the measurement y_k set at t_k, the FMU computes
 //! v_k = C x_k + D y_k and x_{k+1} = A x_k + B y_k; its outputs F then hold v_k, which the
 //! a Jacobi master applies to the plant from t_{k+1} on — the one-sample delay the shipped
-//! designs model (`loop_delay` = 1).
+//! designs model (`loop_delay` = 1). On another communication grid the controller samples at
+//! the instants k·T inside each step and holds its forces in between
+//! ([`controller::INSTANT_TOLERANCE`] says where an instant near a step's end belongs).
 //! The recursion runs in real Schur coordinates of A (same input–output map, half the
 //! multiply–adds). With `force_limit > 0` the outputs are clipped, and an open-loop unstable
 //! controller (the Passenger design) gets the model-recovery anti-windup of [`anti_windup`]

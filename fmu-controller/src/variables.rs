@@ -28,9 +28,10 @@ pub struct Variables {
     /// passengers)
     #[variable(causality = parameter, enumeration = "ControllerDesign", start = 1)]
     pub design: i32,
-    /// Sample period of the discrete controller; communication steps must be whole
-    /// multiples. Another value than the shipped 0.001 s makes the FMU synthesize its
-    /// controller at initialization
+    /// Sample period of the discrete controller: it samples its inputs at t0 + k*sample_period
+    /// (t0 the start time) on any communication grid, holding its forces between the instants.
+    /// Another value than the shipped 0.001 s makes the FMU synthesize its controller at
+    /// initialization
     #[variable(causality = parameter, unit = "s", start = DEFAULT_SAMPLE_PERIOD, check = positive)]
     pub sample_period: f64,
     /// Saturation of each commanded force to +-force_limit; 0 = no limit

@@ -1,5 +1,5 @@
 //! The controller FMU through its C ABI: shipped controllers reproduced sample by sample,
-//! whole-multiple steps, saturation, resources errors, FMU state, re-synthesis at another
+//! sampling on any communication grid, saturation, resources errors, FMU state, re-synthesis at another
 //! sample period.
 
 use fmi_cs::ffi::{fmi2CallbackFunctions, fmi2Component, fmi2EventInfo, fmi2FMUstate, fmi2Status};
@@ -204,12 +204,14 @@ fn resource_file_ships_each_controller_in_its_running_coordinates() {
     }
 }
 
+/// A step of several sample periods holds the input over its instants (equal to steps of one
+/// period with the same input), and the first one returns fmi2Warning.
 #[test]
-fn steps_must_be_whole_multiples_of_the_sample_period() {
+fn steps_of_several_sample_periods_hold_the_input_and_warn_once() {
     let c = instantiate(resources());
     init(c, 1);
     unsafe {
-        assert_eq!(fmi::fmi2DoStep(c, 0.0, 2.5e-3, 1), fmi2Error);
+        assert_eq!(fmi::fmi2DoStep(c, 0.0, 2.5e-3, 1), fmi2Warning);
         assert_eq!(fmi::fmi2Reset(c), fmi2OK);
         assert_eq!(
             fmi::fmi2DoStep(c, 0.0, 1e-3, 1),
@@ -251,6 +253,478 @@ fn steps_must_be_whole_multiples_of_the_sample_period() {
         fmi::fmi2FreeInstance(b);
     }
     assert_eq!(fa, fb);
+}
+
+// ---- sampling on any communication grid ----
+
+/// The sample period of [`resources`].
+const TS: f64 = 1e-3;
+
+/// What the master sets at communication point t: a smooth signal of time (0.3-0.7 m/s²,
+/// 1.5-4.5 Hz).
+fn y_of(t: f64) -> [f64; 4] {
+    std::array::from_fn(|i| {
+        (2.0 * std::f64::consts::PI * (1.5 + i as f64) * t + 0.3 * i as f64).sin()
+            * (0.3 + 0.1 * i as f64)
+    })
+}
+
+/// The communication points 0, h_0, h_0 + h_1, … as a master that accumulates its time
+/// computes them (`t += h`).
+fn points(steps: &[f64]) -> Vec<f64> {
+    let mut t = vec![0.0];
+    for h in steps {
+        let last = *t.last().unwrap();
+        t.push(last + h);
+    }
+    t
+}
+
+/// Steps instance `c` over `steps` (time by addition), setting [`y_of`] at each communication
+/// point: the outputs and the status after each step.
+fn run_grid(c: fmi2Component, steps: &[f64]) -> (Vec<[f64; 4]>, Vec<fmi2Status>) {
+    let t = points(steps);
+    let (mut out, mut status) = (vec![], vec![]);
+    for (j, h) in steps.iter().enumerate() {
+        let y = y_of(t[j]);
+        let mut f = [f64::NAN; 4];
+        unsafe {
+            assert_eq!(
+                fmi::fmi2SetReal(c, inputs().as_ptr(), 4, y.as_ptr()),
+                fmi2OK
+            );
+            status.push(fmi::fmi2DoStep(c, t[j], *h, 1));
+            assert_eq!(
+                fmi::fmi2GetReal(c, outputs().as_ptr(), 4, f.as_mut_ptr()),
+                fmi2OK
+            );
+        }
+        out.push(f);
+    }
+    (out, status)
+}
+
+/// The outputs after each of `steps` of a controller that samples the master's inputs at the
+/// instants k·T: a second instance stepped exactly once per sample period (t = k·T), fed at
+/// instant k the input the master set at the start of the step the instant lies in (an
+/// instant within `INSTANT_TOLERANCE`·T of a communication point lies in the step that starts
+/// there); after step j, the force of the last instant before its end (0 before the first).
+fn reference(design: i32, steps: &[f64]) -> Vec<[f64; 4]> {
+    let tol = fmu_controller::controller::INSTANT_TOLERANCE * TS;
+    let t = points(steps);
+    let end = *t.last().unwrap();
+    // the step each instant lies in
+    let mut ys = vec![];
+    let mut j = 0;
+    for k in 0.. {
+        let tk = k as f64 * TS;
+        if tk >= end - tol {
+            break;
+        }
+        while tk >= t[j + 1] - tol {
+            j += 1;
+        }
+        ys.push(y_of(t[j]));
+    }
+    let c = instantiate(resources());
+    init(c, design);
+    let mut v = vec![];
+    for (k, y) in ys.iter().enumerate() {
+        let mut f = [0.0; 4];
+        unsafe {
+            assert_eq!(
+                fmi::fmi2SetReal(c, inputs().as_ptr(), 4, y.as_ptr()),
+                fmi2OK
+            );
+            assert_eq!(fmi::fmi2DoStep(c, k as f64 * TS, TS, 1), fmi2OK);
+            assert_eq!(
+                fmi::fmi2GetReal(c, outputs().as_ptr(), 4, f.as_mut_ptr()),
+                fmi2OK
+            );
+        }
+        v.push(f);
+    }
+    unsafe { fmi::fmi2FreeInstance(c) };
+    t[1..]
+        .iter()
+        .map(|te| {
+            let n = v.len().min(((te - tol) / TS).ceil().max(0.0) as usize);
+            if n == 0 {
+                [0.0; 4]
+            } else {
+                v[n - 1]
+            }
+        })
+        .collect()
+}
+
+/// Steps of h = T hit the instants: the same bits whether the master computes t = k·T or
+/// accumulates it, equal to the controller's recursion run sample by sample (as in
+/// `shipped_controller_is_reproduced_sample_by_sample`), and with the bits of a reference
+/// instance fed the same inputs.
+#[test]
+fn steps_of_one_sample_period_are_the_samples() {
+    let design = 1;
+    let steps = vec![TS; 400];
+    let c = instantiate(resources());
+    init(c, design);
+    let (acc, status) = run_grid(c, &steps);
+    unsafe { fmi::fmi2FreeInstance(c) };
+    assert!(status.iter().all(|s| *s == fmi2OK));
+    assert_ne!(
+        points(&steps)[400],
+        0.4,
+        "the accumulated time is off the grid"
+    );
+    let c = instantiate(resources());
+    init(c, design);
+    let mut exact = vec![];
+    for k in 0..400 {
+        let t = k as f64 * TS;
+        let mut f = [0.0; 4];
+        unsafe {
+            fmi::fmi2SetReal(c, inputs().as_ptr(), 4, y_of(points(&steps)[k]).as_ptr());
+            assert_eq!(fmi::fmi2DoStep(c, t, TS, 1), fmi2OK);
+            fmi::fmi2GetReal(c, outputs().as_ptr(), 4, f.as_mut_ptr());
+        }
+        exact.push(f);
+    }
+    unsafe { fmi::fmi2FreeInstance(c) };
+    assert_eq!(acc, exact);
+    assert_eq!(acc, reference(design, &steps));
+    // the recursion v_k = C x_k + D y_k, x_k+1 = A x_k + B y_k of the synthesized controller
+    let k = &synthesized()[0].controller;
+    let mut x = nalgebra::DVector::zeros(k.a.nrows());
+    let (mut err, mut peak) = (0.0_f64, 0.0_f64);
+    for (j, g) in acc.iter().enumerate() {
+        let y = nalgebra::DVector::from_row_slice(&y_of(points(&steps)[j]));
+        let v = &k.c * &x + &k.d * &y;
+        x = &k.a * &x + &k.b * &y;
+        for i in 0..4 {
+            err = err.max((v[i] - g[i]).abs());
+            peak = peak.max(v[i].abs());
+        }
+    }
+    assert!(err <= 1e-11 * peak, "{err:e} vs peak {peak:e}");
+}
+
+/// Any communication step: shorter than the period (the output held between the instants),
+/// not a multiple, longer, random; each instant samples the input of the step it lies in, the
+/// outputs are those of the reference bit for bit. Only a step of more than one period warns
+/// (once).
+#[test]
+fn any_communication_grid_samples_at_the_instants() {
+    // a small linear congruential generator: steps in [0.2, 1]·T
+    let mut seed = 0x2545_f491_u64;
+    let mut uniform = || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let random: Vec<f64> = (0..500).map(|_| (0.2 + 0.8 * uniform()) * TS).collect();
+    let grids: [(&str, Vec<f64>); 5] = [
+        ("T/2", vec![TS / 2.0; 600]),
+        ("T/3", vec![TS / 3.0; 900]),
+        ("0.7 T", vec![0.7 * TS; 430]),
+        ("1.5 T", vec![1.5 * TS; 200]),
+        ("random in [0.2, 1] T", random),
+    ];
+    for design in [1, 3] {
+        for (name, steps) in &grids {
+            let c = instantiate(resources());
+            init(c, design);
+            let (got, status) = run_grid(c, steps);
+            unsafe { fmi::fmi2FreeInstance(c) };
+            let want = reference(design, steps);
+            assert_eq!(got.len(), want.len());
+            for (j, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert_eq!(g, w, "design {design}, steps of {name}: step {j}");
+            }
+            assert!(
+                got.iter().any(|f| f[0].abs() > 1.0),
+                "design {design}, {name}: the controller acts"
+            );
+            let coarse = steps[0] > TS;
+            assert_eq!(
+                status[0],
+                if coarse { fmi2Warning } else { fmi2OK },
+                "{name}"
+            );
+            assert!(status[1..].iter().all(|s| *s == fmi2OK), "{name}");
+        }
+    }
+    // T/2: the output changes at the steps that start at an instant and holds over the others
+    let c = instantiate(resources());
+    init(c, 1);
+    let (got, _) = run_grid(c, &vec![TS / 2.0; 40]);
+    unsafe { fmi::fmi2FreeInstance(c) };
+    for j in (1..40).step_by(2) {
+        assert_eq!(got[j], got[j - 1], "held over step {j}");
+    }
+}
+
+/// A master that accumulates time ends 2000 steps of 1 ms at 1.9999999999998905 and takes a
+/// last step of 1.1e-13 s to its stop time: fmi2OK, the outputs unchanged, and the instant at
+/// 2 s is the next step's (the same forces as without the residual step).
+#[test]
+fn a_rounding_residual_step_changes_nothing() {
+    let steps = vec![TS; 2000];
+    let end = points(&steps)[2000];
+    assert!(end < 2.0 && 2.0 - end < 1e-12, "{end}");
+    let a = instantiate(resources());
+    let b = instantiate(resources());
+    init(a, 1);
+    init(b, 1);
+    let (fa, _) = run_grid(a, &steps);
+    let (fb, _) = run_grid(b, &steps);
+    assert_eq!(fa, fb);
+    let state = |c: fmi2Component| unsafe {
+        let mut s: fmi2FMUstate = null_mut();
+        assert_eq!(fmi::fmi2GetFMUstate(c, &mut s), fmi2OK);
+        let mut n = 0;
+        assert_eq!(fmi::fmi2SerializedFMUstateSize(c, s, &mut n), fmi2OK);
+        let mut buf = vec![0 as c_char; n];
+        assert_eq!(
+            fmi::fmi2SerializeFMUstate(c, s, buf.as_mut_ptr(), n),
+            fmi2OK
+        );
+        fmi::fmi2FreeFMUstate(c, &mut s);
+        buf
+    };
+    unsafe {
+        let y = y_of(end);
+        fmi::fmi2SetReal(a, inputs().as_ptr(), 4, y.as_ptr());
+    }
+    let before = state(a);
+    let mut f = [f64::NAN; 4];
+    unsafe {
+        assert_eq!(fmi::fmi2DoStep(a, end, 2.0 - end, 1), fmi2OK);
+        fmi::fmi2GetReal(a, outputs().as_ptr(), 4, f.as_mut_ptr());
+    }
+    assert_eq!(f, fa[1999], "the output holds");
+    let after = state(a);
+    // the state is unchanged but for the instance's time (one f64) and the checksum at the end
+    assert_eq!(before.len(), after.len());
+    let n = before.len() - 8;
+    let differ: Vec<usize> = (0..n).filter(|i| before[*i] != after[*i]).collect();
+    assert!(
+        differ.last().unwrap() - differ[0] < 8,
+        "bytes {differ:?} of the state changed"
+    );
+    // both continue with the instant at 2 s
+    let next = |c: fmi2Component| unsafe {
+        let mut f = [f64::NAN; 4];
+        fmi::fmi2SetReal(c, inputs().as_ptr(), 4, y_of(2.0).as_ptr());
+        assert_eq!(fmi::fmi2DoStep(c, 2.0, TS, 1), fmi2OK);
+        fmi::fmi2GetReal(c, outputs().as_ptr(), 4, f.as_mut_ptr());
+        f
+    };
+    let (na, nb) = (next(a), next(b));
+    assert_eq!(na, nb);
+    assert_ne!(na, fa[1999], "the instant at 2 s is sampled");
+    unsafe {
+        fmi::fmi2FreeInstance(a);
+        fmi::fmi2FreeInstance(b);
+    }
+}
+
+/// A step that does not start where the last one ended (skips time or goes back) is an error
+/// (the instance then needs an FMU state or a reset); after fmi2SetFMUstate the master
+/// continues from the state's time, mid-period included.
+#[test]
+fn a_step_that_jumps_is_an_error_unless_a_state_was_set() {
+    let go = |c: fmi2Component| {
+        let mut out = vec![];
+        let mut t = 1.4 * TS;
+        for k in 0..50 {
+            let h = if k % 2 == 0 { 0.7 * TS } else { 0.9 * TS };
+            let mut f = [0.0; 4];
+            unsafe {
+                fmi::fmi2SetReal(c, inputs().as_ptr(), 4, y_of(t).as_ptr());
+                assert_eq!(fmi::fmi2DoStep(c, t, h, 1), fmi2OK, "{k}");
+                fmi::fmi2GetReal(c, outputs().as_ptr(), 4, f.as_mut_ptr());
+            }
+            out.push(f);
+            t += h;
+        }
+        (out, t)
+    };
+    let start = |c: fmi2Component| unsafe {
+        init(c, 1);
+        fmi::fmi2SetReal(c, inputs().as_ptr(), 4, y_of(0.0).as_ptr());
+        assert_eq!(fmi::fmi2DoStep(c, 0.0, 0.7 * TS, 1), fmi2OK);
+        fmi::fmi2SetReal(c, inputs().as_ptr(), 4, y_of(0.7 * TS).as_ptr());
+        assert_eq!(fmi::fmi2DoStep(c, 0.7 * TS, 0.7 * TS, 1), fmi2OK);
+    };
+    let fresh = instantiate(resources());
+    start(fresh);
+    let (want, _) = go(fresh);
+    unsafe { fmi::fmi2FreeInstance(fresh) };
+    let c = instantiate(resources());
+    start(c);
+    unsafe {
+        let mut s: fmi2FMUstate = null_mut();
+        assert_eq!(fmi::fmi2GetFMUstate(c, &mut s), fmi2OK);
+        assert_eq!(fmi::fmi2DoStep(c, 4.4 * TS, TS, 1), fmi2Error, "skips");
+        assert_eq!(fmi::fmi2SetFMUstate(c, s), fmi2OK);
+        assert_eq!(fmi::fmi2DoStep(c, 0.5 * TS, TS, 1), fmi2Error, "goes back");
+        assert_eq!(fmi::fmi2SetFMUstate(c, s), fmi2OK);
+        let (first, t_end) = go(c);
+        assert_eq!(first, want);
+        // back to 1.4 T with the state (a master that repeats steps)
+        assert_eq!(fmi::fmi2SetFMUstate(c, s), fmi2OK);
+        let (again, _) = go(c);
+        assert_eq!(again, want);
+        assert_eq!(
+            fmi::fmi2DoStep(c, 1.4 * TS, TS, 1),
+            fmi2Error,
+            "back without a state"
+        );
+        assert_eq!(fmi::fmi2SetFMUstate(c, s), fmi2OK);
+        assert_eq!(
+            fmi::fmi2DoStep(c, t_end, TS, 1),
+            fmi2Error,
+            "ahead of the state"
+        );
+        fmi::fmi2FreeFMUstate(c, &mut s);
+        fmi::fmi2FreeInstance(c);
+    }
+}
+
+/// The Passenger controller alone (no plant) fed a 0.5 m/s² sine: an open-loop unstable
+/// controller out of its loop, whose forces grow without bound. The first force beyond
+/// `FORCE_RANGE` gets one warning (fmi2Warning), naming force_limit; every output stays
+/// finite, and once the state overflows the step is discarded with a message.
+#[test]
+fn a_controller_out_of_its_loop_is_reported_once() {
+    let logged: Logged = std::sync::Mutex::new(vec![]);
+    let c = instantiate_logged(shipped_passenger(), &logged);
+    init(c, 1);
+    let range = fmu_controller::controller::FORCE_RANGE;
+    let (mut warned_at, mut discarded_at, mut peak) = (None, None, 0.0_f64);
+    for k in 0..200_000 {
+        let t = k as f64 * TS;
+        let y = [0.5 * (2.0 * std::f64::consts::PI * t).sin(); 4];
+        let mut f = [f64::NAN; 4];
+        let st = unsafe {
+            fmi::fmi2SetReal(c, inputs().as_ptr(), 4, y.as_ptr());
+            let st = fmi::fmi2DoStep(c, t, TS, 1);
+            assert_eq!(
+                fmi::fmi2GetReal(c, outputs().as_ptr(), 4, f.as_mut_ptr()),
+                fmi2OK
+            );
+            st
+        };
+        assert!(f.iter().all(|v| v.is_finite()), "step {k}: {f:?}");
+        peak = peak.max(f.iter().fold(0.0, |m, v| m.max(v.abs())));
+        match st {
+            fmi2OK => assert!(warned_at.is_some() || peak <= range, "step {k}: {peak:e}"),
+            fmi2Warning => {
+                assert!(warned_at.is_none(), "warned twice");
+                assert!(peak > range);
+                warned_at = Some(k);
+            }
+            fmi2Discard => {
+                discarded_at = Some(k);
+                break;
+            }
+            other => panic!("step {k}: {other:?}"),
+        }
+    }
+    unsafe { fmi::fmi2FreeInstance(c) };
+    let warned_at = warned_at.expect("the range warning");
+    println!(
+        "out of range after {warned_at} samples, discarded after {discarded_at:?}, peak \
+         {peak:e} N"
+    );
+    let log = logged.lock().unwrap();
+    let warnings: Vec<_> = log
+        .iter()
+        .filter(|(st, _, m)| *st == fmi2Warning as i32 && m.contains("open-loop unstable"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{log:?}");
+    assert!(warnings[0].2.contains("force_limit"), "{}", warnings[0].2);
+    if discarded_at.is_some() {
+        assert!(
+            log.iter().any(|(_, _, m)| m.contains("no longer finite")),
+            "{log:?}"
+        );
+    }
+}
+
+/// A resource directory whose Passenger controller is synthesized at the shipped K_w1 (the
+/// 1000 N design, open-loop unstable), the other designs those of [`resources`].
+fn shipped_passenger() -> &'static PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("hinfctl-passenger-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let w = Weights::default();
+        let p = design_at(Design::Passenger, Kind::Sampled { dt: 1e-3 }, &w, 1.333e5).unwrap();
+        let mut refs: Vec<_> = synthesized().iter().collect();
+        refs[0] = &p;
+        std::fs::write(
+            dir.join("controllers.json"),
+            resource_file(1e-3, &refs).to_string(),
+        )
+        .unwrap();
+        dir
+    })
+}
+
+/// Messages logged by one instance: (status, category, message).
+type Logged = std::sync::Mutex<Vec<(i32, String, String)>>;
+
+/// A logger with the six register arguments of the variadic `fmi2CallbackLogger` (as in
+/// fmu-plant/tests/abi.rs: on x86-64 and AArch64 Linux the one variadic `char*` arrives like a
+/// fixed argument; the layer always passes the format "%s" and the message).
+unsafe extern "C" fn record6(
+    env: *mut std::ffi::c_void,
+    _name: *const c_char,
+    status: std::ffi::c_int,
+    category: *const c_char,
+    _fmt: *const c_char,
+    msg: *const c_char,
+) {
+    let logged = &*(env as *const Logged);
+    let s = |p: *const c_char| CStr::from_ptr(p).to_string_lossy().into_owned();
+    logged.lock().unwrap().push((status, s(category), s(msg)));
+}
+
+/// A co-simulation instance whose log messages are recorded in `logged` (which must outlive
+/// it).
+fn instantiate_logged(dir: &Path, logged: &Logged) -> fmi2Component {
+    // SAFETY: same register ABI as the variadic type on the supported targets (see above).
+    let logger = Some(unsafe {
+        std::mem::transmute::<
+            unsafe extern "C" fn(
+                *mut std::ffi::c_void,
+                *const c_char,
+                std::ffi::c_int,
+                *const c_char,
+                *const c_char,
+                *const c_char,
+            ),
+            unsafe extern "C" fn(
+                *mut std::ffi::c_void,
+                *const c_char,
+                fmi2Status,
+                *const c_char,
+                *const c_char,
+                ...
+            ),
+        >(record6)
+    });
+    let cb = Box::leak(Box::new(fmi2CallbackFunctions {
+        logger,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: logged as *const Logged as *mut std::ffi::c_void,
+    }));
+    let n = CString::new("ctl").unwrap();
+    unsafe { fmi::fmi2Instantiate(n.as_ptr(), 1, guid().as_ptr(), uri(dir).as_ptr(), cb, 0, 1) }
 }
 
 #[test]
@@ -348,14 +822,19 @@ fn another_sample_period_synthesizes_at_initialization() {
     let got = run(c, 100, 2);
     assert!(got.iter().flatten().all(|f| f.is_finite()));
     assert!(got.iter().any(|f| f[0].abs() > 1.0));
+    // steps of 1 ms: the instant at 0.2 s is sampled, the output holds over [0.201, 0.202]
+    let mut f = [[f64::NAN; 4]; 2];
     unsafe {
-        assert_eq!(
-            fmi::fmi2DoStep(c, 0.2, 1e-3, 1),
-            fmi2Error,
-            "1 ms is not a multiple of 2 ms"
-        );
+        let y = y_at(200);
+        fmi::fmi2SetReal(c, inputs().as_ptr(), 4, y.as_ptr());
+        assert_eq!(fmi::fmi2DoStep(c, 0.2, 1e-3, 1), fmi2OK);
+        fmi::fmi2GetReal(c, outputs().as_ptr(), 4, f[0].as_mut_ptr());
+        assert_eq!(fmi::fmi2DoStep(c, 0.201, 1e-3, 1), fmi2OK);
+        fmi::fmi2GetReal(c, outputs().as_ptr(), 4, f[1].as_mut_ptr());
         fmi::fmi2FreeInstance(c);
     }
+    assert_ne!(f[0], got[99], "sampled at 0.2 s");
+    assert_eq!(f[1], f[0], "held between the instants");
 }
 
 /// `loop_delay` selects a controller synthesized for the master's loop delay: 1 (a Jacobi

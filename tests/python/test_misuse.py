@@ -25,7 +25,7 @@ import pytest
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "misuse"))
 import fmi2  # noqa: E402
 import harness  # noqa: E402
-from fmi2 import DISCARD, ERROR, OK  # noqa: E402
+from fmi2 import DISCARD, ERROR, OK, WARNING  # noqa: E402
 from harness import (CONTROLLER, PLANT, PROFILES, MERun, assert_logged, errors,  # noqa: E402
                      me_short_run, short_run)
 
@@ -1351,13 +1351,18 @@ def test_controller_corrupt_resource_file(controller, tmp_path):
 
 
 def test_controller_step_not_a_multiple_of_sample_period(controller):
+    """A step of 1.5 sample periods is done (the instants inside it sampled) with one warning
+    naming the sample_period to set; a step shorter than the period and a rounding residual are
+    fmi2OK."""
     i = controller.instantiate()
     assert i.init() == OK, i.log_text()
     h = CONTROLLER.step
     m = i.mark()
     st = i.step(0.0, 1.5 * h)
-    assert st == ERROR, i.log_text()
-    assert_logged(i, m, ERROR, "fmi2DoStep", "sample_period")
+    assert st == WARNING, i.log_text()
+    assert_logged(i, m, WARNING, "sample_period = ")
+    assert i.step(1.5 * h, 1.5 * h) == OK, i.log_text()
+    assert i.step(3 * h, 0.3 * h) == OK and i.step(3.3 * h, 1e-13) == OK, i.log_text()
     assert i.reset() == OK
     assert i.init() == OK and i.step(0.0, h) == OK, i.log_text()
     i.free()
@@ -1369,9 +1374,10 @@ def test_controller_step_not_a_multiple_of_sample_period(controller):
 
 N_THREADS, N_STEPS = 8, 1500
 # The shipped Passenger controller is open-loop unstable (spectral radius of its A about 1.9;
-# the closed loop is stable): driven open loop it overflows after ~1100 samples and the FMU
-# then, correctly, returns fmi2Discard. The controller's threads run stay below that.
-N_STEPS_CONTROLLER = 400
+# the closed loop is stable): driven open loop its forces pass 1e6 N after ~360 samples (one
+# fmi2Warning: not in its loop) and overflow after ~1100 (fmi2Discard). The controller's threads
+# run stays below both.
+N_STEPS_CONTROLLER = 300
 
 
 def _trajectory(inst, prof, phase):
