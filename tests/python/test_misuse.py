@@ -1373,7 +1373,7 @@ def test_controller_step_not_a_multiple_of_sample_period(controller):
 # bit-identical results to the same runs done serially.
 
 N_THREADS, N_STEPS = 8, 1500
-# The shipped Passenger controller is open-loop unstable (spectral radius of its A about 1.9;
+# The shipped Passenger controller is open-loop unstable (an unstable pair with |z| = 1.024;
 # the closed loop is stable): driven open loop its forces pass 1e6 N after ~360 samples (one
 # fmi2Warning: not in its loop) and overflow after ~1100 (fmi2Discard). The controller's threads
 # run stays below both.
