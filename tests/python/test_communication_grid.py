@@ -7,11 +7,16 @@
 * Communication steps of half the sample period: the controller samples at the instants
   k*sample_period and holds its forces between them (fmu-controller/tests/abi.rs compares
   every grid, bit for bit, with a controller fed the same inputs at the instants).
+* fmi3DoStep samples as fmi2DoStep: the same forces on a grid of random steps.
 * The Passenger controller alone, fed a 0.5 m/s² sine (a controller looked at with a signal
   generator): open-loop unstable, its forces grow without bound; the FMU warns once, when they
   pass 1e6 N, and they stay finite.
 """
+import shutil
+
 import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi3 import FMU3Slave
 
 from python.cosim import Slave
 
@@ -129,6 +134,53 @@ def test_half_period_steps_hold_the_force_between_the_instants(plant_fmu, contro
     print(f"\nRMS force over 1 s: {rms(f_half):.1f} N at 0.5 ms steps, {rms(f_one):.1f} N at 1 ms")
     assert 0.8 < rms(f_half) / rms(f_one) < 1.25
     assert 0.8 < rms(head_half) / rms(head_one) < 1.25
+
+
+def test_fmi3_do_step_samples_as_fmi2(controller_fmu):
+    """The SeatPosition controller (open-loop stable) alone on 1500 random steps of 0.2-1.3 ms
+    (time by addition), through fmpy's FMU3Slave and FMU2Slave: the same forces bit for bit,
+    held over the steps without an instant, and the archive's FMI 3.0 description says it
+    handles a variable communication step size."""
+    rng = np.random.default_rng(3)
+    steps = rng.uniform(0.2, 1.3, 1500) * H
+    ts = np.concatenate([[0.0], np.cumsum(steps)])  # numpy adds in order: t += h
+    inputs = lambda t: [0.3 * np.sin(2 * np.pi * (1.5 + i) * t) for i in range(4)]  # noqa: E731
+    fmu3 = controller_fmu.parent / "fmi3" / controller_fmu.name
+    md = read_model_description(str(fmu3))
+    assert md.coSimulation.canHandleVariableCommunicationStepSize
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    d = extract(str(fmu3))
+    f3 = []
+    try:
+        ctl = FMU3Slave(guid=md.guid, unzipDirectory=d,
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName="c3")
+        ctl.instantiate()
+        ctl.setInt64([vr["design"]], [2])
+        ctl.enterInitializationMode(startTime=0.0)
+        ctl.exitInitializationMode()
+        for t, h in zip(ts[:-1], steps):
+            ctl.setFloat64([vr[a] for a in ACCEL], inputs(t))
+            ctl.doStep(t, h)  # fmpy raises on fmi3Error
+            f3.append(ctl.getFloat64([vr[f] for f in FORCES]))
+        ctl.terminate()
+        ctl.freeInstance()
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+    c2 = Slave(controller_fmu, "c2", {"design": "SeatPosition"})
+    f2 = []
+    try:
+        ca, cf = c2.port(ACCEL), c2.port(FORCES)
+        for t, h in zip(ts[:-1], steps):
+            ca.set(inputs(t))
+            assert c2.fmu.fmi2DoStep(c2.fmu.component, t, h, 1) in (0, 1)
+            f2.append(cf.get().copy())
+    finally:
+        c2.free()
+    f2, f3 = np.array(f2), np.array(f3)
+    assert np.array_equal(f3, f2)
+    assert np.abs(f2).max() > 1.0
+    held = np.all(f2[1:] == f2[:-1], axis=1)
+    assert 0 < held.sum() < len(held) - 100, held.sum()
 
 
 def test_passenger_controller_alone_warns_once_and_stays_finite(controller_fmu):
