@@ -18,6 +18,7 @@ import cases  # noqa: E402
 import fmi2  # noqa: E402
 from cases import (assert_logged, call, CONTROLLER, ERROR, f64s, i32s, in_init, INF,  # noqa: E402
                    NAN, NULL, OK, PLANT, recovers, u32s)
+from fmi2 import WARNING  # noqa: E402
 from cases import controller, ctx  # noqa: E402,F401 (fixtures)
 
 
@@ -448,13 +449,18 @@ def test_tiny_rk4_step_does_not_hang(ctx):
 
 
 def test_controller_step_not_a_multiple_of_sample_period(controller):
+    """A step of 1.5 sample periods is done (the instants inside it sampled) with one warning
+    naming the sample_period to set; a step shorter than the period and a rounding residual are
+    fmi2OK."""
     i = controller.instantiate()
     assert i.init() == OK, i.log_text()
     h = CONTROLLER.step
     m = i.mark()
     st = i.step(0.0, 1.5 * h)
-    assert st == ERROR, i.log_text()
-    assert_logged(i, m, ERROR, "fmi2DoStep", "sample_period")
+    assert st == WARNING, i.log_text()
+    assert_logged(i, m, WARNING, "sample_period = ")
+    assert i.step(1.5 * h, 1.5 * h) == OK, i.log_text()
+    assert i.step(3 * h, 0.3 * h) == OK and i.step(3.3 * h, 1e-13) == OK, i.log_text()
     assert i.reset() == OK
     assert i.init() == OK and i.step(0.0, h) == OK, i.log_text()
     i.free()

@@ -21,10 +21,11 @@ from cases import ctx  # noqa: E402,F401 (fixtures)
 # bit-identical results to the same runs done serially.
 
 N_THREADS, N_STEPS = 8, 1500
-# The shipped Passenger controller is open-loop unstable (spectral radius of its A about 1.9;
-# the closed loop is stable): driven open loop it overflows after ~1100 samples and the FMU
-# then, correctly, returns fmi2Discard. The controller's threads run stay below that.
-N_STEPS_CONTROLLER = 400
+# The shipped Passenger controller is open-loop unstable (an unstable pair with |z| = 1.024;
+# the closed loop is stable): driven open loop its forces pass 1e6 N after ~360 samples (one
+# fmi2Warning: not in its loop) and overflow after ~1100 (fmi2Discard). The controller's threads
+# run stays below both.
+N_STEPS_CONTROLLER = 300
 
 
 def _trajectory(inst, prof, phase):
