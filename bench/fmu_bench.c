@@ -1,8 +1,8 @@
 /*
  * Native benchmark harness for VehiclePassenger.fmu and HinfController.fmu.
  *
- * Like an importer it dlopens the extracted FMU shared libraries and resolves the FMI 2.0
- * functions by name (see tests/native/fmu_harness.c). It measures, in one process:
+ * Like an importer it loads the extracted FMU shared libraries and resolves the FMI 2.0
+ * functions by name (tests/include/fmuload.h, shared with tests/native/fmu_harness.c). It measures, in one process:
  *   - ns per fmi2DoStep of the plant (exact ZOH / rk4, 1..4 occupied seats) and of the
  *     controller (each design), ns per fmi2SetReal / fmi2GetReal of the exchanged variables;
  *   - the bare arithmetic of those steps (dense matrix-vector products of the same sizes as
@@ -23,7 +23,6 @@
  *   n_designs=3 reps=10 max_steps=100000 target_s=0.12 only=plant,ctl,bare,loop,alloc
  */
 #define _GNU_SOURCE
-#include <dlfcn.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -73,23 +72,10 @@ void *memalign(size_t al, size_t n) {
     return __libc_memalign(al, n);
 }
 
-/* ---------------- FMI 2.0 types ---------------- */
-#include "../tests/include/fmi2.h" /* FMI 2.0 types and function types */
+/* ---------------- FMI 2.0 ---------------- */
+#include "../tests/include/fmuload.h" /* the library and its FMI 2.0 functions */
 
-typedef struct {
-    fmi2InstantiateTYPE *Instantiate;
-    fmi2FreeInstanceTYPE *FreeInstance;
-    fmi2SetupExperimentTYPE *SetupExperiment;
-    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
-    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
-    fmi2TerminateTYPE *Terminate;
-    fmi2ResetTYPE *Reset;
-    fmi2GetRealTYPE *GetReal;
-    fmi2SetRealTYPE *SetReal;
-    fmi2SetIntegerTYPE *SetInteger;
-    fmi2SetBooleanTYPE *SetBoolean;
-    fmi2DoStepTYPE *DoStep;
-} Api;
+typedef Fmi2Functions Api;
 
 static Api P, C; /* plant, controller */
 static int n_log_errors;
@@ -125,29 +111,10 @@ static void check(fmi2Status s, const char *what) {
     if (s != fmi2OK) die("%s returned status %d", what, (int)s);
 }
 
-static void *sym(void *lib, const char *name) {
-    void *p = dlsym(lib, name);
-    if (!p) die("missing symbol %s: %s", name, dlerror());
-    return p;
-}
-
+/* the FMI 2.0 co-simulation functions of the library so (a missing one is reported) */
 static void load(Api *a, const char *so) {
-    void *lib = dlopen(so, RTLD_NOW | RTLD_LOCAL);
-    if (!lib) die("dlopen %s: %s", so, dlerror());
-#define R(n) *(void **)(&a->n) = sym(lib, "fmi2" #n)
-    R(Instantiate);
-    R(FreeInstance);
-    R(SetupExperiment);
-    R(EnterInitializationMode);
-    R(ExitInitializationMode);
-    R(Terminate);
-    R(Reset);
-    R(GetReal);
-    R(SetReal);
-    R(SetInteger);
-    R(SetBoolean);
-    R(DoStep);
-#undef R
+    FmuLibrary lib;
+    if (!fmuload_open(&lib, so) || !fmuload_fmi2(&lib, a, FMULOAD_COSIMULATION)) die("cannot use %s", so);
 }
 
 /* ---------------- arguments ---------------- */

@@ -1,8 +1,11 @@
 /*
  * A tight native master of the paper's closed loop for long and extreme runs
  * (tests/python/test_long_runs.py) and for the sequential masters
- * (tests/python/test_robust_loop.py): it dlopens the two FMUs' shared libraries (plant and
- * controller), resolves the FMI 2.0 functions by name and runs the same discrete loop as
+ * (tests/python/test_robust_loop.py): it loads the two FMUs' shared libraries (plant and
+ * controller) and resolves their FMI 2.0 functions through tests/include/fmuload.h, looks the
+ * value references of the exchanged variables up by name in the two model descriptions
+ * (plant: zr1..4, F1..4, sensor.a1..4, head1.az; controller: a1..4, F1..4, design,
+ * force_limit) and runs the same discrete loop as
  * tests/python/cosim.py run_loop with the same order of calls at each communication point t_k:
  *   jacobi (default, the designs' loop, loop delay 1):
  *     read controller F(t_k) and plant sensor.a(t_k) and the plant's outputs,
@@ -25,10 +28,11 @@
  * resource URI becomes a resource path), through adapters of the FMI 2.0 function types.
  *
  * usage: loop_driver [--fmi3] [--order jacobi|plant-first|controller-first]
- *                    PLANT.so PLANT_GUID CTL.so CTL_GUID CTL_RESOURCE_URI DESIGN FORCE_LIMIT
- *                    ROAD.f64 N OUT.f64 OUT_VRS
- *   ROAD.f64: N x 4 float64 (row-major); OUT_VRS: comma-separated value references of the
- *   plant outputs to check each step.
+ *                    PLANT.so PLANT_MD PLANT_GUID CTL.so CTL_MD CTL_GUID CTL_RESOURCE_URI
+ *                    DESIGN FORCE_LIMIT ROAD.f64 N OUT.f64 OUT_VRS
+ *   PLANT_MD, CTL_MD: the FMUs' modelDescription.xml (FMI 2.0 or 3.0: the value references are
+ *   the same); ROAD.f64: N x 4 float64 (row-major); OUT_VRS: comma-separated value references
+ *   of the plant outputs to check each step (head1.az among them).
  * prints one line: steps=K status=S failed_call=NAME nonfinite_ok=M seconds=T
  *   after_get_status=C,P after_nonfinite_ok=A order=O warnings=W
  *   (K steps completed; S the first non-OK status, 0 if none; M the number of non-finite
@@ -37,9 +41,10 @@
  *   statuses of these reads (-1 if not done), A the non-finite values they gave with fmi2OK;
  *   O the order run; W the doSteps that returned fmi2Warning: the step was completed and the
  *   loop goes on, e.g. the plant's tyre lift-off or stroke-stop warning).
- * exit status: 0 ran (see the line), 2 usage or loading error.
+ * exit status: 0 ran (see the line), 2 usage or loading error (a library, a function, a model
+ * description or a variable name that cannot be found; reported on stderr).
  */
-#include "../include/dynload.h" /* dlopen/dlsym, or LoadLibrary on Windows */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -47,19 +52,12 @@
 #include <string.h>
 #include <time.h>
 
-#include "../include/fmi2.h" /* FMI 2.0 types and function types */
+#include "../include/fmuload.h" /* the library, its FMI 2.0 and 3.0 functions, value references */
 
+/* The loop calls the FMI 2.0 functions f.Instantiate, f.SetupExperiment, ..., f.DoStep of f:
+   the library's own (FMI 2.0), or the adapters below over its FMI 3.0 functions (--fmi3). */
 typedef struct {
-    fmi2InstantiateTYPE *Instantiate;
-    fmi2FreeInstanceTYPE *FreeInstance;
-    fmi2SetupExperimentTYPE *SetupExperiment;
-    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
-    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
-    fmi2TerminateTYPE *Terminate;
-    fmi2GetRealTYPE *GetReal;
-    fmi2SetRealTYPE *SetReal;
-    fmi2SetIntegerTYPE *SetInteger;
-    fmi2DoStepTYPE *DoStep;
+    Fmi2Functions f;
     fmi2Component c;
 } Fmu;
 
@@ -75,33 +73,13 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
 }
 static const fmi2CallbackFunctions CB = {logger, calloc, free, NULL, NULL};
 
-static void *sym(void *lib, const char *name) {
-    void *p = dlsym(lib, name);
-    if (!p) {
-        fprintf(stderr, "missing symbol %s\n", name);
-        exit(2);
-    }
-    return p;
-}
-
 /* ---- FMI 3.0 through the FMI 2.0 function types: one table of fmi3 functions per library
    (P: the plant, C: the controller) and one set of adapters per table */
-#include "../include/fmi3.h"
-typedef struct {
-    fmi3InstantiateCoSimulationTYPE *Instantiate;
-    fmi3FreeInstanceTYPE *FreeInstance;
-    fmi3EnterInitializationModeTYPE *EnterInitializationMode;
-    fmi3InstanceTYPE *ExitInitializationMode, *Terminate;
-    fmi3GetFloat64TYPE *GetFloat64;
-    fmi3SetFloat64TYPE *SetFloat64;
-    fmi3SetInt64TYPE *SetInt64;
-    fmi3DoStepTYPE *DoStep;
-} Fmi3;
-static Fmi3 F3_P, F3_C;
+static Fmi3Functions F3_P, F3_C;
 
-static void logger3(void *env, int status, const char *cat, const char *msg) {
+static void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String cat, fmi3String msg) {
     (void)env;
-    if (status >= fmi2Discard) fprintf(stderr, "[fmi3 status %d %s] %s\n", status, cat, msg);
+    if (status >= fmi3Discard) fprintf(stderr, "[fmi3 status %d %s] %s\n", (int)status, cat, msg);
 }
 
 /* FMI 3.0's resourcePath from an FMI 2.0 resource URI: file:///C:/x -> C:/x/, file:///x -> /x/,
@@ -121,7 +99,8 @@ static const char *res_path(const char *uri, int which) {
                                          const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean log) { \
         (void)type;                                                                                                 \
         (void)cb;                                                                                                   \
-        return F3_##X.Instantiate(name, guid, res_path(res, W), visible, log, 0, 0, NULL, 0, NULL, logger3, NULL); \
+        return F3_##X.InstantiateCoSimulation(name, guid, res_path(res, W), visible != 0, log != 0, 0, 0, NULL, 0, \
+                                              NULL, logger3, NULL);                                               \
     }                                                                                                               \
     static void X##_free(fmi2Component c) { F3_##X.FreeInstance(c); }                                               \
     static fmi2Status X##_setup(fmi2Component c, fmi2Boolean td, fmi2Real tol, fmi2Real t0, fmi2Boolean sd,       \
@@ -142,57 +121,50 @@ static const char *res_path(const char *uri, int which) {
         return (fmi2Status)F3_##X.SetFloat64(c, vr, n, v, n);                                                       \
     }                                                                                                               \
     static fmi2Status X##_set_int(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) { \
-        long long w[8];                                                                                             \
+        fmi3Int64 w[8];                                                                                             \
         for (size_t i = 0; i < n && i < 8; i++) w[i] = v[i];                                                        \
         return (fmi2Status)F3_##X.SetInt64(c, vr, n, w, n);                                                         \
     }                                                                                                               \
     static fmi2Status X##_step(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean np) {                           \
         bool event, term, early;                                                                                    \
         double last;                                                                                                \
-        return (fmi2Status)F3_##X.DoStep(c, t, h, np, &event, &term, &early, &last);                                \
+        return (fmi2Status)F3_##X.DoStep(c, t, h, np != 0, &event, &term, &early, &last);                           \
     }
 FMI3_ADAPTERS(P, 0)
 FMI3_ADAPTERS(C, 1)
 
-static void load(Fmu *f, const char *path, int fmi3, Fmi3 *t3) {
-    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-        fprintf(stderr, "dlopen %s: %s\n", path, dlerror());
-        exit(2);
-    }
-    if (fmi3) {
-        *(void **)&t3->Instantiate = sym(lib, "fmi3InstantiateCoSimulation");
-        *(void **)&t3->FreeInstance = sym(lib, "fmi3FreeInstance");
-        *(void **)&t3->EnterInitializationMode = sym(lib, "fmi3EnterInitializationMode");
-        *(void **)&t3->ExitInitializationMode = sym(lib, "fmi3ExitInitializationMode");
-        *(void **)&t3->Terminate = sym(lib, "fmi3Terminate");
-        *(void **)&t3->GetFloat64 = sym(lib, "fmi3GetFloat64");
-        *(void **)&t3->SetFloat64 = sym(lib, "fmi3SetFloat64");
-        *(void **)&t3->SetInt64 = sym(lib, "fmi3SetInt64");
-        *(void **)&t3->DoStep = sym(lib, "fmi3DoStep");
-        int plant = t3 == &F3_P;
-        f->Instantiate = plant ? P_instantiate : C_instantiate;
-        f->FreeInstance = plant ? P_free : C_free;
-        f->SetupExperiment = plant ? P_setup : C_setup;
-        f->EnterInitializationMode = plant ? P_enter : C_enter;
-        f->ExitInitializationMode = plant ? P_exit : C_exit;
-        f->Terminate = plant ? P_terminate : C_terminate;
-        f->GetReal = plant ? P_get : C_get;
-        f->SetReal = plant ? P_set : C_set;
-        f->SetInteger = plant ? P_set_int : C_set_int;
-        f->DoStep = plant ? P_step : C_step;
+/* Loads the library at path and fills f->f with its FMI 2.0 functions, or (fmi3) with the
+   adapters over its FMI 3.0 functions in t3 (F3_P or F3_C); exits with status 2 on an error. */
+static void load(Fmu *f, const char *path, int fmi3, Fmi3Functions *t3) {
+    FmuLibrary lib;
+    if (!fmuload_open(&lib, path)) exit(2);
+    if (!fmi3) {
+        if (!fmuload_fmi2(&lib, &f->f, FMULOAD_COSIMULATION)) exit(2);
         return;
     }
-    *(void **)&f->Instantiate = sym(lib, "fmi2Instantiate");
-    *(void **)&f->FreeInstance = sym(lib, "fmi2FreeInstance");
-    *(void **)&f->SetupExperiment = sym(lib, "fmi2SetupExperiment");
-    *(void **)&f->EnterInitializationMode = sym(lib, "fmi2EnterInitializationMode");
-    *(void **)&f->ExitInitializationMode = sym(lib, "fmi2ExitInitializationMode");
-    *(void **)&f->Terminate = sym(lib, "fmi2Terminate");
-    *(void **)&f->GetReal = sym(lib, "fmi2GetReal");
-    *(void **)&f->SetReal = sym(lib, "fmi2SetReal");
-    *(void **)&f->SetInteger = sym(lib, "fmi2SetInteger");
-    *(void **)&f->DoStep = sym(lib, "fmi2DoStep");
+    if (!fmuload_fmi3(&lib, t3, FMULOAD_COSIMULATION)) exit(2);
+    memset(&f->f, 0, sizeof f->f);
+    int plant = t3 == &F3_P;
+    f->f.Instantiate = plant ? P_instantiate : C_instantiate;
+    f->f.FreeInstance = plant ? P_free : C_free;
+    f->f.SetupExperiment = plant ? P_setup : C_setup;
+    f->f.EnterInitializationMode = plant ? P_enter : C_enter;
+    f->f.ExitInitializationMode = plant ? P_exit : C_exit;
+    f->f.Terminate = plant ? P_terminate : C_terminate;
+    f->f.GetReal = plant ? P_get : C_get;
+    f->f.SetReal = plant ? P_set : C_set;
+    f->f.SetInteger = plant ? P_set_int : C_set_int;
+    f->f.DoStep = plant ? P_step : C_step;
+}
+
+/* The value references of names[0..n) in the model description at path; exits with status 2
+   if the file cannot be read or a name is not a variable of it. */
+static void lookup(const char *path, const char *const names[], size_t n, fmi2ValueReference vr[]) {
+    FmuDescription md;
+    if (!fmuload_description(&md, path)) exit(2);
+    int ok = fmuload_vrs(&md, names, n, vr);
+    fmuload_description_free(&md);
+    if (!ok) exit(2);
 }
 
 static int status = 0;
@@ -252,52 +224,68 @@ int main(int argc, char **argv) {
         argv += 2;
         argc -= 2;
     }
-    if (argc != 12) {
-        fprintf(stderr, "usage: %s [--order jacobi|plant-first|controller-first] PLANT.so PLANT_GUID CTL.so "
-                        "CTL_GUID CTL_RES_URI DESIGN FORCE_LIMIT ROAD.f64 N OUT.f64 OUT_VRS\n", argv[0]);
+    if (argc != 14) {
+        fprintf(stderr, "usage: %s [--fmi3] [--order jacobi|plant-first|controller-first] PLANT.so PLANT_MD "
+                        "PLANT_GUID CTL.so CTL_MD CTL_GUID CTL_RES_URI DESIGN FORCE_LIMIT ROAD.f64 N OUT.f64 "
+                        "OUT_VRS\n", argv[0]);
         return 2;
     }
+    /* the arguments after the options */
+    const char *plant_lib = argv[1], *plant_md = argv[2], *plant_guid = argv[3];
+    const char *ctl_lib = argv[4], *ctl_md = argv[5], *ctl_guid = argv[6], *ctl_res = argv[7];
+    const char *design_arg = argv[8], *limit_arg = argv[9], *road_path = argv[10], *n_arg = argv[11];
+    const char *out_path = argv[12];
+    char *out_vrs = argv[13];
+
+    /* the value references of the exchanged variables, by name */
+    static const char *const PLANT_NAMES[] = {"zr1", "zr2", "zr3", "zr4", "F1", "F2", "F3", "F4",
+                                              "sensor.a1", "sensor.a2", "sensor.a3", "sensor.a4", "head1.az"};
+    static const char *const CTL_NAMES[] = {"a1", "a2", "a3", "a4", "F1", "F2", "F3", "F4", "design", "force_limit"};
+    fmi2ValueReference pv[13], cv[10];
+    lookup(plant_md, PLANT_NAMES, 13, pv);
+    lookup(ctl_md, CTL_NAMES, 10, cv);
+    const fmi2ValueReference *zr_vr = pv, *pf_vr = pv + 4, *sens_vr = pv + 8, head_vr = pv[12];
+    const fmi2ValueReference *ca_vr = cv, *cf_vr = cv + 4, design_vr = cv[8], limit_vr = cv[9];
+
     Fmu p, c;
-    load(&p, argv[1], fmi3, &F3_P);
-    load(&c, argv[3], fmi3, &F3_C);
-    long n = atol(argv[9]);
+    load(&p, plant_lib, fmi3, &F3_P);
+    load(&c, ctl_lib, fmi3, &F3_C);
+    long n = atol(n_arg);
     double *road = malloc(sizeof(double) * 4 * (size_t)n);
     double *out = calloc((size_t)n * 5, sizeof(double));
-    FILE *fr = fopen(argv[8], "rb");
+    FILE *fr = fopen(road_path, "rb");
     if (!road || !out || !fr || fread(road, sizeof(double) * 4, (size_t)n, fr) != (size_t)n) {
-        fprintf(stderr, "cannot read %ld road rows from %s\n", n, argv[8]);
+        fprintf(stderr, "cannot read %ld road rows from %s\n", n, road_path);
         return 2;
     }
     fclose(fr);
     fmi2ValueReference ovr[512];
     size_t no = 0;
-    for (char *tok = strtok(argv[11], ","); tok && no < 512; tok = strtok(NULL, ",")) ovr[no++] = (fmi2ValueReference)atoi(tok);
+    for (char *tok = strtok(out_vrs, ","); tok && no < 512; tok = strtok(NULL, ",")) ovr[no++] = (fmi2ValueReference)atoi(tok);
     size_t head = no;
     for (size_t i = 0; i < no; i++)
-        if (ovr[i] == 23) head = i; /* head1.az */
+        if (ovr[i] == head_vr) head = i;
     if (head == no) {
-        fprintf(stderr, "OUT_VRS must contain 23 (head1.az)\n");
+        fprintf(stderr, "OUT_VRS must contain %u (head1.az)\n", head_vr);
         return 2;
     }
-    const fmi2ValueReference zr_vr[4] = {0, 1, 2, 3}, pf_vr[4] = {4, 5, 6, 7}, sens_vr[4] = {60, 61, 62, 63};
-    const fmi2ValueReference ca_vr[4] = {0, 1, 2, 3}, cf_vr[4] = {4, 5, 6, 7}, design_vr = 8, limit_vr = 10;
 
-    p.c = p.Instantiate("plant", fmi2CoSimulation, argv[2], "", &CB, 0, 0);
-    c.c = c.Instantiate("controller", fmi2CoSimulation, argv[4], argv[5], &CB, 0, 0);
+    p.c = p.f.Instantiate("plant", fmi2CoSimulation, plant_guid, "", &CB, 0, 0);
+    c.c = c.f.Instantiate("controller", fmi2CoSimulation, ctl_guid, ctl_res, &CB, 0, 0);
     if (!p.c || !c.c) {
         fprintf(stderr, "fmi2Instantiate returned NULL\n");
         return 2;
     }
-    fmi2Integer design = atoi(argv[6]);
-    fmi2Real limit = atof(argv[7]);
-    int good = ok(p.SetupExperiment(p.c, 0, 0.0, 0.0, 0, 0.0), "plant setup") &&
-               ok(c.SetupExperiment(c.c, 0, 0.0, 0.0, 0, 0.0), "controller setup") &&
-               ok(c.SetInteger(c.c, &design_vr, 1, &design), "set design") &&
-               ok(c.SetReal(c.c, &limit_vr, 1, &limit), "set force_limit") &&
-               ok(p.EnterInitializationMode(p.c), "plant enter init") &&
-               ok(c.EnterInitializationMode(c.c), "controller enter init") &&
-               ok(p.ExitInitializationMode(p.c), "plant exit init") &&
-               ok(c.ExitInitializationMode(c.c), "controller exit init");
+    fmi2Integer design = atoi(design_arg);
+    fmi2Real limit = atof(limit_arg);
+    int good = ok(p.f.SetupExperiment(p.c, 0, 0.0, 0.0, 0, 0.0), "plant setup") &&
+               ok(c.f.SetupExperiment(c.c, 0, 0.0, 0.0, 0, 0.0), "controller setup") &&
+               ok(c.f.SetInteger(c.c, &design_vr, 1, &design), "set design") &&
+               ok(c.f.SetReal(c.c, &limit_vr, 1, &limit), "set force_limit") &&
+               ok(p.f.EnterInitializationMode(p.c), "plant enter init") &&
+               ok(c.f.EnterInitializationMode(c.c), "controller enter init") &&
+               ok(p.f.ExitInitializationMode(p.c), "plant exit init") &&
+               ok(c.f.ExitInitializationMode(c.c), "controller exit init");
     const double h = 1e-3;
     double f[4], a[4], y[512];
     struct timespec t0, t1;
@@ -307,49 +295,49 @@ int main(int argc, char **argv) {
         const double t = (double)k * h;
         if (order == JACOBI) {
             /* read every output, then set every input, then step every FMU */
-            if (!ok(c.GetReal(c.c, cf_vr, 4, f), "controller get F") || !ok(p.GetReal(p.c, sens_vr, 4, a), "plant get sensor") ||
-                !ok(p.GetReal(p.c, ovr, no, y), "plant get outputs"))
+            if (!ok(c.f.GetReal(c.c, cf_vr, 4, f), "controller get F") || !ok(p.f.GetReal(p.c, sens_vr, 4, a), "plant get sensor") ||
+                !ok(p.f.GetReal(p.c, ovr, no, y), "plant get outputs"))
                 break;
             finite_check(f, 4);
             finite_check(a, 4);
             finite_check(y, no);
             out[5 * k] = y[head];
             memcpy(out + 5 * k + 1, f, sizeof f);
-            if (!ok(p.SetReal(p.c, zr_vr, 4, road + 4 * k), "plant set zr") || !ok(p.SetReal(p.c, pf_vr, 4, f), "plant set F") ||
-                !ok(c.SetReal(c.c, ca_vr, 4, a), "controller set a"))
+            if (!ok(p.f.SetReal(p.c, zr_vr, 4, road + 4 * k), "plant set zr") || !ok(p.f.SetReal(p.c, pf_vr, 4, f), "plant set F") ||
+                !ok(c.f.SetReal(c.c, ca_vr, 4, a), "controller set a"))
                 break;
-            if (!step_ok(p.DoStep(p.c, t, h, 1), "plant doStep") || !step_ok(c.DoStep(c.c, t, h, 1), "controller doStep")) break;
+            if (!step_ok(p.f.DoStep(p.c, t, h, 1), "plant doStep") || !step_ok(c.f.DoStep(c.c, t, h, 1), "controller doStep")) break;
             continue;
         }
         /* sequential: the plant's outputs at t_k first (head1.az has no direct feedthrough: the
            same before and after the inputs of step k are set) */
-        if (!ok(p.GetReal(p.c, ovr, no, y), "plant get outputs")) break;
+        if (!ok(p.f.GetReal(p.c, ovr, no, y), "plant get outputs")) break;
         finite_check(y, no);
         out[5 * k] = y[head];
         if (order == PLANT_FIRST) {
             /* the forces computed at the end of the last step act over this one; the controller
                then steps on the plant's new sensor values */
-            if (!ok(c.GetReal(c.c, cf_vr, 4, f), "controller get F")) break;
+            if (!ok(c.f.GetReal(c.c, cf_vr, 4, f), "controller get F")) break;
             finite_check(f, 4);
             memcpy(out + 5 * k + 1, f, sizeof f);
-            if (!ok(p.SetReal(p.c, zr_vr, 4, road + 4 * k), "plant set zr") || !ok(p.SetReal(p.c, pf_vr, 4, f), "plant set F") ||
-                !step_ok(p.DoStep(p.c, t, h, 1), "plant doStep"))
+            if (!ok(p.f.SetReal(p.c, zr_vr, 4, road + 4 * k), "plant set zr") || !ok(p.f.SetReal(p.c, pf_vr, 4, f), "plant set F") ||
+                !step_ok(p.f.DoStep(p.c, t, h, 1), "plant doStep"))
                 break;
-            if (!ok(p.GetReal(p.c, sens_vr, 4, a), "plant get sensor")) break;
+            if (!ok(p.f.GetReal(p.c, sens_vr, 4, a), "plant get sensor")) break;
             finite_check(a, 4);
-            if (!ok(c.SetReal(c.c, ca_vr, 4, a), "controller set a") || !step_ok(c.DoStep(c.c, t, h, 1), "controller doStep"))
+            if (!ok(c.f.SetReal(c.c, ca_vr, 4, a), "controller set a") || !step_ok(c.f.DoStep(c.c, t, h, 1), "controller doStep"))
                 break;
         } else {
             /* the controller steps first on sensor.a(t_k); its new forces act over [t_k, t_k+1] */
-            if (!ok(p.GetReal(p.c, sens_vr, 4, a), "plant get sensor")) break;
+            if (!ok(p.f.GetReal(p.c, sens_vr, 4, a), "plant get sensor")) break;
             finite_check(a, 4);
-            if (!ok(c.SetReal(c.c, ca_vr, 4, a), "controller set a") || !step_ok(c.DoStep(c.c, t, h, 1), "controller doStep") ||
-                !ok(c.GetReal(c.c, cf_vr, 4, f), "controller get F"))
+            if (!ok(c.f.SetReal(c.c, ca_vr, 4, a), "controller set a") || !step_ok(c.f.DoStep(c.c, t, h, 1), "controller doStep") ||
+                !ok(c.f.GetReal(c.c, cf_vr, 4, f), "controller get F"))
                 break;
             finite_check(f, 4);
             memcpy(out + 5 * k + 1, f, sizeof f);
-            if (!ok(p.SetReal(p.c, zr_vr, 4, road + 4 * k), "plant set zr") || !ok(p.SetReal(p.c, pf_vr, 4, f), "plant set F") ||
-                !step_ok(p.DoStep(p.c, t, h, 1), "plant doStep"))
+            if (!ok(p.f.SetReal(p.c, zr_vr, 4, road + 4 * k), "plant set zr") || !ok(p.f.SetReal(p.c, pf_vr, 4, f), "plant set F") ||
+                !step_ok(p.f.DoStep(p.c, t, h, 1), "plant doStep"))
                 break;
         }
     }
@@ -359,25 +347,25 @@ int main(int argc, char **argv) {
     long after_nonfinite = 0;
     if (status == fmi2Discard || status == fmi2Error) {
         long before = nonfinite;
-        after_c = (int)c.GetReal(c.c, cf_vr, 4, f);
+        after_c = (int)c.f.GetReal(c.c, cf_vr, 4, f);
         if (after_c == fmi2OK) finite_check(f, 4);
-        after_p = (int)p.GetReal(p.c, ovr, no, y);
+        after_p = (int)p.f.GetReal(p.c, ovr, no, y);
         if (after_p == fmi2OK) finite_check(y, no);
         after_nonfinite = nonfinite - before;
     }
-    FILE *fo = fopen(argv[10], "wb");
+    FILE *fo = fopen(out_path, "wb");
     if (!fo || fwrite(out, sizeof(double) * 5, (size_t)k, fo) != (size_t)k) {
-        fprintf(stderr, "cannot write %s\n", argv[10]);
+        fprintf(stderr, "cannot write %s\n", out_path);
         return 2;
     }
     fclose(fo);
     if (status < fmi2Error) {
-        p.Terminate(p.c);
-        c.Terminate(c.c);
+        p.f.Terminate(p.c);
+        c.f.Terminate(c.c);
     }
     if (status < fmi2Fatal) {
-        p.FreeInstance(p.c);
-        c.FreeInstance(c.c);
+        p.f.FreeInstance(p.c);
+        c.f.FreeInstance(c.c);
     }
     printf("steps=%ld status=%d failed_call=%s nonfinite_ok=%ld seconds=%.3f after_get_status=%d,%d "
            "after_nonfinite_ok=%ld order=%s warnings=%ld fmi=%s\n", k, status, failed, nonfinite,

@@ -23,22 +23,27 @@ NAMES = ["head1.az", "F1", "F2", "F3", "F4"]
 ORDERS = ("jacobi", "plant-first", "controller-first")
 
 
+#: the headers loop_driver.c includes (tests/include: fmuload.h, fmi2.h, fmi3.h)
+HEADERS = HERE.parent / "include"
+
+
 def compile_driver(out_dir=None):
-    # the executable is cached by the hash of its source and of the header it includes
-    src = SOURCE.read_bytes() + (HERE.parent / "include" / "fmi2.h").read_bytes()
+    # the executable is cached by the hash of its source and of the headers it includes
+    src = SOURCE.read_bytes() + b"".join(h.read_bytes() for h in sorted(HEADERS.glob("*.h")))
     tag = hashlib.sha256(src).hexdigest()[:12]
     d = pathlib.Path(out_dir or tempfile.gettempdir())
     exe = d / f"loop_driver-{tag}"
     if not exe.exists():
         tmp = exe.with_name(exe.name + ".tmp")
-        subprocess.run(["cc", "-O2", "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Werror",
+        subprocess.run(["cc", "-O2", "-std=c99", "-Wall", "-Wextra", "-Werror",
                         "-o", str(tmp), str(SOURCE), "-ldl", "-lm"], check=True)
         tmp.replace(exe)
     return exe
 
 
 class Extracted:
-    """An FMU extracted to a temporary folder: library path, GUID, output value references."""
+    """An FMU extracted to a temporary folder: library path, model description path, GUID, output
+    value references."""
 
     def __init__(self, fmu):
         from fmpy import read_model_description
@@ -48,6 +53,7 @@ class Extracted:
             z.extractall(self.dir)
         mi = self.md.coSimulation.modelIdentifier
         self.lib = self.dir / "binaries" / "linux64" / f"{mi}.so"
+        self.description = self.dir / "modelDescription.xml"
         self.guid = self.md.guid
         self.resource_uri = (self.dir / "resources").as_uri()
         self.outputs = [v.valueReference for v in self.md.modelVariables
@@ -57,16 +63,18 @@ class Extracted:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
-def driver_args(plant_lib, plant_guid, ctl_lib, ctl_guid, resource_uri, design, force_limit, road_in, n, out,
-                outputs, order="jacobi", fmi3=False):
-    """loop_driver.c's command-line arguments after the program (paths as the program sees them);
-    ``order`` one of ORDERS (jacobi, the default, passes no option); ``fmi3``: through the
-    libraries' FMI 3.0 functions."""
+def driver_args(plant_lib, plant_md, plant_guid, ctl_lib, ctl_md, ctl_guid, resource_uri, design, force_limit,
+                road_in, n, out, outputs, order="jacobi", fmi3=False):
+    """loop_driver.c's command-line arguments after the program (paths as the program sees them;
+    ``plant_md``, ``ctl_md`` the FMUs' modelDescription.xml, in which the program looks up the
+    value references of the variables it exchanges); ``order`` one of ORDERS (jacobi, the
+    default, passes no option); ``fmi3``: through the libraries' FMI 3.0 functions."""
     if order not in ORDERS:
         raise ValueError(f"order {order!r}: one of {ORDERS}")
     opt = (["--fmi3"] if fmi3 else []) + ([] if order == "jacobi" else ["--order", order])
-    return opt + [str(plant_lib), plant_guid, str(ctl_lib), ctl_guid, resource_uri, str(DESIGN_VALUE[design]),
-                  repr(float(force_limit)), str(road_in), str(n), str(out), ",".join(map(str, outputs))]
+    return opt + [str(plant_lib), str(plant_md), plant_guid, str(ctl_lib), str(ctl_md), ctl_guid, resource_uri,
+                  str(DESIGN_VALUE[design]), repr(float(force_limit)), str(road_in), str(n), str(out),
+                  ",".join(map(str, outputs))]
 
 
 def parse_summary(stdout, stderr=""):
@@ -101,8 +109,9 @@ def run(plant, controller, road, design="Passenger", force_limit=0.0, exe=None, 
     assert road.ndim == 2 and road.shape[1] == 4
     rin, rout = work / "road.f64", work / "out.f64"
     road.tofile(rin)
-    cmd = [str(exe)] + driver_args(plant.lib, plant.guid, controller.lib, controller.guid, controller.resource_uri,
-                                   design, force_limit, rin, len(road), rout, plant.outputs, order)
+    cmd = [str(exe)] + driver_args(plant.lib, plant.description, plant.guid, controller.lib, controller.description,
+                                   controller.guid, controller.resource_uri, design, force_limit, rin, len(road),
+                                   rout, plant.outputs, order)
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"loop_driver failed ({r.returncode}): {r.stderr.strip()}")

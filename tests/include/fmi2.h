@@ -1,12 +1,13 @@
 /*
  * The FMI 2.0 C types and function types used by the project's native importers
- * (tests/native/fmu_harness.c, tests/cosim/loop_driver.c, bench/fmu_bench.c), written for this
+ * (tests/native/fmu_harness.c, tests/cosim/loop_driver.c, bench/fmu_bench.c; they resolve
+ * the functions through fmuload.h), written for this
  * project after the standard headers fmi2TypesPlatform.h and fmi2FunctionTypes.h of FMI 2.0.4
  * (sections 2.1.2-2.1.5 and 4.2 of the specification): the same names, types and parameter
  * lists, reduced to what an importer that resolves the functions with dlsym needs.
  *
- * Usage: declare pointers `fmi2DoStepTYPE *DoStep;` and assign the result of
- * dlsym(lib, "fmi2DoStep").
+ * Usage: declare pointers `fmi2DoStepTYPE *DoStep;` (fmuload.h's Fmi2Functions holds one per
+ * function) and resolve them by name ("fmi2DoStep").
  */
 #ifndef FMI2_H
 #define FMI2_H
@@ -105,8 +106,18 @@ typedef fmi2Status fmi2GetDirectionalDerivativeTYPE(fmi2Component, const fmi2Val
                                                     size_t, const fmi2ValueReference[], size_t,
                                                     const fmi2Real[], fmi2Real[]);
 
-/* Model Exchange (section 3.2; here to check that a co-simulation instance refuses it) */
+/* Model Exchange (section 3.2) */
 typedef fmi2Status fmi2EnterEventModeTYPE(fmi2Component);
+typedef fmi2Status fmi2NewDiscreteStatesTYPE(fmi2Component, fmi2EventInfo *);
+typedef fmi2Status fmi2EnterContinuousTimeModeTYPE(fmi2Component);
+typedef fmi2Status fmi2CompletedIntegratorStepTYPE(fmi2Component, fmi2Boolean, fmi2Boolean *,
+                                                   fmi2Boolean *);
+typedef fmi2Status fmi2SetTimeTYPE(fmi2Component, fmi2Real);
+typedef fmi2Status fmi2SetContinuousStatesTYPE(fmi2Component, const fmi2Real[], size_t);
+typedef fmi2Status fmi2GetDerivativesTYPE(fmi2Component, fmi2Real[], size_t);
+typedef fmi2Status fmi2GetEventIndicatorsTYPE(fmi2Component, fmi2Real[], size_t);
+typedef fmi2Status fmi2GetContinuousStatesTYPE(fmi2Component, fmi2Real[], size_t);
+typedef fmi2Status fmi2GetNominalsOfContinuousStatesTYPE(fmi2Component, fmi2Real[], size_t);
 
 /* Co-Simulation (section 4.2) */
 typedef fmi2Status fmi2SetRealInputDerivativesTYPE(fmi2Component, const fmi2ValueReference[],

@@ -1,7 +1,7 @@
 /*
  * A minimal native FMI 2.0 co-simulation importer for memory checking (run under valgrind by
- * tests/python/test_memory.py). It dlopens an FMU's shared library and resolves every function
- * by name, as an importer does, then runs
+ * tests/python/test_memory.py). It loads an FMU's shared library and resolves every function
+ * by name (tests/include/fmuload.h), as an importer does, then runs
  *   cycles N : N x (instantiate, setup, enter, exit, 10 steps, terminate, free)
  *   misuse   : a representative subset of the misuse cases of tests/python/test_misuse.py
  *              (among them a Model Exchange instance, which refuses fmi2DoStep)
@@ -19,73 +19,18 @@
  *   print every log message; FMU_HARNESS_NX=n the number of continuous states (default 0).
  * exit status: 0 all checks passed, 1 a check failed, 2 usage/loading error.
  */
-#include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "../include/fmi2.h" /* FMI 2.0 types and function types */
+#include "../include/fmuload.h" /* the library, its FMI 2.0 and FMI 3.0 functions */
 
-static struct {
-    fmi2InstantiateTYPE *Instantiate;
-    fmi2FreeInstanceTYPE *FreeInstance;
-    fmi2SetDebugLoggingTYPE *SetDebugLogging;
-    fmi2SetupExperimentTYPE *SetupExperiment;
-    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
-    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
-    fmi2TerminateTYPE *Terminate;
-    fmi2ResetTYPE *Reset;
-    fmi2GetRealTYPE *GetReal;
-    fmi2SetRealTYPE *SetReal;
-    fmi2GetIntegerTYPE *GetInteger;
-    fmi2GetBooleanTYPE *GetBoolean;
-    fmi2GetStringTYPE *GetString;
-    fmi2GetFMUstateTYPE *GetFMUstate;
-    fmi2SetFMUstateTYPE *SetFMUstate;
-    fmi2FreeFMUstateTYPE *FreeFMUstate;
-    fmi2SerializedFMUstateSizeTYPE *SerializedFMUstateSize;
-    fmi2SerializeFMUstateTYPE *SerializeFMUstate;
-    fmi2DeSerializeFMUstateTYPE *DeSerializeFMUstate;
-    fmi2DoStepTYPE *DoStep;
-    fmi2GetRealStatusTYPE *GetRealStatus;
-    fmi2CancelStepTYPE *CancelStep;
-    fmi2EnterEventModeTYPE *EnterEventMode;
-    /* Model Exchange */
-    fmi2Status (*NewDiscreteStates)(fmi2Component, fmi2EventInfo *);
-    fmi2Status (*EnterContinuousTimeMode)(fmi2Component);
-    fmi2Status (*CompletedIntegratorStep)(fmi2Component, fmi2Boolean, fmi2Boolean *,
-                                          fmi2Boolean *);
-    fmi2Status (*SetTime)(fmi2Component, double);
-    fmi2Status (*SetContinuousStates)(fmi2Component, const double *, size_t);
-    fmi2Status (*GetDerivatives)(fmi2Component, double *, size_t);
-    fmi2Status (*GetContinuousStates)(fmi2Component, double *, size_t);
-    fmi2Status (*GetNominalsOfContinuousStates)(fmi2Component, double *, size_t);
-} F;
-
-/* FMI 3.0: the functions the fmi3 phase calls */
-#include "../include/fmi3.h"
-static struct {
-    fmi3InstantiateCoSimulationTYPE *InstantiateCoSimulation;
-    fmi3InstantiateModelExchangeTYPE *InstantiateModelExchange;
-    fmi3FreeInstanceTYPE *FreeInstance;
-    fmi3EnterInitializationModeTYPE *EnterInitializationMode;
-    fmi3InstanceTYPE *ExitInitializationMode, *Terminate, *EnterContinuousTimeMode;
-    fmi3GetFloat64TYPE *GetFloat64;
-    fmi3SetFloat64TYPE *SetFloat64;
-    fmi3DoStepTYPE *DoStep;
-    fmi3GetFMUStateTYPE *GetFMUState;
-    fmi3SerializedFMUStateSizeTYPE *SerializedFMUStateSize;
-    fmi3SerializeFMUStateTYPE *SerializeFMUState;
-    fmi3DeserializeFMUStateTYPE *DeserializeFMUState;
-    fmi3SetFMUStateTYPE *SetFMUState;
-    fmi3FreeFMUStateTYPE *FreeFMUState;
-    fmi3UpdateDiscreteStatesTYPE *UpdateDiscreteStates;
-    fmi3ArrayTYPE *GetContinuousStateDerivatives, *GetContinuousStates;
-    fmi3SetContinuousStatesTYPE *SetContinuousStates;
-    fmi3SetTimeTYPE *SetTime;
-} F3;
+/* every FMI 2.0 function (common, Co-Simulation, Model Exchange) and the FMI 3.0 functions the
+   fmi3 phase calls */
+static Fmi2Functions F;
+static Fmi3Functions F3;
 
 static long n_log, n_failed;
 static int verbose;
@@ -119,15 +64,6 @@ static double H;
             n_failed++;                                                                      \
         }                                                                                    \
     } while (0)
-
-static void *sym(void *lib, const char *name) {
-    void *p = dlsym(lib, name);
-    if (!p) {
-        fprintf(stderr, "missing symbol %s: %s\n", name, dlerror());
-        exit(2);
-    }
-    return p;
-}
 
 static fmi2Component inst(const char *name, const fmi2CallbackFunctions *cb) {
     fmi2Component c = F.Instantiate(name, fmi2CoSimulation, GUID, RES, cb, 0, 0);
@@ -354,11 +290,12 @@ static void me_cycles(long n) {
     fprintf(stderr, "me: %ld done\n", n);
 }
 
-static void logger3(void *env, int status, const char *category, const char *message) {
+static void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
+                    fmi3String message) {
     (void)env;
     n_log++;
     if (verbose)
-        fprintf(stderr, "  log3 [%d] %s: %s\n", status, category, message);
+        fprintf(stderr, "  log3 [%d] %s: %s\n", (int)status, category, message);
 }
 
 /* The resource directory of RES (file:///path/ URI) as FMI 3.0's resourcePath, or NULL. */
@@ -490,11 +427,11 @@ int main(int argc, char **argv) {
         return 2;
     }
     verbose = getenv("FMU_HARNESS_VERBOSE") != NULL;
-    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-        fprintf(stderr, "dlopen: %s\n", dlerror());
+    FmuLibrary lib;
+    if (!fmuload_open(&lib, argv[1]) ||
+        !fmuload_fmi2(&lib, &F, FMULOAD_COSIMULATION | FMULOAD_MODEL_EXCHANGE) ||
+        !fmuload_fmi3(&lib, &F3, FMULOAD_COSIMULATION | FMULOAD_MODEL_EXCHANGE))
         return 2;
-    }
     GUID = argv[2];
     VR_IN = (fmi2ValueReference)strtoul(argv[3], NULL, 10);
     VR_OUT = (fmi2ValueReference)strtoul(argv[4], NULL, 10);
@@ -502,60 +439,6 @@ int main(int argc, char **argv) {
     long n_cycles = strtol(argv[6], NULL, 10), n_states = strtol(argv[7], NULL, 10);
     RES = argc > 8 ? argv[8] : NULL;
 
-#define RESOLVE(name) *(void **)(&F.name) = sym(lib, "fmi2" #name)
-    RESOLVE(Instantiate);
-    RESOLVE(FreeInstance);
-    RESOLVE(SetDebugLogging);
-    RESOLVE(SetupExperiment);
-    RESOLVE(EnterInitializationMode);
-    RESOLVE(ExitInitializationMode);
-    RESOLVE(Terminate);
-    RESOLVE(Reset);
-    RESOLVE(GetReal);
-    RESOLVE(SetReal);
-    RESOLVE(GetInteger);
-    RESOLVE(GetBoolean);
-    RESOLVE(GetString);
-    RESOLVE(GetFMUstate);
-    RESOLVE(SetFMUstate);
-    RESOLVE(FreeFMUstate);
-    RESOLVE(SerializedFMUstateSize);
-    RESOLVE(SerializeFMUstate);
-    RESOLVE(DeSerializeFMUstate);
-    RESOLVE(DoStep);
-    RESOLVE(GetRealStatus);
-    RESOLVE(CancelStep);
-    RESOLVE(EnterEventMode);
-    RESOLVE(NewDiscreteStates);
-    RESOLVE(EnterContinuousTimeMode);
-    RESOLVE(CompletedIntegratorStep);
-    RESOLVE(SetTime);
-    RESOLVE(SetContinuousStates);
-    RESOLVE(GetDerivatives);
-    RESOLVE(GetContinuousStates);
-    RESOLVE(GetNominalsOfContinuousStates);
-#define RESOLVE3(name) *(void **)(&F3.name) = sym(lib, "fmi3" #name)
-    RESOLVE3(InstantiateCoSimulation);
-    RESOLVE3(InstantiateModelExchange);
-    RESOLVE3(FreeInstance);
-    RESOLVE3(EnterInitializationMode);
-    RESOLVE3(ExitInitializationMode);
-    RESOLVE3(Terminate);
-    RESOLVE3(GetFloat64);
-    RESOLVE3(SetFloat64);
-    RESOLVE3(DoStep);
-    RESOLVE3(GetFMUState);
-    RESOLVE3(SerializedFMUStateSize);
-    RESOLVE3(SerializeFMUState);
-    RESOLVE3(DeserializeFMUState);
-    RESOLVE3(SetFMUState);
-    RESOLVE3(FreeFMUState);
-    RESOLVE3(UpdateDiscreteStates);
-    RESOLVE3(EnterContinuousTimeMode);
-    RESOLVE3(GetContinuousStateDerivatives);
-    RESOLVE3(GetContinuousStates);
-    RESOLVE3(SetContinuousStates);
-    RESOLVE3(SetTime);
     NX = getenv("FMU_HARNESS_NX") ? strtoul(getenv("FMU_HARNESS_NX"), NULL, 10) : 0;
 
     cycles(n_cycles);
@@ -567,7 +450,7 @@ int main(int argc, char **argv) {
        generated XML) in statics that are never dropped, so after dlclose valgrind reports them
        as "definitely lost" - a constant per load, not per instance (see test_memory.py). */
     if (getenv("FMU_HARNESS_DLCLOSE"))
-        dlclose(lib);
+        fmuload_close(&lib);
     fprintf(stderr, "harness: %ld checks failed, %ld log messages\n", n_failed, n_log);
     return n_failed ? 1 : 0;
 }

@@ -12,7 +12,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "../include/dynload.h"
+#include "../include/fmuload.h" /* the library, its exports */
 
 typedef const char *(*text_fn)(void);
 
@@ -22,11 +22,9 @@ static int write_text(const char *path, const char *text) {
     return text && f && fwrite(text, 1, n, f) == n && fclose(f) == 0;
 }
 
-static text_fn text(void *lib, const char *name) {
-    void *p = dlsym(lib, name);
-    text_fn f;
-    memcpy(&f, &p, sizeof f);
-    return p ? f : NULL;
+static text_fn text(const FmuLibrary *lib, const char *name) {
+    text_fn f = NULL;
+    return FMULOAD_FUNCTION(lib, name, f) ? f : NULL;
 }
 
 int main(int argc, char **argv) {
@@ -34,18 +32,13 @@ int main(int argc, char **argv) {
         fprintf(stderr, "usage: %s LIB OUT EMBEDDED\n", argv[0]);
         return 2;
     }
-    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-        fprintf(stderr, "dlopen %s: %s\n", argv[1], dlerror());
-        return 2;
-    }
-    text_fn md = text(lib, "fmi2csModelDescription"), version = text(lib, "fmi2GetVersion"),
-            types = text(lib, "fmi2GetTypesPlatform");
-    const char *embedded = (const char *)dlsym(lib, "fmi2csEmbeddedModelDescription");
-    if (!md || !version || !types || !embedded) {
-        fprintf(stderr, "%s: missing export\n", argv[1]);
-        return 2;
-    }
+    FmuLibrary lib;
+    if (!fmuload_open(&lib, argv[1])) return 2;
+    text_fn md = text(&lib, "fmi2csModelDescription"), version = text(&lib, "fmi2GetVersion"),
+            types = text(&lib, "fmi2GetTypesPlatform");
+    const char *embedded = (const char *)fmuload_data(&lib, "fmi2csEmbeddedModelDescription");
+    if (!embedded) fprintf(stderr, "%s: missing export fmi2csEmbeddedModelDescription\n", argv[1]);
+    if (!md || !version || !types || !embedded) return 2;
     const char *xml = md();
     if (!write_text(argv[2], xml) || !write_text(argv[3], embedded)) {
         fprintf(stderr, "cannot write %s or %s\n", argv[2], argv[3]);

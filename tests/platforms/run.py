@@ -33,7 +33,7 @@ DESCRIBE = HERE / "describe.c"
 STUB = HERE / "bcryptprimitives_stub.c"
 PLATFORMS = ("linux64", "win64", "aarch64-linux")
 EXT = {"linux64": "so", "win64": "dll", "aarch64-linux": "so"}
-CFLAGS = ["-O2", "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra", "-Werror"]
+CFLAGS = ["-O2", "-std=c99", "-Wall", "-Wextra", "-Werror"]
 CC = {
     "linux64": (["cc"], ["-ldl", "-lm"], ""),
     "win64": (["x86_64-w64-mingw32-gcc", "-static"], ["-lm", "-lpthread"], ".exe"),
@@ -80,7 +80,7 @@ def resource_uri(platform: str, p: pathlib.Path) -> str:
 
 def compile_c(platform: str, source: pathlib.Path, out_dir: pathlib.Path) -> pathlib.Path:
     cc, libs, suffix = CC[platform]
-    headers = b"".join((ROOT / "tests/include" / h).read_bytes() for h in ("dynload.h", "fmi2.h", "fmi3.h"))
+    headers = b"".join(h.read_bytes() for h in sorted((ROOT / "tests/include").glob("*.h")))
     tag = hashlib.sha256(source.read_bytes() + headers).hexdigest()[:12]
     exe = out_dir / f"{source.stem}-{platform}-{tag}{suffix}"
     if not exe.exists():
@@ -121,6 +121,7 @@ class Extracted:
         self.id = self.md.coSimulation.modelIdentifier
         self.guid = self.md.guid
         self.resources = self.dir / "resources"
+        self.description = self.dir / "modelDescription.xml"
         self.outputs = [v.valueReference for v in self.md.modelVariables
                         if v.causality == "output" and v.type == "Real"]
 
@@ -154,8 +155,9 @@ def run_loop(platform: str, exe: pathlib.Path, plant: Extracted, ctl: Extracted,
     rin, rout = work / f"road-{platform}.f64", work / f"out-{platform}.f64"
     road.tofile(rin)
     argv, env, cwd = command(platform, exe)
-    args = driver_args(host_path(platform, plant.lib(platform)), plant.guid, host_path(platform, ctl.lib(platform)),
-                       ctl.guid, uri or resource_uri(platform, ctl.resources), design, force_limit,
+    args = driver_args(host_path(platform, plant.lib(platform)), host_path(platform, plant.description), plant.guid,
+                       host_path(platform, ctl.lib(platform)), host_path(platform, ctl.description), ctl.guid,
+                       uri or resource_uri(platform, ctl.resources), design, force_limit,
                        host_path(platform, rin), len(road), host_path(platform, rout), plant.outputs,
                        fmi3=fmi3)
     r = subprocess.run([*argv, *args], capture_output=True, text=True, env=env, cwd=cwd, timeout=1800)

@@ -1,6 +1,6 @@
 """Memory checking of the FMUs' shared libraries under valgrind memcheck.
 
-tests/native/fmu_harness.c (compiled here with gcc; libc and libdl only) dlopens the FMU's
+tests/native/fmu_harness.c (compiled here with gcc; libc and libdl only) loads the FMU's
 library and resolves the fmi2* functions by name, as an importer does, then runs 1000
 instantiate/setup/enter/exit/10 steps/terminate/free cycles, a representative subset of the
 misuse cases, 200 get/serialize/deserialize/set/free FMU-state cycles, then 101 Model Exchange
@@ -56,8 +56,8 @@ def harness_exe(tmp_path_factory):
     if gcc is None:
         pytest.fail("gcc is not installed; install it with: apt-get install -y gcc")
     exe = tmp_path_factory.mktemp("harness") / "fmu_harness"
-    r = subprocess.run([gcc, "-O1", "-g", "-Wall", "-Wextra", "-Werror", "-o", str(exe), str(SRC),
-                        "-ldl", "-lm"], capture_output=True, text=True)
+    r = subprocess.run([gcc, "-O1", "-g", "-std=c99", "-Wall", "-Wextra", "-Werror", "-o", str(exe),
+                        str(SRC), "-ldl", "-lm"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     return exe
 
