@@ -9,6 +9,8 @@
 //! Variables, units and the ModelStructure are documented in the generated
 //! `documentation/index.html` of the FMU and in the crate's README.
 
+#[cfg(feature = "fuzzing")]
+pub mod fuzz_driver;
 pub mod plant;
 pub mod variables;
 

@@ -641,7 +641,7 @@ fn rk4_work_per_step_is_bounded() {
 type Logged = std::sync::Mutex<Vec<(i32, String, String)>>;
 
 /// A logger with the six register arguments of the variadic `fmi2CallbackLogger` (as in
-/// tests/common/fuzz_driver.rs: on x86-64 and AArch64 Linux the one variadic `char*` arrives
+/// src/fuzz_driver.rs: on x86-64 and AArch64 Linux the one variadic `char*` arrives
 /// like a fixed argument; the layer always passes the format "%s" and the message).
 unsafe extern "C" fn record6(
     env: *mut std::ffi::c_void,

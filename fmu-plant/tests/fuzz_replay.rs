@@ -1,9 +1,9 @@
 //! Replays the fuzz corpora (`fuzz/corpus/<target>/*`) through the same drivers the cargo-fuzz
-//! targets use (`tests/common/fuzz_driver.rs`), so every input the fuzzer kept is a regression
-//! test case of the normal suite. Fuzzing itself: see `fuzz/README.md`.
+//! targets use (`fmu_plant::fuzz_driver`, feature `fuzzing`, which the package's dev-dependency
+//! on itself enables for its tests), so every input the fuzzer kept is a regression test case of
+//! the normal suite. Fuzzing itself: see `fuzz/README.md`.
 
-#[path = "common/fuzz_driver.rs"]
-mod driver;
+use fmu_plant::fuzz_driver as driver;
 
 use std::path::PathBuf;
 

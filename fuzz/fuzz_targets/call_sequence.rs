@@ -1,9 +1,8 @@
 #![no_main]
-//! cargo-fuzz target: see ../../fmu-plant/tests/common/fuzz_driver.rs (the driver is
-//! shared with the replay test fmu-plant/tests/fuzz_replay.rs).
+//! cargo-fuzz target: the driver is `fmu_plant::fuzz_driver` (fmu-plant/src/fuzz_driver.rs,
+//! feature `fuzzing`), shared with the replay test fmu-plant/tests/fuzz_replay.rs.
 
-#[path = "../../fmu-plant/tests/common/fuzz_driver.rs"]
-mod driver;
+use fmu_plant::fuzz_driver as driver;
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     driver::call_sequence(data);

@@ -1,9 +1,15 @@
-//! The fuzz drivers of the plant's C ABI, written once and used by both
-//! - the cargo-fuzz targets in `fuzz/fuzz_targets/*.rs` (`#[path = ...] mod driver;`), and
+//! The fuzz drivers of the plant's C ABI (feature `fuzzing`), written once and used by both
+//! - the cargo-fuzz targets in `fuzz/fuzz_targets/*.rs` (the fuzz crate depends on `fmu-plant`
+//!   with `features = ["fuzzing"]`), and
 //! - the replay test `fmu-plant/tests/fuzz_replay.rs`, which runs every file of
-//!   `fuzz/corpus/<target>/` through the same function in the normal test suite.
+//!   `fuzz/corpus/<target>/` through the same function in the normal test suite (the package's
+//!   dev-dependency on itself turns the feature on for its tests).
 //!
-//! Both drivers call the exported `fmi2*` functions of `fmu_plant::__fmi2_exports` exactly as
+//! The module is test code compiled into the library only with the feature: the shipped FMU
+//! (built without it) neither contains nor calls it, and its asserting callbacks never reach
+//! an importer.
+//!
+//! Both drivers call the exported `fmi2*` functions of `crate::__fmi2_exports` exactly as
 //! an importer calls the shared library, and assert: no panic escapes, every status is a valid
 //! `fmi2Status` other than `fmi2Fatal` and `fmi2Pending` (the layer turns a caught panic into
 //! `fmi2Fatal`, so a fatal status means the model panicked), every log message is a valid C
@@ -15,13 +21,11 @@
 //! tiny `rk4_step` (e.g. 1e-300) or a huge step size makes `fmi2DoStep` run practically
 //! forever. The call-sequence driver therefore sets `method = 2` only with `rk4_step` values
 //! ≥ 1e-4 and step sizes ≤ 0.1 s, and the state driver does not step a restored rk4 state.
-#![allow(dead_code)]
-
+use crate::__fmi2_exports as fmi;
+use crate::variables::N_STATES;
 use fmi_cs::ffi::{
     fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2EventInfo, fmi2FMUstate, fmi2Status,
 };
-use fmu_plant::__fmi2_exports as fmi;
-use fmu_plant::variables::N_STATES;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -105,7 +109,7 @@ pub fn guid() -> &'static CString {
 }
 
 fn vr(name: &str) -> u32 {
-    fmu_plant::variables::spec()
+    crate::variables::spec()
         .vr(name)
         .unwrap_or_else(|| panic!("no variable {name}"))
 }
@@ -270,7 +274,7 @@ pub fn deserialize_state(data: &[u8]) {
 
 /// A few calls on a restored (possibly odd) state; only the statuses are checked.
 unsafe fn exercise_restored(c: fmi2Component) {
-    let outs: Vec<u32> = fmu_plant::variables::spec()
+    let outs: Vec<u32> = crate::variables::spec()
         .variables
         .iter()
         .enumerate()
@@ -830,7 +834,7 @@ pub fn call_sequence(data: &[u8]) {
             rk4_allowed: flags & 1 != 0,
             states: [null_mut(); 3],
             blobs: Vec::new(),
-            nvars: fmu_plant::variables::spec().variables.len() as u32,
+            nvars: crate::variables::spec().variables.len() as u32,
         };
         let mut n = 0;
         while !b.done() && n < 64 {
