@@ -10,10 +10,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::time::Duration;
 
-#[allow(dead_code)]
-#[path = "../examples/paper_timing.rs"]
-mod paper_timing;
-use paper_timing::plants;
+use hinf::test_plants::paper_plants as plants;
 
 fn bench(c: &mut Criterion) {
     let plants = match plants() {

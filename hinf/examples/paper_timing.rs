@@ -9,32 +9,8 @@
 //!
 //! `CARGO_TARGET_DIR=... cargo run --release -p hinf --example paper_timing [-- RUNS] [-v] [--synth-only]`
 
-use std::path::PathBuf;
+use hinf::test_plants::paper_plants as plants;
 use std::time::Instant;
-
-/// (name, generalized plant, nmeas, ncon).
-pub type Plant = (String, hinf::StateSpace, usize, usize);
-
-/// The six plants, or why they cannot be read (also used by `benches/paper_plants.rs`).
-pub fn plants() -> Result<Vec<Plant>, String> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../dist/designs");
-    let mut out = Vec::new();
-    for design in ["passenger", "seat", "cog"] {
-        let path = dir.join(format!("{design}.json"));
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        let nmeas = v["nmeas"].as_u64().unwrap_or(4) as usize;
-        let ncon = v["ncon"].as_u64().unwrap_or(4) as usize;
-        for kind in ["continuous", "discrete"] {
-            let p = hinf::io::plant_from_json(&v[kind]["generalized_plant"])
-                .map_err(|e| format!("{}: {kind}: {e}", path.display()))?;
-            out.push((format!("{design}_{kind}"), p, nmeas, ncon));
-        }
-    }
-    Ok(out)
-}
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));

@@ -1,12 +1,8 @@
 //! Rough timing of the building blocks on a 100-state plant (development aid).
 use std::time::Instant;
 
-#[allow(dead_code)]
-#[path = "random_plants.rs"]
-mod random_plants;
-
 fn main() {
-    let (p, ny, nu) = random_plants::bench_plant(100);
+    let (p, ny, nu) = hinf::test_plants::bench_plant(100).unwrap_or_else(|e| panic!("{e}"));
     let n = p.nstates();
     let h = nalgebra::DMatrix::from_fn(2 * n, 2 * n, |i, j| ((i * 7 + j * 13) % 17) as f64 - 8.0);
     let t = Instant::now();

@@ -6,12 +6,9 @@
 //! `cargo run --release -p hinf --example verify_timing` (needs `dist/designs`, see
 //! `paper_timing`)
 
-#[allow(dead_code)]
-#[path = "paper_timing.rs"]
-mod paper_timing;
 use std::time::Instant;
 fn main() {
-    let plants = match paper_timing::plants() {
+    let plants = match hinf::test_plants::paper_plants() {
         Ok(p) => p,
         Err(e) => {
             eprintln!("verify_timing: {e}");

@@ -45,6 +45,8 @@ pub mod riccati;
 pub mod schur;
 pub mod ss;
 pub mod synth;
+#[cfg(feature = "test-plants")]
+pub mod test_plants;
 
 pub use balance::balance_states;
 pub use convert::{
