@@ -1,11 +1,10 @@
-//! Print the 29-state full-car generalized plant of `tests/full_car.rs` as JSON
+//! Print the 29-state full-car generalized plant (`hinf::test_plants::full_car_plant`, the
+//! plant of `tests/full_car.rs`) as JSON
 //! (`{"A","B","C","D","nmeas","ncon"}`), e.g. for the slycot cross-check:
 //! `cargo run -p hinf --release --example full_car -- 0.3 [29|51] > full_car.json`
 //! (29-state plant by default, the 51-state variant with `51`).
 
-#[allow(dead_code, unused_imports)]
-#[path = "../tests/full_car.rs"]
-mod full_car;
+use hinf::test_plants::{full_car_plant, full_car_plant_51};
 
 fn main() {
     let beta: f64 = std::env::args()
@@ -14,10 +13,11 @@ fn main() {
         .unwrap_or(0.3);
     let big = std::env::args().nth(2).as_deref() == Some("51");
     let p = if big {
-        full_car::full_car_plant_51(beta)
+        full_car_plant_51(beta)
     } else {
-        full_car::full_car_plant(beta)
-    };
+        full_car_plant(beta)
+    }
+    .unwrap_or_else(|e| panic!("{e}"));
     let mut v = hinf::io::ss_to_json(&p);
     v["nmeas"] = serde_json::json!(7);
     v["ncon"] = serde_json::json!(4);
