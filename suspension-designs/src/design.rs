@@ -6,12 +6,12 @@ use crate::analysis::{
     SampledPlant, Stats,
 };
 use crate::parallel::run_all;
-use crate::plant::{generalized_continuous, generalized_discrete_with_delay, Design, DESIGN_DELAY};
+use crate::plant::{generalized_continuous, generalized_discrete_with_delay, DESIGN_DELAY};
 use crate::robustness::{
     car_grid, dc_gain, grid_from_radii, loop_radii, CornerStats, DelayStats, GridStats, CORNERS,
     DELAYS,
 };
-use crate::weights::Weights;
+use crate::weights::{Design, Weights};
 use hinf::{balance_states, c2d_zoh, HinfError, HinfSolution, IterRecord, Options, StateSpace};
 use serde::Serialize;
 use vehicle_model::{PlantParams, Subject};

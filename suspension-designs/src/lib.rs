@@ -16,7 +16,7 @@ pub mod tf;
 pub mod weights;
 
 pub use plant::{
-    generalized_continuous, generalized_discrete, generalized_discrete_with_delay, Design,
-    DESIGN_DELAY, MAX_DELAY,
+    generalized_continuous, generalized_discrete, generalized_discrete_with_delay, DESIGN_DELAY,
+    MAX_DELAY,
 };
-pub use weights::Weights;
+pub use weights::{Design, Weights};

@@ -2,7 +2,7 @@
 //! per-design records of `dist/designs/`.
 
 use crate::design::DesignRecord;
-use crate::plant::Design;
+use crate::weights::Design;
 use hinf::io::ss_to_json;
 use hinf::realization::schur_coordinates;
 use serde_json::{json, Value};

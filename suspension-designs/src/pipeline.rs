@@ -8,8 +8,7 @@ use crate::design::{
     Synthesized, TuneStart, TuningStep,
 };
 use crate::parallel::{run_all, run_indexed};
-use crate::plant::Design;
-use crate::weights::Weights;
+use crate::weights::{Design, Weights};
 
 /// The paper's equal actuator effort: 1000 N RMS force (§4.3).
 pub const TARGET_RMS_FORCE_N: f64 = 1000.0;

@@ -3,83 +3,11 @@
 //! and for the sampled loop a co-simulation master runs.
 
 use crate::tf::append_all;
-use crate::weights::Weights;
+use crate::weights::{Design, Weights};
 use hinf::{c2d_tustin, c2d_zoh, HinfError, StateSpace};
 use nalgebra::DMatrix;
-use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use vehicle_model::{LinearPlant, PlantParams};
-
-/// The main controlled output z1 of a design (paper §3.2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Design {
-    /// "Passenger Control": the vertical head acceleration of passenger 1 (front-left).
-    Passenger,
-    /// "Seat Position Control": the vertical acceleration of seat 1.
-    SeatPosition,
-    /// "Vehicle CoG Control": the vertical acceleration of the body's centre of gravity.
-    VehicleCoG,
-    /// Every occupant: the vertical head accelerations of the occupied seats (both front seats
-    /// by default), each through W1 with its relative weight ([`Weights::occupants_head`]).
-    Occupants,
-}
-
-impl Design {
-    /// Every design, in the order of the controller FMU's `design` enumeration (1-based).
-    pub const ALL: [Design; 4] = [
-        Design::Passenger,
-        Design::SeatPosition,
-        Design::VehicleCoG,
-        Design::Occupants,
-    ];
-
-    /// The paper's three designs.
-    pub const PAPER: [Design; 3] = [Design::Passenger, Design::SeatPosition, Design::VehicleCoG];
-
-    /// The plant outputs weighted by W1 (z1) with their relative weights: one for the paper's
-    /// designs, the head of each seat with a positive [`Weights::occupants_head`] weight for
-    /// [`Design::Occupants`].
-    pub fn z1_outputs(self, w: &Weights) -> Vec<(&'static str, f64)> {
-        const HEADS: [&str; 4] = ["head1.az", "head2.az", "head3.az", "head4.az"];
-        match self {
-            Design::Passenger => vec![("head1.az", 1.0)],
-            Design::SeatPosition => vec![("seat1.az", 1.0)],
-            Design::VehicleCoG => vec![("cog.az", 1.0)],
-            Design::Occupants => HEADS
-                .iter()
-                .zip(w.occupants_head())
-                .filter(|(_, g)| *g > 0.0)
-                .map(|(h, g)| (*h, g))
-                .collect(),
-        }
-    }
-
-    /// What z1 is, for documentation ("head1.az", "head1.az + head2.az").
-    pub fn z1_label(self, w: &Weights) -> String {
-        let z = self.z1_outputs(w);
-        z.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(" + ")
-    }
-
-    /// Lower-case name used in file names and reports.
-    pub fn key(self) -> &'static str {
-        match self {
-            Design::Passenger => "passenger",
-            Design::SeatPosition => "seat",
-            Design::VehicleCoG => "cog",
-            Design::Occupants => "occupants",
-        }
-    }
-
-    /// The name of the FMU's enumeration item.
-    pub fn fmu_name(self) -> &'static str {
-        match self {
-            Design::Passenger => "Passenger",
-            Design::SeatPosition => "SeatPosition",
-            Design::VehicleCoG => "VehicleCoG",
-            Design::Occupants => "Occupants",
-        }
-    }
-}
 
 /// The design model: for the paper's designs that of its Table 3, the vehicle with one
 /// passenger, front-left; for [`Design::Occupants`] both front passengers (as in the
