@@ -20,8 +20,8 @@ use serde::Deserialize;
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
+use suspension_designs::checked::{first_noise_scale, synthesize_checked, NOISE_SCALES};
 use suspension_designs::output::{AS_SYNTHESIZED, RESOURCE_FORMAT, SCHUR};
-use suspension_designs::robustness::{first_noise_scale, synthesize_checked, NOISE_SCALES};
 use suspension_designs::{Design, Weights, DESIGN_DELAY, MAX_DELAY};
 // the step kernel (plain slices, AVX2 + FMA dispatched at run time), shared with the plant
 use vehicle_model::kernel::Fused;

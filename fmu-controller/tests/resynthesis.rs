@@ -44,7 +44,7 @@ fn resynthesized_controllers_are_checked_at_the_delays_beside_theirs() {
 /// does when the search starts above 1x and finds nothing stable.
 #[test]
 fn another_sample_period_gets_the_smallest_noise_weight_stable_at_every_delay() {
-    use suspension_designs::robustness::{synthesize_checked, NOISE_SCALES};
+    use suspension_designs::checked::{synthesize_checked, NOISE_SCALES};
     let w = Weights::default();
     let dt = 2e-3;
     let check = checked_delays(DESIGN_DELAY);
@@ -83,7 +83,7 @@ fn another_sample_period_gets_the_smallest_noise_weight_stable_at_every_delay() 
 /// bit; a start beyond the scales is an error, not a panic.
 #[test]
 fn the_noise_scale_search_does_not_depend_on_where_it_starts() {
-    use suspension_designs::robustness::{first_noise_scale, synthesize_checked, NOISE_SCALES};
+    use suspension_designs::checked::{first_noise_scale, synthesize_checked, NOISE_SCALES};
     let w = Weights::default();
     let dt = 5e-3;
     let check = checked_delays(DESIGN_DELAY);

@@ -1,18 +1,17 @@
 //! Where the controller FMU's synthesis at another sample period spends its time:
 //! `cargo run --release -p suspension-designs --example noise_scale_timing -- [DT_MS]`
 //! (default 5). For each design at the shipped K_w1 and the Jacobi delay, every sensor-noise
-//! scale of `robustness::NOISE_SCALES` synthesized as the FMU's candidates are
+//! scale of `checked::NOISE_SCALES` synthesized as the FMU's candidates are
 //! (`hinf::Options::verify = false`, hinted from the scale below with its γ_opt,
 //! `gamma_lower` and Cayley parameters): the candidate's synthesis, its spectral radii at
 //! delays 0, 1, 2, the deferred γ test with the closed-loop verification
 //! (`design::verify_design`) and the RMS force, in ms; then the whole search
-//! (`robustness::synthesize_checked`, from the FMU's guess) on one and on two threads.
+//! (`checked::synthesize_checked`, from the FMU's guess) on one and on two threads.
 use std::time::Instant;
 use suspension_designs::analysis::{evaluation_system, SampledLoop, SampledPlant};
+use suspension_designs::checked::{first_noise_scale, synthesize_checked, NOISE_SCALES};
 use suspension_designs::design::{synthesize_loop, verify_design, Kind};
-use suspension_designs::robustness::{
-    first_noise_scale, loop_radii, synthesize_checked, NOISE_SCALES,
-};
+use suspension_designs::robustness::loop_radii;
 use suspension_designs::*;
 
 #[path = "common/shipped.rs"]

@@ -1,10 +1,11 @@
 //! Controllers for other sample periods at the shipped designs' K_w1 and the Jacobi delay,
-//! with each sensor-noise weight factor of `robustness::NOISE_SCALES`:
+//! with each sensor-noise weight factor of `checked::NOISE_SCALES`:
 //! `cargo run --release -p suspension-designs --example period_designs -- DT_MS...` prints the
 //! spectral radius at loop delays 0, 1, 2 and the RMS force and head-1 Wk RMS at delay 1.
 use suspension_designs::analysis::{evaluation_system, SampledLoop};
+use suspension_designs::checked::NOISE_SCALES;
 use suspension_designs::design::{synthesize_design_with_delay, wk, Kind};
-use suspension_designs::robustness::{delay_radii, NOISE_SCALES};
+use suspension_designs::robustness::delay_radii;
 use suspension_designs::*;
 
 #[path = "common/shipped.rs"]

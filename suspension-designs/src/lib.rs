@@ -6,6 +6,7 @@
 //! co-simulation at a given communication step.
 
 pub mod analysis;
+pub mod checked;
 pub mod design;
 pub mod output;
 pub mod parallel;
