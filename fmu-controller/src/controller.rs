@@ -20,7 +20,9 @@ use serde::Deserialize;
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
-use suspension_designs::checked::{first_noise_scale, synthesize_checked, NOISE_SCALES};
+use suspension_designs::checked::{
+    delays_beside, first_noise_scale, synthesize_checked, CheckedRequest, NOISE_SCALES,
+};
 use suspension_designs::output::{AS_SYNTHESIZED, RESOURCE_FORMAT, SCHUR};
 use suspension_designs::{Design, Weights, DESIGN_DELAY, MAX_DELAY};
 // the step kernel (plain slices, AVX2 + FMA dispatched at run time), shared with the plant
@@ -242,7 +244,7 @@ impl Resources {
 /// below, its own and the one above (0, 1, 2 for the design delay of one sample, the check
 /// the shipped designs' records carry).
 pub fn checked_delays(delay: usize) -> Vec<usize> {
-    (delay.saturating_sub(1)..=delay + 1).collect()
+    delays_beside(delay)
 }
 
 /// The running coordinates of `k`: its balanced real Schur coordinates if
@@ -437,20 +439,16 @@ impl Controller {
         } else {
             (&NOISE_SCALES[..1], 0)
         };
-        let c = synthesize_checked(
-            d,
-            t,
-            delay,
-            w,
-            shipped.kw1,
-            shipped.gamma_opt,
-            &checked_delays(delay),
-            scales,
+        let c = synthesize_checked(&CheckedRequest {
+            gamma_hint: shipped.gamma_opt,
+            check: checked_delays(delay),
+            scales: scales.to_vec(),
             start,
             // the candidates two at a time on two threads where there are two cores (the
             // result is the same on one)
-            std::thread::available_parallelism().map_or(1, |n| n.get().min(2)),
-        )
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get().min(2)),
+            ..CheckedRequest::new(d, *w, shipped.kw1, t, delay)
+        })
         .map_err(failed)?;
         let f = c.rms_force_n;
         log.info(&format!(

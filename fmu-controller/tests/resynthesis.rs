@@ -44,23 +44,17 @@ fn resynthesized_controllers_are_checked_at_the_delays_beside_theirs() {
 /// does when the search starts above 1x and finds nothing stable.
 #[test]
 fn another_sample_period_gets_the_smallest_noise_weight_stable_at_every_delay() {
-    use suspension_designs::checked::{synthesize_checked, NOISE_SCALES};
+    use suspension_designs::checked::{synthesize_checked, CheckedRequest, NOISE_SCALES};
     let w = Weights::default();
     let dt = 2e-3;
-    let check = checked_delays(DESIGN_DELAY);
     let with_from = |scales: &[f64], start: usize| {
-        synthesize_checked(
-            Design::Passenger,
-            dt,
-            DESIGN_DELAY,
-            &w,
-            1.3e5,
-            None,
-            &check,
-            scales,
+        synthesize_checked(&CheckedRequest {
+            check: checked_delays(DESIGN_DELAY),
+            scales: scales.to_vec(),
             start,
-            2,
-        )
+            threads: 2,
+            ..CheckedRequest::new(Design::Passenger, w, 1.3e5, dt, DESIGN_DELAY)
+        })
         .unwrap()
     };
     let with = |scales: &[f64]| with_from(scales, 0);
@@ -83,23 +77,19 @@ fn another_sample_period_gets_the_smallest_noise_weight_stable_at_every_delay() 
 /// bit; a start beyond the scales is an error, not a panic.
 #[test]
 fn the_noise_scale_search_does_not_depend_on_where_it_starts() {
-    use suspension_designs::checked::{first_noise_scale, synthesize_checked, NOISE_SCALES};
+    use suspension_designs::checked::{
+        first_noise_scale, synthesize_checked, CheckedRequest, NOISE_SCALES,
+    };
     let w = Weights::default();
     let dt = 5e-3;
-    let check = checked_delays(DESIGN_DELAY);
     let from = |start: usize, threads: usize| {
-        synthesize_checked(
-            Design::SeatPosition,
-            dt,
-            DESIGN_DELAY,
-            &w,
-            31879.8,
-            None,
-            &check,
-            &NOISE_SCALES,
+        synthesize_checked(&CheckedRequest {
+            check: checked_delays(DESIGN_DELAY),
+            scales: NOISE_SCALES.to_vec(),
             start,
             threads,
-        )
+            ..CheckedRequest::new(Design::SeatPosition, w, 31879.8, dt, DESIGN_DELAY)
+        })
     };
     let guess = first_noise_scale(&NOISE_SCALES, dt, 1e-3);
     assert_eq!(NOISE_SCALES[guess], 10.0);

@@ -9,7 +9,9 @@
 //! (`checked::synthesize_checked`, from the FMU's guess) on one and on two threads.
 use std::time::Instant;
 use suspension_designs::analysis::{evaluation_system, SampledLoop, SampledPlant};
-use suspension_designs::checked::{first_noise_scale, synthesize_checked, NOISE_SCALES};
+use suspension_designs::checked::{
+    first_noise_scale, synthesize_checked, CheckedRequest, NOISE_SCALES,
+};
 use suspension_designs::design::{synthesize_loop, verify_design, Kind};
 use suspension_designs::robustness::loop_radii;
 use suspension_designs::*;
@@ -68,18 +70,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         for threads in [1usize, 2] {
             let t = Instant::now();
-            let c = synthesize_checked(
-                d,
-                dt,
-                1,
-                &w0,
-                kw1,
-                None,
-                &[0, 1, 2],
-                &NOISE_SCALES,
-                first_noise_scale(&NOISE_SCALES, dt, 1e-3),
+            let c = synthesize_checked(&CheckedRequest {
+                start: first_noise_scale(&NOISE_SCALES, dt, 1e-3),
                 threads,
-            )?;
+                ..CheckedRequest::new(d, w0, kw1, dt, 1)
+            })?;
             println!(
                 "  search on {threads} thread(s): x{} in {:.1}",
                 c.noise_scale,
