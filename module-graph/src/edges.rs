@@ -176,7 +176,7 @@ impl<'m> Crate<'m> {
 }
 
 /// The module graph of a crate: an edge from each module (but the root) to every other one
-/// that a path in its code leads into ([`Crate::resolve`]). The root (`lib.rs`, `main.rs`) is
+/// that a path in its code leads into (see `Crate::resolve`). The root (`lib.rs`, `main.rs`) is
 /// the crate's front: it declares the modules and re-exports their items, so it is no node,
 /// and a `crate::Name` it imports counts as an edge to the module the name comes from.
 /// Every module but the root is a node, with or without edges.

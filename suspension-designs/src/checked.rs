@@ -27,6 +27,7 @@ pub const NOISE_SCALES: [f64; 5] = [1.0, 2.0, 3.0, 10.0, 30.0];
 /// A controller synthesized for a loop and checked at the delays beside its own.
 #[derive(Debug, Clone)]
 pub struct Checked {
+    /// The synthesis: its generalized plant, H∞ solution and implemented controller.
     pub synthesized: Synthesized,
     /// The factor on the design's sensor-noise weight it was synthesized with.
     pub noise_scale: f64,
