@@ -57,9 +57,12 @@ pub use crate::{
     Variability, VariableNamingConvention, XML_HEADER,
 };
 
+mod causality;
 mod validate;
 
-pub use validate::{allowed_initials, combination_allowed, default_initial, default_variability};
+pub use causality::{
+    allowed_initials, combination_allowed, default_initial, default_variability, Causality,
+};
 
 fn fmi_version_default() -> String {
     "3.0".to_string()
@@ -210,12 +213,6 @@ impl FmiModelDescription {
     /// `Alias`, `Dimension`, ...) are ignored.
     pub fn from_xml(xml: &str) -> Result<Self, Error> {
         Ok(quick_xml::de::from_str(xml)?)
-    }
-
-    /// Checks internal consistency against the rules of the FMI 3.0 standard; returns one
-    /// human-readable message per problem (empty = valid).
-    pub fn validate(&self) -> Vec<String> {
-        validate::validate(self)
     }
 
     /// The variable with value reference `vr` (the first one, should there be several).
@@ -722,56 +719,6 @@ pub struct Item {
         skip_serializing_if = "Option::is_none"
     )]
     pub description: Option<String>,
-}
-
-/// `causality` attribute (default `local`): FMI 2.0's values plus `structuralParameter`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub enum Causality {
-    StructuralParameter,
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    #[default]
-    Local,
-    Independent,
-}
-
-impl Causality {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Causality::StructuralParameter => "structuralParameter",
-            Causality::Parameter => "parameter",
-            Causality::CalculatedParameter => "calculatedParameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-            Causality::Local => "local",
-            Causality::Independent => "independent",
-        }
-    }
-
-    /// `parameter`, `calculatedParameter` or `structuralParameter`.
-    pub fn is_parameter_like(self) -> bool {
-        matches!(
-            self,
-            Causality::Parameter | Causality::CalculatedParameter | Causality::StructuralParameter
-        )
-    }
-}
-
-impl From<crate::Causality> for Causality {
-    /// The FMI 2.0 causality of the same name.
-    fn from(c: crate::Causality) -> Self {
-        match c {
-            crate::Causality::Parameter => Causality::Parameter,
-            crate::Causality::CalculatedParameter => Causality::CalculatedParameter,
-            crate::Causality::Input => Causality::Input,
-            crate::Causality::Output => Causality::Output,
-            crate::Causality::Local => Causality::Local,
-            crate::Causality::Independent => Causality::Independent,
-        }
-    }
 }
 
 /// `<ModelVariables>`: the variable elements in document order.

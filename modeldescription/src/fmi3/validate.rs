@@ -4,64 +4,18 @@
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
+use super::causality::{allowed_initials, combination_allowed};
 use super::{
     Causality, FmiModelDescription, Initial, TypeDefinition, Unknown, Variability, Variable,
     VariableNamingConvention,
 };
 
-/// The standard's default `variability` (FMI 3.0.1, the `variability` attribute): `fixed` for
-/// (calculated, structural) parameters, `continuous` for the other Float32/Float64 variables,
-/// `discrete` for the other variables.
-pub fn default_variability(is_float: bool, c: Causality) -> Variability {
-    if c.is_parameter_like() {
-        Variability::Fixed
-    } else if is_float {
-        Variability::Continuous
-    } else {
-        Variability::Discrete
+impl FmiModelDescription {
+    /// Checks internal consistency against the rules of the FMI 3.0 standard; returns one
+    /// human-readable message per problem (empty = valid).
+    pub fn validate(&self) -> Vec<String> {
+        validate(self)
     }
-}
-
-/// Whether the standard allows the causality/variability combination (FMI 3.0.1, table
-/// "Allowed combinations of variability/causality").
-pub fn combination_allowed(c: Causality, v: Variability) -> bool {
-    use Causality as C;
-    use Variability as V;
-    matches!(
-        (c, v),
-        (
-            C::StructuralParameter | C::Parameter | C::CalculatedParameter,
-            V::Fixed | V::Tunable
-        ) | (C::Input, V::Discrete | V::Continuous)
-            | (C::Output, V::Constant | V::Discrete | V::Continuous)
-            | (C::Local, _)
-            | (C::Independent, V::Continuous)
-    )
-}
-
-/// The `initial` values allowed for a causality/variability combination, the default first
-/// (FMI 3.0.1, table "Definition of initial"); empty where `initial` must not be given (the
-/// independent variable) or the combination is not allowed.
-pub fn allowed_initials(c: Causality, v: Variability) -> &'static [Initial] {
-    use Causality as C;
-    use Initial as I;
-    use Variability as V;
-    match (c, v) {
-        (C::StructuralParameter | C::Parameter, V::Fixed | V::Tunable) => &[I::Exact],
-        (C::CalculatedParameter | C::Local, V::Fixed | V::Tunable) => &[I::Calculated, I::Approx],
-        (C::Input, V::Discrete | V::Continuous) => &[I::Exact],
-        (C::Output | C::Local, V::Constant) => &[I::Exact],
-        (C::Output | C::Local, V::Discrete | V::Continuous) => {
-            &[I::Calculated, I::Exact, I::Approx]
-        }
-        _ => &[],
-    }
-}
-
-/// The standard's default `initial` for a causality/variability combination (`None` for the
-/// independent variable and combinations that are not allowed).
-pub fn default_initial(c: Causality, v: Variability) -> Option<Initial> {
-    allowed_initials(c, v).first().copied()
 }
 
 fn is_c_identifier(s: &str) -> bool {
@@ -101,7 +55,7 @@ fn range_of<T: Copy>(
     (own.0.or(ty.0), own.1.or(ty.1))
 }
 
-pub(crate) fn validate(md: &FmiModelDescription) -> Vec<String> {
+fn validate(md: &FmiModelDescription) -> Vec<String> {
     let mut p: Vec<String> = Vec::new();
     let vars = &md.model_variables.variables;
 
