@@ -18,7 +18,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
-from python.cosim import Slave
+from suspension_tools.cosim import Slave
 
 H = 1e-3
 STEPS = 2000
