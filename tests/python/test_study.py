@@ -203,9 +203,10 @@ def test_a_killed_client_loses_no_finished_case_and_the_rerun_completes(tmp_path
 
 
 def test_a_failing_case_is_recorded_with_its_error(tmp_path, variables, plant_fmu, controller_fmu):
-    # a controller sampled every 1.5 ms cannot be stepped by the loop's 1 ms communication steps:
-    # the FMU refuses the step (fmi2Error), and the case is a result with its error
-    study = parse(spec("[controller]\nsample_period = 0.0015",
+    # a negative force_limit passes the spec (a number) but the FMU refuses it in fmi2SetReal
+    # (fmi2Error, "force_limit must be >= 0"): the case is a result with its error, the passive
+    # case (no controller) is computed
+    study = parse(spec("[controller]\nforce_limit = -1.0",
                        'name = "fail"\ndesigns = ["Passive", "SeatPosition"]\nduration = 2.0\ndiscard = 0.5'),
                   variables)
     s = run_study(study, plant_fmu, controller_fmu, tmp_path, engine="serial", progress=False)
