@@ -54,13 +54,37 @@ fn combination_allowed(c: Causality, v: Variability) -> bool {
     )
 }
 
-fn is_c_identifier(s: &str) -> bool {
+/// Whether `s` is a C identifier (`modelIdentifier` names the binary and prefixes its
+/// functions); the same rule in FMI 2.0 and 3.0.
+pub(crate) fn is_c_identifier(s: &str) -> bool {
     let mut chars = s.chars();
     match chars.next() {
         Some(c) if c.is_ascii_alphabetic() || c == '_' => {}
         _ => return false,
     }
     chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// The `<DefaultExperiment>` rules, the same in FMI 2.0 and 3.0: stopTime not before startTime,
+/// stepSize and tolerance > 0.
+pub(crate) fn check_default_experiment(de: &crate::DefaultExperiment, p: &mut Vec<String>) {
+    if let (Some(a), Some(b)) = (de.start_time, de.stop_time) {
+        if b < a {
+            p.push(format!(
+                "DefaultExperiment: stopTime {b} is before startTime {a}."
+            ));
+        }
+    }
+    if let Some(h) = de.step_size {
+        if h.is_nan() || h <= 0.0 {
+            p.push(format!("DefaultExperiment: stepSize {h} must be > 0."));
+        }
+    }
+    if let Some(t) = de.tolerance {
+        if t.is_nan() || t <= 0.0 {
+            p.push(format!("DefaultExperiment: tolerance {t} must be > 0."));
+        }
+    }
 }
 
 pub(crate) fn validate(md: &FmiModelDescription) -> Vec<String> {
@@ -103,23 +127,7 @@ pub(crate) fn validate(md: &FmiModelDescription) -> Vec<String> {
 
     // --- default experiment -------------------------------------------------
     if let Some(de) = &md.default_experiment {
-        if let (Some(a), Some(b)) = (de.start_time, de.stop_time) {
-            if b < a {
-                p.push(format!(
-                    "DefaultExperiment: stopTime {b} is before startTime {a}."
-                ));
-            }
-        }
-        if let Some(h) = de.step_size {
-            if h.is_nan() || h <= 0.0 {
-                p.push(format!("DefaultExperiment: stepSize {h} must be > 0."));
-            }
-        }
-        if let Some(t) = de.tolerance {
-            if t.is_nan() || t <= 0.0 {
-                p.push(format!("DefaultExperiment: tolerance {t} must be > 0."));
-            }
-        }
+        check_default_experiment(de, &mut p);
     }
 
     // --- units ---------------------------------------------------------------

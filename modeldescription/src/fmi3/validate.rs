@@ -9,6 +9,7 @@ use super::{
     Causality, FmiModelDescription, Initial, TypeDefinition, Unknown, Variability, Variable,
     VariableNamingConvention,
 };
+use crate::validate::{check_default_experiment, is_c_identifier};
 
 impl FmiModelDescription {
     /// Checks internal consistency against the rules of the FMI 3.0 standard; returns one
@@ -16,15 +17,6 @@ impl FmiModelDescription {
     pub fn validate(&self) -> Vec<String> {
         validate(self)
     }
-}
-
-fn is_c_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    match chars.next() {
-        Some(c) if c.is_ascii_alphabetic() || c == '_' => {}
-        _ => return false,
-    }
-    chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 /// `min <= max` and `min <= start <= max` of one variable or type (`what` names it).
@@ -103,23 +95,7 @@ fn validate(md: &FmiModelDescription) -> Vec<String> {
 
     // --- default experiment -------------------------------------------------
     if let Some(de) = &md.default_experiment {
-        if let (Some(a), Some(b)) = (de.start_time, de.stop_time) {
-            if b < a {
-                p.push(format!(
-                    "DefaultExperiment: stopTime {b} is before startTime {a}."
-                ));
-            }
-        }
-        if let Some(h) = de.step_size {
-            if h.is_nan() || h <= 0.0 {
-                p.push(format!("DefaultExperiment: stepSize {h} must be > 0."));
-            }
-        }
-        if let Some(t) = de.tolerance {
-            if t.is_nan() || t <= 0.0 {
-                p.push(format!("DefaultExperiment: tolerance {t} must be > 0."));
-            }
-        }
+        check_default_experiment(de, &mut p);
     }
 
     // --- units ---------------------------------------------------------------
